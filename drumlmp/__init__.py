@@ -1,0 +1,34 @@
+"""drumlmp: rotating drums of cohesive grains on LAMMPS.
+
+The model is that of Brewster, Grest and Levine, Phys. Rev. E 79, 011305 (2009).
+Simulation units throughout: mass m, diameter d and gravity g of one grain are 1, so
+time is in tau = sqrt(d/g), force in mg and energy in mgd.
+
+The public API is imported lazily: this package is also imported by the lammps wheel's
+plugin entry point at every ``import lammps``, which must stay cheap.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+_API = {
+    "load_scene": "drumlmp.scene",
+    "Scene": "drumlmp.scene",
+    "SceneError": "drumlmp.errors",
+    "DrumlmpError": "drumlmp.errors",
+    "render": "drumlmp.render",
+    "run": "drumlmp.runner",
+    "analyze": "drumlmp.analysis",
+}
+
+
+def __getattr__(name: str):
+    if name in _API:
+        import importlib
+
+        return getattr(importlib.import_module(_API[name]), name)
+    raise AttributeError(f"module 'drumlmp' has no attribute {name!r}")
+
+
+__all__ = list(_API)

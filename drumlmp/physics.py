@@ -1,0 +1,174 @@
+"""Numbers that follow from a scene: contact time, restitution, grain count, Froude number,
+cohesive forces, stability bound and cost. Pure functions of the scene, no LAMMPS.
+
+Units: m = d = g = 1 (mass and diameter of a grain, gravity); time in tau = sqrt(d/g).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from drumlmp.scene import Scene
+
+GRAIN_DENSITY = 6.0 / math.pi  # a grain of diameter 1 has mass 1
+DEFAULT_ATOM_STEPS_PER_CORE_SECOND = 5.0e6  # measured order of magnitude, see README
+FROUDE_WARNING = 1e-2
+CORIOLIS_WARNING = 0.1
+
+
+def collision_time(kn: float, gamma_n: float, m_eff: float = 0.5) -> float:
+    """Duration of a damped Hookean contact, t_c = pi / sqrt(kn/m_eff - gamma_n^2/4) [tau].
+
+    The dashpot force is m_eff*gamma_n*v_n (paper Eq. 1 with m_eff = m/2), so the overlap obeys
+    x'' + gamma_n x' + (kn/m_eff) x = 0. Returns inf for an overdamped contact.
+    """
+    w2 = kn / m_eff - gamma_n**2 / 4.0
+    return math.pi / math.sqrt(w2) if w2 > 0 else math.inf
+
+
+def restitution(kn: float, gamma_n: float, m_eff: float = 0.5) -> float:
+    """Normal coefficient of restitution e_n = exp(-gamma_n t_c / 2) of the Hookean contact."""
+    tc = collision_time(kn, gamma_n, m_eff)
+    return math.exp(-gamma_n * tc / 2.0) if math.isfinite(tc) else 0.0
+
+
+def cohesion_force(r: float, A: float, sigma: float, rc: float) -> float:
+    """Radial force of the Gaussian well (paper Eq. 4), positive = repulsive, at centre distance r.
+
+    U(r) = -A exp(-(rc - r)^2 / sigma^2);  F_r = -dU/dr = 2A (rc - r)/sigma^2 exp(...)
+    """
+    u = rc - r
+    return 2.0 * A * u / sigma**2 * math.exp(-(u / sigma) ** 2)
+
+
+def pull_off_at_contact(A: float, sigma: float) -> float:
+    """Attraction of two touching grains (r = d, rc = d - sigma): 2A/(e sigma) [mg]."""
+    return 2.0 * A / (math.e * sigma)
+
+
+def max_cohesive_force(A: float, sigma: float) -> float:
+    """Largest attraction of the well, at r = rc + sigma/sqrt(2): sqrt(2/e) A/sigma [mg]."""
+    return math.sqrt(2.0 / math.e) * A / sigma
+
+
+def mean_cubed_diameter(polydispersity: float) -> float:
+    """<d^3> for diameters uniform in [1-p, 1+p]: 1 + p^2."""
+    return 1.0 + polydispersity**2
+
+
+def smallest_mass(polydispersity: float) -> float:
+    return (1.0 - polydispersity) ** 3
+
+
+def max_stable_dt(scene: Scene) -> float:
+    """Largest time step allowed: (pi / omega_max) / min_steps_per_collision [tau].
+
+    omega_max is the undamped frequency of the stiffest, lightest contact: two of the smallest
+    grains (m_eff = m_min/2), with the cohesive well's curvature 2A/sigma^2 added to kn.
+    """
+    c, coh = scene.contact, scene.cohesion
+    well = 2.0 * max(coh.A, scene.wall_A) / coh.sigma**2
+    m_eff = smallest_mass(scene.grains.polydispersity) / 2.0
+    omega_max = math.sqrt((c.kn + well) / m_eff)
+    return math.pi / omega_max / scene.numerics.min_steps_per_collision
+
+
+def drum_volume(scene: Scene) -> float:
+    return math.pi * scene.drum.radius**2 * scene.drum.width
+
+
+def grain_count(scene: Scene) -> int:
+    """N = fill * V_drum * packing / <v_grain>."""
+    g = scene.grains
+    v_grain = math.pi / 6.0 * mean_cubed_diameter(g.polydispersity)
+    return max(1, round(g.fill * drum_volume(scene) * g.packing / v_grain))
+
+
+def wall_lattice(scene: Scene) -> tuple[int, int]:
+    """(grains around, layers along z) of the rough wall; spacing >= one wall-grain diameter."""
+    d = scene.drum
+    dw = d.wall_particle_diameter
+    around = int(math.floor(2.0 * math.pi * (d.radius + dw / 2.0) / dw))
+    layers = max(1, int(math.floor(d.width / dw)))
+    return around, layers
+
+
+def wall_particle_count(scene: Scene) -> int:
+    if scene.drum.wall != "particles":
+        return 0
+    around, layers = wall_lattice(scene)
+    return around * layers
+
+
+def steps(scene: Scene, duration: float) -> int:
+    """Number of time steps covering ``duration`` tau (rounded to the nearest step)."""
+    return int(round(duration / scene.numerics.dt))
+
+
+@dataclass(frozen=True)
+class SceneNumbers:
+    grains: int
+    wall_particles: int
+    collision_time: float
+    steps_per_collision: float
+    restitution: float
+    froude: float
+    coriolis_ratio: float
+    cohesive_length: float
+    pull_off_at_contact: float
+    max_cohesive_force: float
+    max_stable_dt: float
+    total_steps: int
+    atom_steps: float
+    core_hours: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def scene_numbers(scene: Scene, atom_steps_per_core_second: float | None = None) -> SceneNumbers:
+    """Everything `drumlmp info` prints."""
+    c, d = scene.contact, scene.drum
+    tc = collision_time(c.kn, c.gamma_n)
+    n, nw = grain_count(scene), wall_particle_count(scene)
+    total = sum(steps(scene, t) for t in (scene.fill.settle_time, scene.stages.equilibrate,
+                                          scene.stages.production))
+    rate = atom_steps_per_core_second or DEFAULT_ATOM_STEPS_PER_CORE_SECOND
+    atom_steps = float(n + nw) * total
+    fmax = max_cohesive_force(scene.cohesion.A, scene.cohesion.sigma)
+    return SceneNumbers(
+        grains=n,
+        wall_particles=nw,
+        collision_time=tc,
+        steps_per_collision=tc / scene.numerics.dt,
+        restitution=restitution(c.kn, c.gamma_n),
+        froude=d.radius * d.omega**2,
+        # Coriolis acceleration of a grain falling freely over the drum radius, over g
+        coriolis_ratio=2.0 * d.omega * math.sqrt(2.0 * d.radius),
+        cohesive_length=fmax,  # pull-off force over mg, in d
+        pull_off_at_contact=pull_off_at_contact(scene.cohesion.A, scene.cohesion.sigma),
+        max_cohesive_force=fmax,
+        max_stable_dt=max_stable_dt(scene),
+        total_steps=total,
+        atom_steps=atom_steps,
+        core_hours=atom_steps / rate / 3600.0,
+    )
+
+
+def frame_warnings(scene: Scene, numbers: SceneNumbers) -> list[str]:
+    """Why the rotating-gravity frame may be a poor approximation for this scene."""
+    if scene.drum.rotation != "gravity":
+        return []
+    out = []
+    if numbers.froude > FROUDE_WARNING:
+        out.append(f"Fr = R*Omega^2/g = {numbers.froude:.3g} > {FROUDE_WARNING:g}: the rotating "
+                   "gravity frame neglects a centrifugal force of that size; consider "
+                   "drum.rotation = \"wall\"")
+    if numbers.coriolis_ratio > CORIOLIS_WARNING:
+        out.append(f"2*Omega*sqrt(2gR)/g = {numbers.coriolis_ratio:.3g} > {CORIOLIS_WARNING:g}: "
+                   "Coriolis forces neglected by the rotating-gravity frame may matter; consider "
+                   "drum.rotation = \"wall\"")
+    return out

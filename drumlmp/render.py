@@ -1,0 +1,230 @@
+"""Scene -> LAMMPS deck (Jinja templates) -> run directory.
+
+All arithmetic happens here, in :func:`deck_context`; the templates only print values and
+include a fragment when its piece of physics is in the scene. A run directory holds:
+
+- ``scene.toml``  the resolved scene (every field, defaults filled in)
+- ``in.drum``     the deck, plain LAMMPS (``lmp -in in.drum`` reproduces the run)
+- ``data.drum``   the initial configuration (grains and wall grains)
+- ``drum.json``   geometry, frame conventions and output files, for the analysis
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import shutil
+import tempfile
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jinja2
+
+from drumlmp import __version__, physics
+from drumlmp.errors import DrumlmpError, SceneError
+from drumlmp.packing import build_configuration, write_data_file
+from drumlmp.scene import Scene
+
+COHESION_REACH = 3.0  # the Gaussian force is computed out to rc + 3 sigma (paper: 1.02 d)
+DECK = "in.drum"
+RUN_FILES = ("scene.toml", DECK, "data.drum", "drum.json")
+
+
+def format_number(value: float | int) -> str:
+    """A number as LAMMPS reads it: integers plain, floats with 10 significant digits."""
+    if isinstance(value, bool):
+        raise TypeError("a boolean is not a number here")
+    if isinstance(value, int):
+        return str(value)
+    if not math.isfinite(value):
+        raise ValueError(f"non-finite number {value!r} cannot go into a deck")
+    return f"{value:.10g}"
+
+
+def _environment() -> jinja2.Environment:
+    loader = jinja2.FileSystemLoader(str(resources.files("drumlmp.templates")))
+    env = jinja2.Environment(loader=loader, trim_blocks=True, lstrip_blocks=True,
+                             undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
+                             autoescape=False)
+    env.filters["num"] = format_number
+    return env
+
+
+def scene_hash(scene: Scene) -> str:
+    """Stable hash of the resolved scene (10 hex digits): names its run directory."""
+    canonical = json.dumps(scene.data, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode()).hexdigest()[:10]
+
+
+def default_run_dir(scene: Scene, root: Path | str = "runs") -> Path:
+    return Path(root) / f"{scene.scene.name}-{scene_hash(scene)}"
+
+
+def _interval_steps(scene: Scene, field: str, interval: float) -> int:
+    """Steps of an output interval; refuses intervals that are not whole numbers of steps."""
+    n = physics.steps(scene, interval)
+    if interval > 0 and abs(n * scene.numerics.dt - interval) > 1e-6 * interval:
+        raise SceneError(f"scene field {field} = {interval!r} is not a whole number of time "
+                         f"steps (numerics.dt = {scene.numerics.dt!r})")
+    return n
+
+
+def deck_context(scene: Scene) -> dict[str, Any]:
+    """Every value the templates print; a fragment renders only when its switch is true."""
+    d, c, coh, out = scene.drum, scene.contact, scene.cohesion, scene.output
+    wall_particles = d.wall == "particles"
+    smooth_wall = d.wall == "smooth"
+    end_walls = d.axis == "endwalls"
+    rotating_wall = d.rotation == "wall" and d.omega > 0
+    wall_regions = (["drum_wall"] if smooth_wall else []) + (
+        ["end_low", "end_high"] if end_walls else [])
+    wall_cohesion = scene.wall_A > 0 and bool(wall_regions)
+    cohesion = coh.A > 0 or (scene.wall_A > 0 and wall_particles)
+    production_steps = _interval_steps(scene, "stages.production", scene.stages.production)
+    ctx: dict[str, Any] = {
+        "version": __version__,
+        "name": scene.scene.name,
+        "radius": d.radius,
+        "width": d.width,
+        "axis": d.axis,
+        "wall_kind": "rough (frozen grains)" if wall_particles else "smooth",
+        "rotation_kind": d.rotation,
+        "omega": d.omega,
+        "omega_deg": math.degrees(d.omega),
+        "period": 2 * math.pi / d.omega if d.omega > 0 else math.inf,
+        "grains": physics.grain_count(scene),
+        "z_boundary": "p" if d.axis == "periodic" else "f",
+        "kn": c.kn,
+        "kt": scene.kt,
+        "gamma_n": c.gamma_n,
+        "gamma_t": c.gamma_t,
+        # pair granular's tangential damping is given as a fraction of the normal one
+        "xgamma_t": c.gamma_t / c.gamma_n if c.gamma_n > 0 else 0.0,
+        "mu": c.mu,
+        "wall_mu": scene.wall_mu,
+        "cohesion": cohesion,
+        "cohesion_reach": COHESION_REACH,
+        "A": coh.A,
+        "wall_A": scene.wall_A,
+        "sigma": coh.sigma,
+        "wall_particles": wall_particles,
+        "smooth_wall": smooth_wall,
+        "end_walls": end_walls,
+        "rotate_region": rotating_wall,
+        "wall_cohesion": wall_cohesion,
+        "wall_cohesion_regions": wall_regions,
+        "skin": scene.numerics.skin,
+        "dt": scene.numerics.dt,
+        "thermo_steps": max(1, _interval_steps(scene, "output.thermo_interval",
+                                               out.thermo_interval)),
+        "settle_time": scene.fill.settle_time,
+        "settle_steps": physics.steps(scene, scene.fill.settle_time),
+        "equilibrate_time": scene.stages.equilibrate,
+        "equilibrate_steps": physics.steps(scene, scene.stages.equilibrate),
+        "production_time": scene.stages.production,
+        "production_steps": production_steps,
+        "dump_steps": _interval_steps(scene, "output.dump_interval", out.dump_interval),
+        "restart_steps": _interval_steps(scene, "output.restart_interval",
+                                         out.restart_interval),
+        "average_steps": _interval_steps(scene, "output.average_interval",
+                                         out.average_interval),
+        "drum_frame": d.rotation == "gravity",
+    }
+    if ctx["average_steps"]:
+        every = _interval_steps(scene, "output.average_every", out.average_every)
+        if ctx["average_steps"] % every:
+            raise SceneError(f"scene field output.average_interval = {out.average_interval!r} "
+                             f"is not a multiple of output.average_every = "
+                             f"{out.average_every!r}")
+        half = d.radius + 1.0
+        nx = int(math.ceil(2 * half / out.average_bin))
+        ctx.update(average_every_steps=every, average_repeat=ctx["average_steps"] // every,
+                   average_bin=out.average_bin, average_nx=nx, average_half=nx * out.average_bin
+                   / 2.0, average_cells=nx * nx, average_bin_z=d.width)
+    return ctx
+
+
+def render_deck(scene: Scene) -> str:
+    """The LAMMPS input deck of ``scene`` as text."""
+    return _environment().get_template("in.drum.j2").render(**deck_context(scene))
+
+
+def drum_info(scene: Scene, ctx: dict[str, Any], n_grains: int, n_wall: int,
+              box: Any) -> dict[str, Any]:
+    """What the analysis needs to know about a run, without parsing the deck."""
+    info = {
+        "drumlmp_version": __version__,
+        "scene_hash": scene_hash(scene),
+        "radius": scene.drum.radius,
+        "width": scene.drum.width,
+        "axis": scene.drum.axis,
+        "wall": scene.drum.wall,
+        "omega": scene.drum.omega,
+        "rotation_sense": "clockwise seen from +z",
+        "frame": "drum" if ctx["drum_frame"] else "lab",
+        "frame_note": ("positions and velocities in the dumps are in the drum frame: lab = "
+                       "R(-omega*t) applied to them, plus the solid-body velocity "
+                       "(omega*y, -omega*x) in lab coordinates; t = step*dt"
+                       if ctx["drum_frame"] else "positions and velocities are lab values"),
+        "drum_center": [0.0, 0.0],
+        "box": [list(b) for b in box],
+        "dt": scene.numerics.dt,
+        "n_grains": n_grains,
+        "n_wall_particles": n_wall,
+        "cohesion_A": scene.cohesion.A,
+        "cohesion_sigma": scene.cohesion.sigma,
+        "production_start_step": ctx["equilibrate_steps"],
+        "production_end_step": ctx["equilibrate_steps"] + ctx["production_steps"],
+        "dump_file": "dump.grains.lammpstrj" if ctx["dump_steps"] else None,
+        "dump_interval_steps": ctx["dump_steps"] or None,
+        "averages_file": "averages.chunks.txt" if ctx["average_steps"] else None,
+    }
+    if ctx["average_steps"]:
+        info["averages_grid"] = {
+            "nx": ctx["average_nx"], "ny": ctx["average_nx"], "bin": ctx["average_bin"],
+            "xlo": -ctx["average_half"], "ylo": -ctx["average_half"],
+            "depth": ctx["average_bin_z"], "interval_steps": ctx["average_steps"],
+            "columns": ["xlab", "ylab", "vxlab", "vylab"],
+        }
+    return info
+
+
+def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool = False
+           ) -> Path:
+    """Write the run directory of ``scene`` (default ``runs/<name>-<hash>``) and return it.
+
+    Everything is written to a temporary sibling first and moved into place at the end, so a
+    failure leaves nothing half-written.
+    """
+    out = Path(out_dir) if out_dir is not None else default_run_dir(scene)
+    if out.exists() and not out.is_dir():
+        raise DrumlmpError(f"run directory {out}: exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()) and not overwrite:
+        raise DrumlmpError(f"run directory {out}: exists and is not empty "
+                           "(choose another -o, or --force to replace it)")
+    ctx = deck_context(scene)
+    deck = _environment().get_template("in.drum.j2").render(**ctx)
+    config = build_configuration(scene)
+    parent = out.absolute().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise DrumlmpError(f"run directory {out}: cannot create its parent ({exc.strerror})"
+                           ) from None
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
+    try:
+        (tmp / "scene.toml").write_text(scene.to_toml(), encoding="utf-8")
+        (tmp / DECK).write_text(deck, encoding="ascii")
+        write_data_file(config, tmp / "data.drum", f"drumlmp {scene.scene.name}")
+        info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
+        (tmp / "drum.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+        if out.is_dir():
+            shutil.rmtree(out)
+        os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out

@@ -1,0 +1,284 @@
+"""Run a rendered deck through the lammps Python module, with progress and clear errors.
+
+The deck is executed command by command in-process (exactly what ``lmp -in in.drum`` does),
+so that each ``run`` knows its stage for the progress bar (step, simulated tau, ETA) and a
+LAMMPS error names the stage and the deck line. ``np > 1`` re-launches the same runner under
+the mpich wheel's ``mpirun``; rank 0 shows progress and writes the metadata.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import re
+import socket
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+
+from drumlmp import __version__
+from drumlmp.errors import DrumlmpError, LammpsRunError
+from drumlmp.lammps_env import child_env, import_lammps, mpirun_path
+from drumlmp.render import DECK, RUN_FILES, render
+from drumlmp.scene import Scene, load_scene
+
+STAGE_COMMENT = re.compile(r"^#\s*---\s*stage:\s*([A-Za-z_]+)")
+RUN_COMMAND = re.compile(r"^run\s+(\d+)\b")
+METADATA = "run.json"
+
+
+@dataclass
+class DeckCommand:
+    line: int  # 1-based line number in the deck
+    text: str
+    stage: str
+    run_steps: int = 0
+
+
+@dataclass
+class RunResult:
+    """What a finished run left behind."""
+
+    run_dir: Path
+    wall_time: float
+    steps: int
+    metadata: dict = field(default_factory=dict)
+
+
+def parse_deck(text: str) -> list[DeckCommand]:
+    """Logical commands of a deck (comments dropped, ``&`` continuations joined)."""
+    commands: list[DeckCommand] = []
+    stage = "setup"
+    pending, start = "", 0
+    for number, raw in enumerate(text.splitlines(), start=1):
+        match = STAGE_COMMENT.match(raw.strip())
+        if match:
+            stage = match.group(1)
+        line = raw.split("#", 1)[0].rstrip() if "#" in raw else raw.rstrip()
+        if not pending:
+            start = number
+        if line.endswith("&"):
+            pending += line[:-1] + " "
+            continue
+        line = (pending + line).strip()
+        pending = ""
+        if not line:
+            continue
+        run = RUN_COMMAND.match(line)
+        commands.append(DeckCommand(start, line, stage, int(run.group(1)) if run else 0))
+    return commands
+
+
+class Progress:
+    """A tqdm bar fed from a polling thread that reads LAMMPS's current step."""
+
+    def __init__(self, lmp, total_steps: int, dt: float, enabled: bool):
+        self.lmp, self.total, self.dt = lmp, total_steps, dt
+        self.enabled = enabled and total_steps > 0
+        self.done_before = 0  # steps of finished runs
+        self.run_start_step = 0
+        self.stage = ""
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.bar = None
+
+    def __enter__(self) -> Progress:
+        if self.enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=self.total, unit="step", unit_scale=True, dynamic_ncols=True,
+                            file=sys.stderr, smoothing=0.1,
+                            bar_format="{desc} {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} "
+                                       "steps [{elapsed}<{remaining}, {rate_fmt}]{postfix}")
+            self._thread = threading.Thread(target=self._poll, daemon=True)
+            self._thread.start()
+        return self
+
+    def start_run(self, stage: str, steps: int) -> None:
+        self.stage = stage
+        self.run_start_step = self._step()
+
+    def end_run(self, steps: int) -> None:
+        self.done_before += steps
+        self._update(self.done_before)
+
+    def _step(self) -> int:
+        return int(self.lmp.extract_global("ntimestep"))
+
+    def _update(self, done: int) -> None:
+        if self.bar is None:
+            return
+        self.bar.n = min(done, self.total)
+        self.bar.set_description_str(f"{self.stage:>11}", refresh=False)
+        self.bar.set_postfix_str(f"t = {done * self.dt:.2f} tau", refresh=False)
+        self.bar.refresh()
+
+    def _poll(self) -> None:
+        while not self._stop.wait(0.5):
+            try:
+                self._update(self.done_before + max(0, self._step() - self.run_start_step))
+            except Exception:  # the instance may be closing; the bar is cosmetic
+                return
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2)
+        if self.bar is not None:
+            self.bar.close()
+
+
+@contextlib.contextmanager
+def working_directory(path: Path):
+    old = Path.cwd()
+    os.chdir(path)
+    try:
+        yield
+    finally:
+        os.chdir(old)
+
+
+def _write_json_atomic(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _plugin_version_or_none(scene: Scene) -> str | None:
+    if not scene.cohesive:
+        return None
+    from drumlmp.plugin import plugin_version
+
+    return plugin_version()
+
+
+def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = None) -> RunResult:
+    """Run ``run_dir/in.drum`` in this process (one MPI rank, or one of many under mpirun)."""
+    run_dir = Path(run_dir).absolute()
+    scene = load_scene(run_dir / "scene.toml")
+    if scene.cohesive:
+        from drumlmp.plugin import ensure_plugin
+
+        ensure_plugin()
+    commands = parse_deck((run_dir / DECK).read_text(encoding="ascii"))
+    total_steps = sum(c.run_steps for c in commands)
+    lammps = import_lammps()
+    started = time.time()
+    meta: dict = {
+        "drumlmp_version": __version__,
+        "lammps_wheel": lammps_wheel(),
+        "plugin_version": _plugin_version_or_none(scene),
+        "command_line": sys.argv,
+        "host": socket.gethostname(),
+        "start_time": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "status": "running",
+        "total_steps": total_steps,
+    }
+    with working_directory(run_dir):
+        lmp = lammps.lammps(cmdargs=["-nocite", "-log", "log.lammps", "-screen", "none"])
+        try:
+            rank = int(lmp.extract_setting("world_rank"))
+            nprocs = int(lmp.extract_setting("world_size"))
+            meta.update(lammps_version=lmp.version(), mpi_ranks=nprocs)
+            if rank == 0:
+                _write_json_atomic(run_dir / METADATA, meta)
+            with Progress(lmp, total_steps, dt or scene.numerics.dt,
+                          progress and rank == 0) as bar:
+                for cmd in commands:
+                    if cmd.run_steps:
+                        bar.start_run(cmd.stage, cmd.run_steps)
+                    try:
+                        lmp.command(cmd.text)
+                    except Exception as exc:  # the lammps module raises plain Exception
+                        message = " ".join(str(exc).split())
+                        raise LammpsRunError(
+                            f"LAMMPS error in stage '{cmd.stage}' at {DECK} line {cmd.line} "
+                            f"({cmd.text.split()[0]}): {message}") from None
+                    if cmd.run_steps:
+                        bar.end_run(cmd.run_steps)
+        except LammpsRunError as exc:
+            if rank == 0:
+                meta.update(status="failed", error=str(exc), **_times(started))
+                _write_json_atomic(run_dir / METADATA, meta)
+            raise
+        finally:
+            lmp.close()
+    meta.update(status="done", **_times(started))
+    if rank == 0:
+        _write_json_atomic(run_dir / METADATA, meta)
+    return RunResult(run_dir, meta["wall_time"], total_steps, meta)
+
+
+def _times(started: float) -> dict:
+    return {"end_time": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            "wall_time": round(time.time() - started, 3)}
+
+
+def lammps_wheel() -> str:
+    from drumlmp.plugin_path import lammps_wheel_version
+
+    return lammps_wheel_version()
+
+
+def run_mpi(run_dir: Path, np: int, *, progress: bool = True) -> RunResult:
+    """Run under the mpich wheel's mpirun with ``np`` ranks."""
+    cmd = [str(mpirun_path()), "-np", str(np), sys.executable, "-m", "drumlmp.runner",
+           str(run_dir)]
+    if not progress:
+        cmd.append("--no-progress")
+    proc = subprocess.run(cmd, env=child_env(), stderr=subprocess.PIPE, text=True)
+    if proc.returncode != 0:
+        lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+        message = next((ln for ln in reversed(lines) if "LAMMPS error" in ln or "error" in
+                        ln.lower()), lines[-1] if lines else f"exit code {proc.returncode}")
+        raise LammpsRunError(f"mpirun -np {np} failed: {message.strip()}")
+    meta = json.loads((Path(run_dir) / METADATA).read_text())
+    return RunResult(Path(run_dir), meta.get("wall_time", 0.0), meta.get("total_steps", 0), meta)
+
+
+def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int = 1,
+        progress: bool = True, overwrite: bool = False) -> RunResult:
+    """Render ``scene`` into a run directory (unless it is one already) and run it.
+
+    ``scene`` may be a :class:`Scene`, a preset name or TOML path, or an existing run
+    directory holding ``in.drum`` (then it is run as it is).
+    """
+    if np < 1:
+        raise DrumlmpError(f"--np {np}: the number of MPI ranks must be at least 1")
+    if isinstance(scene, (str, Path)) and Path(scene).is_dir() and (Path(scene) / DECK).exists():
+        run_dir = Path(scene)
+        if out_dir is not None:
+            raise DrumlmpError(f"{scene} is a run directory already: drop -o")
+        missing = [f for f in RUN_FILES if not (run_dir / f).exists()]
+        if missing:
+            raise DrumlmpError(f"run directory {run_dir}: missing {', '.join(missing)}")
+    else:
+        resolved = scene if isinstance(scene, Scene) else load_scene(scene)
+        if resolved.cohesive:  # fail before writing anything when the plugin cannot be built
+            from drumlmp.plugin import ensure_plugin
+
+            ensure_plugin()
+        run_dir = render(resolved, out_dir, overwrite=overwrite)
+    if np == 1:
+        return execute_deck(run_dir, progress=progress)
+    return run_mpi(run_dir, np, progress=progress)
+
+
+def _worker(argv: list[str]) -> int:
+    """Entry point of each MPI rank: ``python -m drumlmp.runner RUNDIR [--no-progress]``."""
+    run_dir = Path(argv[0])
+    try:
+        execute_deck(run_dir, progress="--no-progress" not in argv)
+    except DrumlmpError as exc:
+        print(f"drumlmp: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_worker(sys.argv[1:]))

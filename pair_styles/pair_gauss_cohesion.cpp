@@ -1,0 +1,466 @@
+/* ----------------------------------------------------------------------
+   drumlmp: pair style gauss/cohesion (see pair_gauss_cohesion.h)
+
+   U(r)  = -A exp(-(r - rc)^2 / sigma^2),          rc = ri + rj - sigma
+   F_r   = -dU/dr = -2 A (r - rc) / sigma^2 exp(-(r - rc)^2 / sigma^2)
+
+   F_r < 0 (attraction) for r > rc, F_r > 0 (repulsion) inside the well,
+   r < rc; the repulsive branch is part of the model (paper's Eq. 4).
+   At contact, r = ri + rj = rc + sigma:   |F| = 2A / (e sigma)
+   Largest pull, r = rc + sigma/sqrt(2):   |F| = sqrt(2/e) A / sigma
+
+   Range: a pair interacts while r < rc + k sigma, k = cutoff_extra
+   (default 3).  At k = 3 the force is 6 e^-9 A/sigma = 8.7e-4 of its
+   maximum and U = -1.2e-4 A, so the truncation is invisible next to the
+   granular contact forces.  With sigma = 0.01 d that is r < 1.02 d.
+
+   Neighbour lists (keyword "neigh"):
+     plain (default): ordinary half list, cutoff from init_one() =
+       largest radii of the two types + (k-1) sigma; exact for any skin.
+     size: granular-style size list (pairs with r < ri + rj + skin), which
+       is cheaper in polydisperse packings; it only sees pairs whose
+       reach beyond contact (k-1) sigma is below the skin, and pairs that
+       close in by more than skin - (k-1) sigma between rebuilds are
+       missed until the next rebuild.
+------------------------------------------------------------------------- */
+
+#include "pair_gauss_cohesion.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+/* ---------------------------------------------------------------------- */
+
+PairGaussCohesion::PairGaussCohesion(LAMMPS *lmp) : Pair(lmp)
+{
+  single_enable = 1;
+  restartinfo = 1;
+  writedata = 1;
+  finitecutflag = 1;    // range depends on the atoms' radii
+  reinitflag = 0;       // no fix adapt support: coefficients are derived in init_one()
+
+  cut_extra_global = 3.0;
+  list_mode = LIST_PLAIN;
+  maxrad = nullptr;
+  maxrad_all = 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairGaussCohesion::~PairGaussCohesion()
+{
+  if (copymode) return;
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(a);
+    memory->destroy(sigma);
+    memory->destroy(cut_extra);
+    memory->destroy(reach);
+    memory->destroy(coef_f);
+    memory->destroy(inv_sig2);
+    memory->destroy(offset);
+    memory->destroy(maxrad);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGaussCohesion::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **f = atom->f;
+  double *radius = atom->radius;
+  int *type = atom->type;
+  int nlocal = atom->nlocal;
+  double *special_lj = force->special_lj;
+  int newton_pair = force->newton_pair;
+
+  // a plain list is sized for the radii seen at init: catch growth
+  if (list_mode == LIST_PLAIN && neighbor->ago == 0) check_radii();
+
+  int inum = list->inum;
+  int *ilist = list->ilist;
+  int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  double evdwl = 0.0;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xtmp = x[i][0];
+    const double ytmp = x[i][1];
+    const double ztmp = x[i][2];
+    const double radi = radius[i];
+    const int itype = type[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    const double *reach_i = reach[itype];
+
+    for (int jj = 0; jj < jnum; jj++) {
+      int j = jlist[jj];
+      const double factor_lj = special_lj[sbmask(j)];
+      j &= NEIGHMASK;
+
+      const double delx = xtmp - x[j][0];
+      const double dely = ytmp - x[j][1];
+      const double delz = ztmp - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const int jtype = type[j];
+
+      // cheap reject before sqrt/exp: most listed pairs are out of range
+      const double radsum = radi + radius[j];
+      const double cut = radsum + reach_i[jtype];
+      if (cut <= 0.0 || rsq >= cut * cut) continue;
+
+      const double r = sqrt(rsq);
+      const double dr = r - (radsum - sigma[itype][jtype]);    // r - rc
+      const double g = exp(-dr * dr * inv_sig2[itype][jtype]);
+      // force on i is del * fpair; fpair < 0 pulls i toward j (r > rc)
+      const double fpair = -factor_lj * coef_f[itype][jtype] * dr * g / r;
+
+      f[i][0] += delx * fpair;
+      f[i][1] += dely * fpair;
+      f[i][2] += delz * fpair;
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= delx * fpair;
+        f[j][1] -= dely * fpair;
+        f[j][2] -= delz * fpair;
+      }
+
+      if (eflag) evdwl = factor_lj * (-a[itype][jtype] * g - offset[itype][jtype]);
+      if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair, delx, dely, delz);
+    }
+  }
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGaussCohesion::allocate()
+{
+  allocated = 1;
+  const int np1 = atom->ntypes + 1;
+
+  memory->create(setflag, np1, np1, "pair:setflag");
+  for (int i = 1; i < np1; i++)
+    for (int j = i; j < np1; j++) setflag[i][j] = 0;
+
+  memory->create(cutsq, np1, np1, "pair:cutsq");
+  memory->create(a, np1, np1, "pair:a");
+  memory->create(sigma, np1, np1, "pair:sigma");
+  memory->create(cut_extra, np1, np1, "pair:cut_extra");
+  memory->create(reach, np1, np1, "pair:reach");
+  memory->create(coef_f, np1, np1, "pair:coef_f");
+  memory->create(inv_sig2, np1, np1, "pair:inv_sig2");
+  memory->create(offset, np1, np1, "pair:offset");
+  memory->create(maxrad, np1, "pair:maxrad");
+  for (int i = 0; i < np1; i++) maxrad[i] = 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   pair_style gauss/cohesion [cutoff_extra] [neigh plain|size]
+------------------------------------------------------------------------- */
+
+void PairGaussCohesion::settings(int narg, char **arg)
+{
+  int iarg = 0;
+  if (narg > 0 && strcmp(arg[0], "neigh") != 0) {
+    cut_extra_global = utils::numeric(FLERR, arg[0], false, lmp);
+    if (cut_extra_global <= 0.0)
+      error->all(FLERR, "Pair style gauss/cohesion: cutoff_extra must be > 0 (in units of sigma)");
+    iarg = 1;
+  }
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "neigh") == 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, "pair_style gauss/cohesion neigh", error);
+      if (strcmp(arg[iarg + 1], "plain") == 0)
+        list_mode = LIST_PLAIN;
+      else if (strcmp(arg[iarg + 1], "size") == 0)
+        list_mode = LIST_SIZE;
+      else
+        error->all(FLERR, "Pair style gauss/cohesion: neigh must be plain or size, not {}",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else {
+      error->all(FLERR,
+                 "Pair style gauss/cohesion: unknown argument {} "
+                 "(usage: pair_style gauss/cohesion [cutoff_extra] [neigh plain|size])",
+                 arg[iarg]);
+    }
+  }
+
+  // a new global cutoff resets the explicitly set ones, as lj/cut does
+  if (allocated) {
+    for (int i = 1; i <= atom->ntypes; i++)
+      for (int j = i; j <= atom->ntypes; j++)
+        if (setflag[i][j]) cut_extra[i][j] = cut_extra_global;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J A sigma [cutoff_extra]
+------------------------------------------------------------------------- */
+
+void PairGaussCohesion::coeff(int narg, char **arg)
+{
+  if (narg < 4 || narg > 5)
+    error->all(FLERR,
+               "Pair coeff gauss/cohesion needs: pair_coeff I J A sigma [cutoff_extra] "
+               "(got {} arguments)",
+               narg);
+  if (!allocated) allocate();
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+
+  const double a_one = utils::numeric(FLERR, arg[2], false, lmp);
+  const double sigma_one = utils::numeric(FLERR, arg[3], false, lmp);
+  double cut_one = cut_extra_global;
+  if (narg == 5) cut_one = utils::numeric(FLERR, arg[4], false, lmp);
+
+  if (a_one < 0.0) error->all(FLERR, "Pair coeff gauss/cohesion: A must be >= 0, got {}", a_one);
+  if (sigma_one <= 0.0)
+    error->all(FLERR, "Pair coeff gauss/cohesion: sigma must be > 0, got {}", sigma_one);
+  if (cut_one <= 0.0)
+    error->all(FLERR, "Pair coeff gauss/cohesion: cutoff_extra must be > 0, got {}", cut_one);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      a[i][j] = a_one;
+      sigma[i][j] = sigma_one;
+      cut_extra[i][j] = cut_one;
+      setflag[i][j] = 1;
+      count++;
+    }
+  }
+  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients (no type pair set)");
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGaussCohesion::init_style()
+{
+  if (!atom->radius_flag)
+    error->all(FLERR, "Pair style gauss/cohesion requires atom attribute radius (atom_style sphere)");
+
+  set_max_radii();
+
+  if (list_mode == LIST_SIZE)
+    neighbor->add_request(this, NeighConst::REQ_SIZE);
+  else
+    neighbor->add_request(this);
+}
+
+/* ----------------------------------------------------------------------
+   largest radius per type, over owned atoms on all ranks and atoms that
+   fix pour / fix deposit will insert later (as pair gran/hooke does)
+------------------------------------------------------------------------- */
+
+void PairGaussCohesion::set_max_radii()
+{
+  const int ntypes = atom->ntypes;
+  double *onerad = new double[ntypes + 1];
+  for (int i = 0; i <= ntypes; i++) onerad[i] = 0.0;
+
+  for (const char *style : {"^pour", "^deposit"}) {
+    for (auto *ifix : modify->get_fix_by_style(style)) {
+      for (int itype = 1; itype <= ntypes; itype++) {
+        int dim = itype;
+        auto *rad = (double *) ifix->extract("radius", dim);
+        if (rad) onerad[itype] = MAX(onerad[itype], *rad);
+      }
+    }
+  }
+
+  double *radius = atom->radius;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) onerad[type[i]] = MAX(onerad[type[i]], radius[i]);
+
+  MPI_Allreduce(onerad, maxrad, ntypes + 1, MPI_DOUBLE, MPI_MAX, world);
+  delete[] onerad;
+
+  maxrad_all = 0.0;
+  for (int i = 1; i <= ntypes; i++) maxrad_all = MAX(maxrad_all, maxrad[i]);
+}
+
+/* ----------------------------------------------------------------------
+   plain lists are cut at the radii seen at init: an atom that grew since
+   (fix adapt, a data file read mid-run) would silently lose neighbours
+------------------------------------------------------------------------- */
+
+void PairGaussCohesion::check_radii()
+{
+  double *radius = atom->radius;
+  int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    if (radius[i] > maxrad[type[i]] * (1.0 + 1.0e-12))
+      error->one(FLERR,
+                 "Pair gauss/cohesion: atom radius {} of type {} exceeds {} used to size the "
+                 "neighbour list; start a new run after changing radii",
+                 radius[i], type[i], maxrad[type[i]]);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairGaussCohesion::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0) {
+    a[i][j] = mix_energy(a[i][i], a[j][j], sigma[i][i], sigma[j][j]);
+    sigma[i][j] = mix_distance(sigma[i][i], sigma[j][j]);
+    cut_extra[i][j] = MAX(cut_extra[i][i], cut_extra[j][j]);
+  }
+
+  reach[i][j] = (cut_extra[i][j] - 1.0) * sigma[i][j];
+  coef_f[i][j] = 2.0 * a[i][j] / (sigma[i][j] * sigma[i][j]);
+  inv_sig2[i][j] = 1.0 / (sigma[i][j] * sigma[i][j]);
+  offset[i][j] = offset_flag ? -a[i][j] * exp(-cut_extra[i][j] * cut_extra[i][j]) : 0.0;
+
+  if (list_mode == LIST_SIZE && reach[i][j] >= neighbor->skin)
+    error->all(FLERR,
+               "Pair gauss/cohesion with neigh size: types {} {} reach {} beyond contact "
+               "((cutoff_extra - 1) * sigma) but the neighbor skin is only {}: "
+               "raise the skin above it or use neigh plain",
+               i, j, reach[i][j], neighbor->skin);
+
+  a[j][i] = a[i][j];
+  sigma[j][i] = sigma[i][j];
+  cut_extra[j][i] = cut_extra[i][j];
+  reach[j][i] = reach[i][j];
+  coef_f[j][i] = coef_f[i][j];
+  inv_sig2[j][i] = inv_sig2[i][j];
+  offset[j][i] = offset[i][j];
+
+  // types without atoms yet get the largest radius so the cutoff is never 0
+  const double radi = (maxrad[i] > 0.0) ? maxrad[i] : maxrad_all;
+  const double radj = (maxrad[j] > 0.0) ? maxrad[j] : maxrad_all;
+  return MAX(radi + radj + reach[i][j], cut_extra[i][j] * sigma[i][j]);
+}
+
+/* ----------------------------------------------------------------------
+   i, j are atom indices: their radii define rc (pair_write uses atoms 0
+   and 1, so create two atoms of the wanted radii before pair_write)
+------------------------------------------------------------------------- */
+
+double PairGaussCohesion::single(int i, int j, int itype, int jtype, double rsq,
+                                 double /*factor_coul*/, double factor_lj, double &fforce)
+{
+  const double radsum = atom->radius[i] + atom->radius[j];
+  const double cut = radsum + reach[itype][jtype];
+  if (cut <= 0.0 || rsq >= cut * cut) {
+    fforce = 0.0;
+    return 0.0;
+  }
+  const double r = sqrt(rsq);
+  const double dr = r - (radsum - sigma[itype][jtype]);
+  const double g = exp(-dr * dr * inv_sig2[itype][jtype]);
+  fforce = -factor_lj * coef_f[itype][jtype] * dr * g / r;
+  return factor_lj * (-a[itype][jtype] * g - offset[itype][jtype]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGaussCohesion::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++) {
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) {
+        fwrite(&a[i][j], sizeof(double), 1, fp);
+        fwrite(&sigma[i][j], sizeof(double), 1, fp);
+        fwrite(&cut_extra[i][j], sizeof(double), 1, fp);
+      }
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGaussCohesion::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+
+  const int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++) {
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (setflag[i][j]) {
+        if (me == 0) {
+          utils::sfread(FLERR, &a[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &sigma[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &cut_extra[i][j], sizeof(double), 1, fp, nullptr, error);
+        }
+        MPI_Bcast(&a[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&sigma[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&cut_extra[i][j], 1, MPI_DOUBLE, 0, world);
+      }
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGaussCohesion::write_restart_settings(FILE *fp)
+{
+  fwrite(&cut_extra_global, sizeof(double), 1, fp);
+  fwrite(&list_mode, sizeof(int), 1, fp);
+  fwrite(&offset_flag, sizeof(int), 1, fp);
+  fwrite(&mix_flag, sizeof(int), 1, fp);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGaussCohesion::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &cut_extra_global, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &list_mode, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &offset_flag, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &mix_flag, sizeof(int), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&cut_extra_global, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&list_mode, 1, MPI_INT, 0, world);
+  MPI_Bcast(&offset_flag, 1, MPI_INT, 0, world);
+  MPI_Bcast(&mix_flag, 1, MPI_INT, 0, world);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGaussCohesion::write_data(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    fprintf(fp, "%d %.15g %.15g %.15g\n", i, a[i][i], sigma[i][i], cut_extra[i][i]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGaussCohesion::write_data_all(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      fprintf(fp, "%d %d %.15g %.15g %.15g\n", i, j, a[i][j], sigma[i][j], cut_extra[i][j]);
+}
