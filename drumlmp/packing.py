@@ -109,7 +109,11 @@ def build_configuration(scene: Scene) -> Configuration:
     height = sites[:, 1] * math.cos(tilt) + sites[:, 0] * math.sin(tilt)
     # lowest sites first; ties broken by a seeded shuffle so z layers fill evenly
     order = np.lexsort((rng.permutation(len(sites)), np.round(height, 9)))
-    grains = sites[order[:n]] + rng.uniform(-JITTER, JITTER, (n, 3))
+    chosen = sites[order[:n]]
+    # lower the whole lattice until its lowest grain touches the wall: no free fall at start
+    r_max = scene.drum.radius - float(diameters.max()) / 2.0 - JITTER - 0.01
+    chosen[:, 1] -= np.min(chosen[:, 1] + np.sqrt(np.maximum(r_max**2 - chosen[:, 0] ** 2, 0)))
+    grains = chosen + rng.uniform(-JITTER, JITTER, (n, 3))
     if scene.drum.axis == "periodic":
         grains[:, 2] %= scene.drum.width
     parts = [grains]
@@ -144,6 +148,6 @@ def write_data_file(config: Configuration, path: Path, title: str) -> None:
     body = "\n".join(
         f"{i + 1} {t} {dia:.8g} {density:.10g} {x:.8f} {y:.8f} {z:.8f}"
         for i, (t, dia, (x, y, z)) in enumerate(zip(config.types, config.diameters,
-                                                    config.positions))
+                                                    config.positions, strict=True))
     )
     path.write_text("\n".join(lines) + "\n" + body + "\n", encoding="ascii")

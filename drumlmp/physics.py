@@ -146,8 +146,8 @@ def scene_numbers(scene: Scene, atom_steps_per_core_second: float | None = None)
         steps_per_collision=tc / scene.numerics.dt,
         restitution=restitution(c.kn, c.gamma_n),
         froude=d.radius * d.omega**2,
-        # Coriolis acceleration of a grain falling freely over the drum radius, over g
-        coriolis_ratio=2.0 * d.omega * math.sqrt(2.0 * d.radius),
+        # Coriolis acceleration 2 Omega v of a grain at the speed scale v = sqrt(gR), over g
+        coriolis_ratio=2.0 * d.omega * math.sqrt(d.radius),
         cohesive_length=fmax,  # pull-off force over mg, in d
         pull_off_at_contact=pull_off_at_contact(scene.cohesion.A, scene.cohesion.sigma),
         max_cohesive_force=fmax,
@@ -168,7 +168,7 @@ def frame_warnings(scene: Scene, numbers: SceneNumbers) -> list[str]:
                    "gravity frame neglects a centrifugal force of that size; consider "
                    "drum.rotation = \"wall\"")
     if numbers.coriolis_ratio > CORIOLIS_WARNING:
-        out.append(f"2*Omega*sqrt(2gR)/g = {numbers.coriolis_ratio:.3g} > {CORIOLIS_WARNING:g}: "
+        out.append(f"2*Omega*sqrt(gR)/g = {numbers.coriolis_ratio:.3g} > {CORIOLIS_WARNING:g}: "
                    "Coriolis forces neglected by the rotating-gravity frame may matter; consider "
                    "drum.rotation = \"wall\"")
     return out

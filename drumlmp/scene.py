@@ -16,12 +16,13 @@ from __future__ import annotations
 import copy
 import math
 import re
-import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
+
+import tomllib
 
 from drumlmp.errors import SceneError
 
@@ -101,7 +102,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
     "fill": {
         "seed": F(12345, int, "random seed of the initial packing", "", lo=1, hi=2**31 - 1),
-        "tilt": F(0.0, float, "initial inclination of the bed surface (upper end left)", "deg",
+        "tilt": F(0.0, float, "inclination of the settled bed's surface when rotation starts (upper end left)", "deg",
                   lo=0.0, hi=40.0),
         "settle_time": F(5.0, float, "time to settle the poured bed before rotation", "tau",
                          lo=0.0, hi=1e5),

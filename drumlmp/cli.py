@@ -1,0 +1,192 @@
+"""Command line: ``drumlmp render|run|info|build-plugin|analyze|compare|demo``.
+
+Every user error (bad scene, bad file, missing compiler, LAMMPS error) ends in one line
+``drumlmp: <problem>`` on stderr and exit code 2, with nothing half-written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from drumlmp.errors import DrumlmpError
+
+EXIT_USER_ERROR = 2
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse, but usage errors exit with code 2 and one line (argparse's own code is 2)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USER_ERROR, f"drumlmp: {message} (see drumlmp {self.prog.split()[-1]} "
+                                   "--help)\n")
+
+
+def _overrides(pairs: list[str] | None) -> dict:
+    from drumlmp.scene import parse_override
+
+    return dict(parse_override(p) for p in pairs or [])
+
+
+def _load(args: argparse.Namespace):
+    from drumlmp.scene import load_scene
+
+    return load_scene(args.scene, _overrides(args.set))
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from drumlmp.render import render
+
+    out = render(_load(args), args.output, overwrite=args.force)
+    print(out)
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from drumlmp.render import DECK
+    from drumlmp.runner import run
+
+    target = Path(args.scene)
+    if target.is_dir() and (target / DECK).exists():
+        if args.set:
+            raise DrumlmpError(f"{target} is a run directory: --set applies to scenes only")
+        result = run(target, np=args.np, progress=not args.quiet)
+    else:
+        result = run(_load(args), args.output, np=args.np, progress=not args.quiet,
+                     overwrite=args.force)
+    rate = result.steps / result.wall_time if result.wall_time else float("nan")
+    print(f"{result.run_dir}: {result.steps} steps in {result.wall_time:.1f} s "
+          f"({rate:.0f} steps/s)")
+    return 0
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from drumlmp import physics
+
+    scene = _load(args)
+    nums = physics.scene_numbers(scene)
+    if args.json:
+        print(json.dumps({"scene": scene.to_dict(), **nums.as_dict()}, indent=2))
+        return 0
+    d = scene.drum
+    rows = [
+        ("scene", f"{scene.scene.name} ({scene.source})"),
+        ("drum", f"R = {d.radius:g} d, W = {d.width:g} d, {d.axis}, {d.wall} wall, "
+                 f"rotation by {d.rotation}"),
+        ("grains N", f"{nums.grains} (+ {nums.wall_particles} wall grains)"),
+        ("Omega", f"{d.omega:g} /tau,  Fr = R Omega^2/g = {nums.froude:.3g}"),
+        ("contact t_c", f"{nums.collision_time:.4g} tau = {nums.steps_per_collision:.1f} steps "
+                        f"of dt = {scene.numerics.dt:g}"),
+        ("restitution e_n", f"{nums.restitution:.4f}"),
+        ("largest dt", f"{nums.max_stable_dt:.3g} tau "
+                       f"(t_c/{scene.numerics.min_steps_per_collision:g})"),
+        ("cohesion", f"A = {scene.cohesion.A:g} mgd, sigma = {scene.cohesion.sigma:g} d, "
+                     f"pull-off at contact {nums.pull_off_at_contact:.3g} mg, "
+                     f"max {nums.max_cohesive_force:.3g} mg"),
+        ("steps", f"{nums.total_steps} (settle {scene.fill.settle_time:g} + equilibrate "
+                  f"{scene.stages.equilibrate:g} + production {scene.stages.production:g} tau)"),
+        ("cost", f"{nums.atom_steps:.3g} atom-steps = {nums.core_hours:.3g} core-hours at "
+                 f"{physics.DEFAULT_ATOM_STEPS_PER_CORE_SECOND:.2g} atom-steps/s/core"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    for key, value in rows:
+        print(f"{key:>{width}}  {value}")
+    for warning in physics.frame_warnings(scene, nums):
+        print(f"warning: {warning}")
+    return 0
+
+
+def cmd_build_plugin(args: argparse.Namespace) -> int:
+    from drumlmp.plugin import ensure_plugin, plugin_version
+
+    path = ensure_plugin(verbose=True)
+    print(f"{path}  ({plugin_version()})")
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    from drumlmp.demo import demo
+
+    return demo(Path(args.output), np=args.np)
+
+
+def _scene_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scene", help="preset name (mini, paper-periodic, paper-endwalls), a scene "
+                                 "TOML file, or a run directory")
+    p.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
+                   help="override a scene field (repeatable), e.g. --set cohesion.A=0.1")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = ArgumentParser(prog="drumlmp", description="Rotating drums of cohesive grains "
+                            "on LAMMPS (Brewster, Grest & Levine, PRE 79, 011305, 2009).")
+    from drumlmp import __version__
+
+    parser.add_argument("--version", action="version", version=f"drumlmp {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=ArgumentParser)
+
+    p = sub.add_parser("render", help="write a run directory (deck, data, scene) without running")
+    _scene_arguments(p)
+    p.add_argument("-o", "--output", help="run directory (default runs/<name>-<hash>)")
+    p.add_argument("--force", action="store_true", help="replace an existing run directory")
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("run", help="render and run a scene (or run an existing run directory)")
+    _scene_arguments(p)
+    p.add_argument("-o", "--output", help="run directory (default runs/<name>-<hash>)")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks (mpich wheel's mpirun)")
+    p.add_argument("--force", action="store_true", help="replace an existing run directory")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("info", help="grain count, Froude number, contact time, cost estimate")
+    _scene_arguments(p)
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("build-plugin", help="compile the Gaussian-cohesion LAMMPS plugin")
+    p.set_defaults(func=cmd_build_plugin)
+
+    p = sub.add_parser("demo", help="run the mini drum, analyse it and draw its picture")
+    p.add_argument("-o", "--output", default="runs/demo-mini", help="run directory")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks")
+    p.set_defaults(func=cmd_demo)
+
+    for register in _extensions():
+        register(sub)
+    return parser
+
+
+def _extensions() -> list[Callable]:
+    """Subcommands defined next to the code they drive (analysis, campaigns, ...)."""
+    found = []
+    for module, name in (("drumlmp.analysis", "add_cli"), ("drumlmp.campaign", "add_cli")):
+        try:
+            mod = __import__(module, fromlist=[name])
+        except ModuleNotFoundError as exc:
+            if exc.name != module:
+                raise
+            continue
+        if hasattr(mod, name):
+            found.append(getattr(mod, name))
+    return found
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except DrumlmpError as exc:
+        print(f"drumlmp: {exc}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        print("drumlmp: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

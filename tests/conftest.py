@@ -1,0 +1,30 @@
+"""Shared fixtures: small scenes that run in seconds, and a LAMMPS factory."""
+
+from __future__ import annotations
+
+import pytest
+
+from drumlmp.lammps_env import open_lammps
+
+
+@pytest.fixture
+def lmp():
+    """A fresh in-process LAMMPS instance, closed after the test."""
+    instance = open_lammps()
+    yield instance
+    instance.close()
+
+
+def small_drum(**overrides) -> dict:
+    """A tiny periodic drum (R = 8 d, W = 3 d): renders and runs in a few seconds."""
+    overrides_by_section: dict = {
+        "scene": {"name": "small"},
+        "drum": {"radius": 8.0, "width": 3.0, "omega": 0.02},
+        "fill": {"settle_time": 0.5, "tilt": 24.0},
+        "stages": {"equilibrate": 1.0, "production": 1.0},
+        "output": {"thermo_interval": 0.1, "dump_interval": 0.25},
+    }
+    for key, value in overrides.items():
+        section, field = key.split("__")
+        overrides_by_section.setdefault(section, {})[field] = value
+    return overrides_by_section
