@@ -150,6 +150,14 @@ def deck_context(scene: Scene) -> dict[str, Any]:
     return ctx
 
 
+def render_fragment(name: str, scene: Scene) -> str:
+    """One fragment (``contact``, ``wall_smooth``, ...) of the deck of ``scene``, as text.
+
+    Lets tests and notebooks build small systems with exactly the drum's physics lines.
+    """
+    return _environment().get_template(f"fragments/{name}.j2").render(**deck_context(scene))
+
+
 def render_deck(scene: Scene) -> str:
     """The LAMMPS input deck of ``scene`` as text."""
     return _environment().get_template("in.drum.j2").render(**deck_context(scene))

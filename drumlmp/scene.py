@@ -102,7 +102,8 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
     "fill": {
         "seed": F(12345, int, "random seed of the initial packing", "", lo=1, hi=2**31 - 1),
-        "tilt": F(0.0, float, "inclination of the settled bed's surface when rotation starts (upper end left)", "deg",
+        "tilt": F(0.0, float, "inclination of the settled bed's surface when rotation starts "
+                  "(upper end left; the bed settles under gravity tilted by this angle)", "deg",
                   lo=0.0, hi=40.0),
         "settle_time": F(5.0, float, "time to settle the poured bed before rotation", "tau",
                          lo=0.0, hi=1e5),

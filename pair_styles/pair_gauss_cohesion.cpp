@@ -10,18 +10,21 @@
    Largest pull, r = rc + sigma/sqrt(2):   |F| = sqrt(2/e) A / sigma
 
    Range: a pair interacts while r < rc + k sigma, k = cutoff_extra
-   (default 3).  At k = 3 the force is 6 e^-9 A/sigma = 8.7e-4 of its
+   (default 3).  At k = 3 the force is 6 e^-9 A/sigma = 8.6e-4 of its
    maximum and U = -1.2e-4 A, so the truncation is invisible next to the
    granular contact forces.  With sigma = 0.01 d that is r < 1.02 d.
 
    Neighbour lists (keyword "neigh"):
      plain (default): ordinary half list, cutoff from init_one() =
        largest radii of the two types + (k-1) sigma; exact for any skin.
-     size: granular-style size list (pairs with r < ri + rj + skin), which
-       is cheaper in polydisperse packings; it only sees pairs whose
-       reach beyond contact (k-1) sigma is below the skin, and pairs that
-       close in by more than skin - (k-1) sigma between rebuilds are
-       missed until the next rebuild.
+     size: the granular size list (pairs with r < ri + rj + skin).  Under
+       hybrid/overlay with gran/hooke/history it is a copy of the granular
+       list, not a second build: 32000-grain chute bench, 1 core, cohesion
+       costs x1.6 instead of x2.0.  Needs reach (k-1) sigma < skin (checked).
+       Not exact: LAMMPS rebuilds once an atom has moved skin/2, so a pair
+       may close in by up to skin, and one that closes by more than
+       skin - (k-1) sigma misses its pre-contact pull until the next
+       rebuild (contacts themselves are never missed).
 ------------------------------------------------------------------------- */
 
 #include "pair_gauss_cohesion.h"
@@ -39,6 +42,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 using namespace LAMMPS_NS;
 
@@ -264,8 +268,11 @@ void PairGaussCohesion::init_style()
 
   set_max_radii();
 
+  // REQ_HISTORY only marks touching pairs (masked off by NEIGHMASK in compute()),
+  // but it makes the request identical to gran/hooke/history's, so under hybrid/overlay
+  // LAMMPS copies that list instead of building a second one
   if (list_mode == LIST_SIZE)
-    neighbor->add_request(this, NeighConst::REQ_SIZE);
+    neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
   else
     neighbor->add_request(this);
 }
@@ -344,6 +351,17 @@ double PairGaussCohesion::init_one(int i, int j)
                "raise the skin above it or use neigh plain",
                i, j, reach[i][j], neighbor->skin);
 
+  // types without atoms yet get the largest radius so the cutoff is never 0
+  const double radi = (maxrad[i] > 0.0) ? maxrad[i] : maxrad_all;
+  const double radj = (maxrad[j] > 0.0) ? maxrad[j] : maxrad_all;
+  double cut = MAX(radi + radj + reach[i][j], cut_extra[i][j] * sigma[i][j]);
+  // size lists hold r < ri + rj + skin whatever the cutoff, which then only sizes
+  // ghosts and bins; returning the granular styles' value lets hybrid share one list
+  if (list_mode == LIST_SIZE) cut = MAX(radi + radj, cut_extra[i][j] * sigma[i][j]);
+
+  // A = 0 (e.g. frozen wall-wall pairs): make compute() reject the pair before sqrt/exp
+  if (a[i][j] == 0.0) reach[i][j] = -std::numeric_limits<double>::max();
+
   a[j][i] = a[i][j];
   sigma[j][i] = sigma[i][j];
   cut_extra[j][i] = cut_extra[i][j];
@@ -352,10 +370,7 @@ double PairGaussCohesion::init_one(int i, int j)
   inv_sig2[j][i] = inv_sig2[i][j];
   offset[j][i] = offset[i][j];
 
-  // types without atoms yet get the largest radius so the cutoff is never 0
-  const double radi = (maxrad[i] > 0.0) ? maxrad[i] : maxrad_all;
-  const double radj = (maxrad[j] > 0.0) ? maxrad[j] : maxrad_all;
-  return MAX(radi + radj + reach[i][j], cut_extra[i][j] * sigma[i][j]);
+  return cut;
 }
 
 /* ----------------------------------------------------------------------

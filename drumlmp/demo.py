@@ -1,0 +1,41 @@
+"""The mini-drum demo: run the ``mini`` preset, analyse it, show its picture and numbers."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from drumlmp import physics
+from drumlmp.runner import run
+from drumlmp.scene import load_scene
+
+
+def demo(out_dir: Path, np: int = 1) -> int:
+    """Run the mini drum into ``out_dir`` (replacing an earlier demo), analyse it, report."""
+    from drumlmp.analysis import analyze_run
+
+    scene = load_scene("mini")
+    nums = physics.scene_numbers(scene)
+    print(f"drumlmp demo: mini drum, R = {scene.drum.radius:g} d, W = {scene.drum.width:g} d, "
+          f"{nums.grains} grains, Omega = {scene.drum.omega:g}/tau, "
+          f"{nums.total_steps} steps (about {nums.core_hours * 3600:.0f} s on one core)")
+    result = run(scene, out_dir, np=np, overwrite=True)
+    print(f"simulated {result.steps} steps in {result.wall_time:.1f} s")
+    summary = analyze_run(result.run_dir)
+    analysis = result.run_dir / "analysis"
+    keys = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "shape",
+            "delta_over_R", "flowing_layer_thickness", "mass_flux_imbalance")
+    print("measured (lab frame, production stage):")
+    for key in keys:
+        if key in summary:
+            value, err = summary[key], summary.get(f"{key}_err")
+            text = f"{value:.4g}" if isinstance(value, float) else str(value)
+            if isinstance(err, float):
+                text += f" +- {err:.2g}"
+            print(f"  {key:>24} = {text}")
+    print(f"tables and figures: {analysis}")
+    for png in sorted(analysis.glob("*.png")):
+        print(f"  {png}")
+    (analysis / "demo.json").write_text(json.dumps({"wall_time": result.wall_time,
+                                                    "steps": result.steps}, indent=2) + "\n")
+    return 0

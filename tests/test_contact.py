@@ -1,0 +1,178 @@
+"""Contact physics of the rendered deck lines: restitution and Coulomb friction on each wall.
+
+Each test builds a tiny system from the same fragments the drum deck uses, so what is checked is
+what a drum run simulates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from drumlmp import physics
+from drumlmp.lammps_env import open_lammps
+from drumlmp.render import render_fragment
+from drumlmp.scene import load_scene
+
+DENSITY = physics.GRAIN_DENSITY  # unit mass for unit diameter
+
+
+def system(lmp, box: str, periodic: str) -> None:
+    lmp.commands_string(f"""
+        units lj
+        atom_style sphere
+        boundary {periodic}
+        newton off
+        comm_modify vel yes
+        region box block {box}
+        create_box 2 box
+        timestep 1e-4
+        neighbor 0.1 bin
+        neigh_modify delay 0 every 1 check yes
+    """)
+
+
+def add_grain(lmp, kind: int, x: float, y: float, z: float) -> None:
+    lmp.command(f"create_atoms {kind} single {x} {y} {z} units box")
+    lmp.command(f"set atom {lmp.get_natoms()} diameter 1.0 density {DENSITY}")
+
+
+def velocities(lmp) -> np.ndarray:
+    return np.array(lmp.numpy.extract_atom("v"), copy=True)
+
+
+def test_head_on_collision_restitution_is_0883():
+    scene = load_scene("mini")
+    expected = physics.restitution(scene.contact.kn, scene.contact.gamma_n)
+    assert expected == pytest.approx(0.883, abs=5e-4)
+    lmp = open_lammps()
+    system(lmp, "-3 3 -3 3 -3 3", "f f f")
+    lmp.commands_string(render_fragment("contact", scene))
+    add_grain(lmp, 1, -0.6, 0.0, 0.0)
+    add_grain(lmp, 1, 0.6, 0.0, 0.0)
+    lmp.commands_string("""
+        velocity all set 0 0 0
+        group left id 1
+        group right id 2
+        velocity left set 1.0 0 0
+        velocity right set -1.0 0 0
+        fix integrate all nve/sphere
+        run 2000
+    """)
+    v = velocities(lmp)
+    lmp.close()
+    e_n = (v[1, 0] - v[0, 0]) / 2.0  # relative speed after / before
+    assert e_n == pytest.approx(expected, rel=5e-3)
+    assert np.abs(v[:, 1:]).max() < 1e-12  # head-on: no sideways motion
+
+
+def test_cohesive_deck_keeps_restitution_of_separated_grains_unchanged():
+    """The hybrid/overlay deck with A = 0 in the well equals plain Hookean contact."""
+    pytest.importorskip("drumlmp.plugin")
+    from drumlmp.plugin import ensure_plugin
+
+    ensure_plugin()
+    scene = load_scene("mini", {"cohesion.A": 1e-12})  # the overlay, with a vanishing well
+    lmp = open_lammps()
+    system(lmp, "-3 3 -3 3 -3 3", "f f f")
+    lmp.commands_string(render_fragment("contact", scene))
+    add_grain(lmp, 1, -0.6, 0.0, 0.0)
+    add_grain(lmp, 1, 0.6, 0.0, 0.0)
+    lmp.commands_string("""
+        group left id 1
+        group right id 2
+        velocity left set 1.0 0 0
+        velocity right set -1.0 0 0
+        fix integrate all nve/sphere
+        run 2000
+    """)
+    v = velocities(lmp)
+    lmp.close()
+    assert (v[1, 0] - v[0, 0]) / 2.0 == pytest.approx(physics.restitution(2e5, 50.0), rel=5e-3)
+
+
+def sliding_deceleration(lmp, axis: int, v0: float) -> float:
+    """Rest the grain, launch it along ``axis`` with no spin, fit dv/dt while it slides."""
+    lmp.command("run 3000")  # come to rest on the wall (the overlap settles at mg/kn)
+    lmp.command(f"velocity grains set {'{0} 0 0' if axis == 0 else '0 0 {0}'} ".format(v0)
+                + "units box")
+    lmp.command("set group grains omega 0 0 0")
+    times, speeds = [], []
+    for _ in range(30):  # 0.3 tau: sliding lasts 2 v0 / (7 mu g) = 0.57 tau
+        lmp.command("run 100")
+        times.append(len(times) * 0.01)
+        speeds.append(velocities(lmp)[0, axis])
+    slope = np.polyfit(times[3:], speeds[3:], 1)[0]
+    return -slope
+
+
+@pytest.mark.parametrize("mu", [0.5, 0.3])
+def test_sliding_on_the_smooth_drum_wall_decelerates_at_mu_g(mu):
+    """A grain at the bottom of the smooth cylinder, sliding along the axis: a = mu g."""
+    scene = load_scene("mini", {"drum.wall": "smooth", "drum.radius": 10.0,
+                                "contact.wall_mu": mu})
+    lmp = open_lammps()
+    system(lmp, "-11 11 -11 11 0 5", "f f p")
+    add_grain(lmp, 1, 0.0, -9.5, 2.5)
+    lmp.command("group grains type 1")
+    lmp.commands_string(render_fragment("wall_smooth", scene))
+    lmp.commands_string("""
+        fix gravity grains gravity 1.0 vector 0 -1 0
+        fix integrate grains nve/sphere
+    """)
+    a = sliding_deceleration(lmp, axis=2, v0=1.0)
+    lmp.close()
+    assert a == pytest.approx(mu, rel=0.02)
+
+
+def test_sliding_on_an_end_wall_decelerates_at_mu_g():
+    """A grain pressed on the z = 0 end wall by gravity along -z, sliding along x."""
+    scene = load_scene("mini", {"drum.axis": "endwalls", "contact.wall_mu": 0.4})
+    lmp = open_lammps()
+    system(lmp, "-5 5 -5 5 -0.5 5.5", "f f f")
+    add_grain(lmp, 1, -3.0, 0.0, 0.5)
+    lmp.command("group grains type 1")
+    lmp.commands_string(render_fragment("end_walls", scene))
+    lmp.commands_string("""
+        fix gravity grains gravity 1.0 vector 0 0 -1
+        fix integrate grains nve/sphere
+    """)
+    a = sliding_deceleration(lmp, axis=0, v0=1.0)
+    lmp.close()
+    assert a == pytest.approx(0.4, rel=0.02)
+
+
+def test_sliding_on_a_frozen_wall_grain_decelerates_at_mu_load():
+    """A grain pressed on a frozen wall grain (the rough wall's contact) by a load of 1 mg
+    along the line of centres, sliding across it: a = mu * load / m over a short slide."""
+    scene = load_scene("mini")
+    lmp = open_lammps()
+    system(lmp, "-3 3 -3 3 -3 3", "f f f")
+    add_grain(lmp, 2, 0.0, 0.0, 0.0)  # wall grain
+    add_grain(lmp, 1, 0.0, 1.0 - 1.0 / scene.contact.kn, 0.0)
+    lmp.commands_string(render_fragment("contact", scene))
+    lmp.commands_string("""
+        group wall type 2
+        group grains type 1
+    """)
+    lmp.commands_string(render_fragment("wall_particles", scene))
+    lmp.commands_string("""
+        fix load grains addforce 0.0 -1.0 0.0
+        fix integrate grains nve/sphere
+        run 2000
+        velocity grains set 0.1 0 0 units box
+        set group grains omega 0 0 0
+    """)
+    times, speeds = [], []
+    # 0.04 tau of the 2 v0/(7 mu g) = 0.057 tau of sliding; moving over the frozen grain's top
+    # the grain needs a centripetal force m v^2/d, which lowers the normal force to 1 - v^2
+    for k in range(9):
+        lmp.command("run 50")
+        times.append(k * 0.005)
+        speeds.append(velocities(lmp)[1, 0])
+    lmp.close()
+    a = -np.polyfit(times[2:], speeds[2:], 1)[0]
+    assert a == pytest.approx(scene.contact.mu * (1.0 - 0.1**2), rel=0.03)
+    assert math.isfinite(a)
