@@ -154,3 +154,35 @@ def test_two_mpi_ranks_run_the_same_drum(tmp_path):
     frames = read_dump(result.run_dir / "dump.grains.lammpstrj")
     info = json.loads((result.run_dir / "drum.json").read_text())
     assert all(len(f) == info["n_grains"] for _, f in frames)
+
+
+def test_cohesive_drum_runs_with_the_plugin(tmp_path):
+    """A = 0.05 through hybrid/overlay in a real drum: runs, records the plugin version."""
+    scene = load_scene(small_drum(cohesion__A=0.05, stages__equilibrate=0.3,
+                                  stages__production=0.3))
+    result = run(scene, tmp_path / "coh", progress=False)
+    meta = json.loads((result.run_dir / "run.json").read_text())
+    assert meta["status"] == "done" and "gauss/cohesion" in meta["plugin_version"]
+    frames = read_dump(result.run_dir / "dump.grains.lammpstrj")
+    assert all(np.isfinite(f).all() for _, f in frames)
+    log = (result.run_dir / "log.lammps").read_text()
+    # the well shows in the potential energy: -A/e per touching contact (r = d)
+    pe = [float(ln.split()[5]) for ln in log.splitlines()
+          if ln.strip() and ln.split()[0].isdigit() and len(ln.split()) == 6]
+    assert min(pe) < -50 * 0.05 / np.e  # at least fifty cohesive contacts
+
+
+def test_rotating_wall_carries_the_bed_in_the_lab_frame(tmp_path):
+    """drum.rotation = "wall": the wall grains turn clockwise and the bed's bottom follows."""
+    scene = load_scene(small_drum(drum__rotation="wall", fill__settle_time=2.0,
+                                  stages__equilibrate=1.0, stages__production=0.5))
+    result = run(scene, tmp_path / "wall", progress=False)
+    info = json.loads((result.run_dir / "drum.json").read_text())
+    assert info["frame"] == "lab"
+    step, frame = read_dump(result.run_dir / "dump.grains.lammpstrj")[-1]
+    x, y, vx, vy = frame[:, 2], frame[:, 3], frame[:, 5], frame[:, 6]
+    r = np.hypot(x, y)
+    bottom = (r > scene.drum.radius - 1.5) & (y < -0.5 * scene.drum.radius)
+    # solid-body velocity of a clockwise drum at the bottom: (Omega y, -Omega x)
+    expected = scene.drum.omega * y[bottom]
+    assert np.median(vx[bottom] / expected) == pytest.approx(1.0, abs=0.3)
