@@ -12,14 +12,14 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-_API = {
-    "load_scene": "drumlmp.scene",
-    "Scene": "drumlmp.scene",
-    "SceneError": "drumlmp.errors",
-    "DrumlmpError": "drumlmp.errors",
-    "render": "drumlmp.render",
-    "run": "drumlmp.runner",
-    "analyze": "drumlmp.analysis",
+_API = {  # public name: (module, attribute)
+    "load_scene": ("drumlmp.scene", "load_scene"),
+    "Scene": ("drumlmp.scene", "Scene"),
+    "SceneError": ("drumlmp.errors", "SceneError"),
+    "DrumlmpError": ("drumlmp.errors", "DrumlmpError"),
+    "render": ("drumlmp.render", "render"),
+    "run": ("drumlmp.runner", "run"),
+    "analyze": ("drumlmp.analysis", "analyze_run"),
 }
 
 
@@ -27,7 +27,8 @@ def __getattr__(name: str):
     if name in _API:
         import importlib
 
-        return getattr(importlib.import_module(_API[name]), name)
+        module, attribute = _API[name]
+        return getattr(importlib.import_module(module), attribute)
     raise AttributeError(f"module 'drumlmp' has no attribute {name!r}")
 
 
