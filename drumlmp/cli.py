@@ -40,8 +40,18 @@ def _load(args: argparse.Namespace):
 def cmd_render(args: argparse.Namespace) -> int:
     from drumlmp.render import render
 
-    out = render(_load(args), args.output, overwrite=args.force)
+    scene = _load(args)
+    out = render(scene, args.output, overwrite=args.force)
     print(out)
+    if scene.cohesive:  # so that `lmp -in in.drum` finds gauss/cohesion right away
+        from drumlmp.errors import PluginError
+        from drumlmp.plugin import ensure_plugin
+
+        try:
+            ensure_plugin()
+        except PluginError as exc:
+            print(f"warning: the deck needs the cohesion plugin, which is not built: {exc}",
+                  file=sys.stderr)
     return 0
 
 
