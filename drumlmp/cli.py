@@ -41,6 +41,13 @@ def cmd_render(args: argparse.Namespace) -> int:
     from drumlmp.render import render
 
     scene = _load(args)
+    if args.engine == "liggghts":
+        from drumlmp.engines import liggghts
+
+        print(liggghts.render(scene, args.output, overwrite=args.force))
+        for note in liggghts.notes(scene):
+            print(f"warning: {note}", file=sys.stderr)
+        return 0
     out = render(scene, args.output, overwrite=args.force)
     print(out)
     if scene.cohesive:  # so that `lmp -in in.drum` finds gauss/cohesion right away
@@ -60,10 +67,19 @@ def cmd_run(args: argparse.Namespace) -> int:
     from drumlmp.runner import run
 
     target = Path(args.scene)
+    engine = args.engine
+    if target.is_dir() and (target / DECK).exists():
+        from drumlmp.engines import engine_of_run_dir
+
+        engine = engine_of_run_dir(target)  # a run directory is run by its own engine
+    if engine == "liggghts":
+        from drumlmp.engines import liggghts
+
+        run = liggghts.run  # noqa: F811 (same signature as drumlmp.runner.run)
     if target.is_dir() and (target / DECK).exists():
         if args.set:
             raise DrumlmpError(f"{target} is a run directory: --set applies to scenes only")
-        result = run(target, np=args.np, progress=not args.quiet)
+        result = run(target, np=args.np, progress=not args.quiet, resume=args.resume)
     else:
         result = run(_load(args), args.output, np=args.np, progress=not args.quiet,
                      overwrite=args.force)
@@ -130,6 +146,12 @@ def _scene_arguments(p: argparse.ArgumentParser) -> None:
                    help="override a scene field (repeatable), e.g. --set cohesion.A=0.1")
 
 
+def _engine_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--engine", choices=("lammps", "liggghts"), default="lammps",
+                   help="lammps (the lammps wheel, default) or liggghts (LIGGGHTS-PUBLIC 3.8, "
+                        "cohesionless scenes only; a run directory's own engine is used)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(prog="drumlmp", description="Rotating drums of cohesive grains "
                             "on LAMMPS (Brewster, Grest & Levine, PRE 79, 011305, 2009).")
@@ -142,6 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     _scene_arguments(p)
     p.add_argument("-o", "--output", help="run directory (default runs/<name>-<hash>)")
     p.add_argument("--force", action="store_true", help="replace an existing run directory")
+    _engine_argument(p)
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("run", help="render and run a scene (or run an existing run directory)")
@@ -150,6 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--np", type=int, default=1, help="MPI ranks (mpich wheel's mpirun)")
     p.add_argument("--force", action="store_true", help="replace an existing run directory")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--resume", action="store_true",
+                   help="continue a killed run directory from its last checkpoint")
+    _engine_argument(p)
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("info", help="grain count, Froude number, contact time, cost estimate")

@@ -29,6 +29,9 @@ from drumlmp.packing import build_configuration, write_data_file
 from drumlmp.scene import Scene
 
 COHESION_REACH = 3.0  # the Gaussian force is computed out to rc + 3 sigma (paper: 1.02 d)
+GUARD_EVERY = 100  # steps between the speed and escape checks
+OVERLAP_GUARD_EVERY = 1000  # the overlap check builds an occasional neighbour list
+MAX_OVERLAP = 0.1  # d: beyond this grains pass through each other
 DECK = "in.drum"
 RUN_FILES = ("scene.toml", DECK, "data.drum", "drum.json")
 
@@ -135,6 +138,11 @@ def deck_context(scene: Scene) -> dict[str, Any]:
         "average_steps": _interval_steps(scene, "output.average_interval",
                                          out.average_interval),
         "drum_frame": d.rotation == "gravity",
+        # blow-up guards (fix halt): see templates/fragments/guards.j2 for why these bounds
+        "guard_every": GUARD_EVERY,
+        "overlap_every": OVERLAP_GUARD_EVERY,
+        "guard_speed": max(50.0, 5.0 * (2.0 * math.sqrt(d.radius) + d.omega * d.radius)),
+        "guard_overlap": MAX_OVERLAP,
     }
     if ctx["average_steps"]:
         every = _interval_steps(scene, "output.average_every", out.average_every)

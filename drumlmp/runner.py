@@ -157,15 +157,21 @@ def _plugin_version_or_none(scene: Scene) -> str | None:
     return plugin_version()
 
 
-def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = None) -> RunResult:
-    """Run ``run_dir/in.drum`` in this process (one MPI rank, or one of many under mpirun)."""
+def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = None,
+                 deck: str = DECK) -> RunResult:
+    """Run ``run_dir/in.drum`` in this process (one MPI rank, or one of many under mpirun).
+
+    ``deck="in.resume"`` continues a killed run (see drumlmp.resume); it logs by itself
+    (``log log.lammps append``).
+    """
     run_dir = Path(run_dir).absolute()
     scene = load_scene(run_dir / "scene.toml")
     if scene.cohesive:
         from drumlmp.plugin import ensure_plugin
 
         ensure_plugin()
-    commands = parse_deck((run_dir / DECK).read_text(encoding="ascii"))
+    commands = parse_deck((run_dir / deck).read_text(encoding="ascii"))
+    resuming = deck != DECK
     total_steps = sum(c.run_steps for c in commands)
     lammps = import_lammps()
     started = time.time()
@@ -175,12 +181,20 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
         "plugin_version": _plugin_version_or_none(scene),
         "command_line": sys.argv,
         "host": socket.gethostname(),
+        "pid": os.getpid(),
+        "slurm_job_id": (f"{os.environ['SLURM_ARRAY_JOB_ID']}_{os.environ['SLURM_ARRAY_TASK_ID']}"
+                         if "SLURM_ARRAY_TASK_ID" in os.environ
+                         else os.environ.get("SLURM_JOB_ID")),
         "start_time": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "status": "running",
         "total_steps": total_steps,
     }
+    if resuming:
+        with contextlib.suppress(OSError, ValueError):
+            meta["resumed"] = json.loads((run_dir / "resume.json").read_text())
     with working_directory(run_dir):
-        lmp = lammps.lammps(cmdargs=["-nocite", "-log", "log.lammps", "-screen", "none"])
+        log = "none" if resuming else "log.lammps"
+        lmp = lammps.lammps(cmdargs=["-nocite", "-log", log, "-screen", "none"])
         try:
             rank = int(lmp.extract_setting("world_rank"))
             nprocs = int(lmp.extract_setting("world_size"))
@@ -197,7 +211,7 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
                     except Exception as exc:  # the lammps module raises plain Exception
                         message = " ".join(str(exc).split())
                         raise LammpsRunError(
-                            f"LAMMPS error in stage '{cmd.stage}' at {DECK} line {cmd.line} "
+                            f"LAMMPS error in stage '{cmd.stage}' at {deck} line {cmd.line} "
                             f"({cmd.text.split()[0]}): {message}") from None
                     if cmd.run_steps:
                         bar.end_run(cmd.run_steps)
@@ -209,6 +223,10 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
         finally:
             lmp.close()
     meta.update(status="done", **_times(started))
+    if rank == 0 and resuming:
+        from drumlmp.resume import finish
+
+        finish(run_dir)
     if rank == 0:
         _write_json_atomic(run_dir / METADATA, meta)
     return RunResult(run_dir, meta["wall_time"], total_steps, meta)
@@ -225,10 +243,10 @@ def lammps_wheel() -> str:
     return lammps_wheel_version()
 
 
-def run_mpi(run_dir: Path, np: int, *, progress: bool = True) -> RunResult:
+def run_mpi(run_dir: Path, np: int, *, progress: bool = True, deck: str = DECK) -> RunResult:
     """Run under the mpich wheel's mpirun with ``np`` ranks."""
     cmd = [str(mpirun_path()), "-np", str(np), sys.executable, "-m", "drumlmp.runner",
-           str(run_dir)]
+           str(run_dir), "--deck", deck]
     if not progress:
         cmd.append("--no-progress")
     proc = subprocess.run(cmd, env=child_env(), stderr=subprocess.PIPE, text=True)
@@ -242,7 +260,7 @@ def run_mpi(run_dir: Path, np: int, *, progress: bool = True) -> RunResult:
 
 
 def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int = 1,
-        progress: bool = True, overwrite: bool = False) -> RunResult:
+        progress: bool = True, overwrite: bool = False, resume: bool = False) -> RunResult:
     """Render ``scene`` into a run directory (unless it is one already) and run it.
 
     ``scene`` may be a :class:`Scene`, a preset name or TOML path, or an existing run
@@ -264,16 +282,26 @@ def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int
 
             ensure_plugin()
         run_dir = render(resolved, out_dir, overwrite=overwrite)
+    deck = DECK
+    if resume:
+        from drumlmp.resume import prepare
+
+        deck = prepare(run_dir)
+        if not deck:  # finished already
+            meta = json.loads((Path(run_dir) / METADATA).read_text())
+            return RunResult(Path(run_dir), meta.get("wall_time", 0.0),
+                             meta.get("total_steps", 0), meta)
     if np == 1:
-        return execute_deck(run_dir, progress=progress)
-    return run_mpi(run_dir, np, progress=progress)
+        return execute_deck(run_dir, progress=progress, deck=deck)
+    return run_mpi(run_dir, np, progress=progress, deck=deck)
 
 
 def _worker(argv: list[str]) -> int:
     """Entry point of each MPI rank: ``python -m drumlmp.runner RUNDIR [--no-progress]``."""
     run_dir = Path(argv[0])
+    deck = argv[argv.index("--deck") + 1] if "--deck" in argv else DECK
     try:
-        execute_deck(run_dir, progress="--no-progress" not in argv)
+        execute_deck(run_dir, progress="--no-progress" not in argv, deck=deck)
     except DrumlmpError as exc:
         print(f"drumlmp: {exc}", file=sys.stderr)
         return 2

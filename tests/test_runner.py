@@ -180,7 +180,7 @@ def test_rotating_wall_carries_the_bed_in_the_lab_frame(tmp_path):
     info = json.loads((result.run_dir / "drum.json").read_text())
     assert info["frame"] == "lab"
     step, frame = read_dump(result.run_dir / "dump.grains.lammpstrj")[-1]
-    x, y, vx, vy = frame[:, 2], frame[:, 3], frame[:, 5], frame[:, 6]
+    x, y, vx = frame[:, 2], frame[:, 3], frame[:, 5]
     r = np.hypot(x, y)
     bottom = (r > scene.drum.radius - 1.5) & (y < -0.5 * scene.drum.radius)
     # solid-body velocity of a clockwise drum at the bottom: (Omega y, -Omega x)

@@ -1,0 +1,518 @@
+"""Campaigns: one TOML file describing a sweep of scenes, run locally or on Slurm.
+
+A campaign file::
+
+    name = "omega-scan"            # optional (default: the file name without .toml)
+    base = "mini"                  # preset name, or a scene TOML path relative to this file
+    [set]                          # fixed overrides of the base scene
+    "drum.radius" = 8.0
+    [sweep]                        # axes; every combination is one state point
+    "drum.omega" = [0.01, 0.02]
+    "cohesion.A" = {start = 0.0, stop = 0.1, num = 3}     # linspace
+    [slurm]                        # optional resources of `drumlmp submit`
+    ntasks = 2
+    time = "00:10:00"
+
+State points live in ``<campaign dir>/runs/<name>/<label>-<scene hash>/`` (``--root`` moves
+``<campaign dir>/runs``); ``campaign.json`` next to them lists the runs and their swept values.
+Everything is validated before anything is written.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import re
+import socket
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import tomllib
+
+from drumlmp.errors import DrumlmpError, SceneError
+from drumlmp.scene import NAME_PATTERN, PRESETS, SCHEMA, Scene, load_scene
+
+INDEX = "campaign.json"
+TOP_KEYS = ("name", "base", "set", "sweep", "slurm")
+LABEL_CHARS = re.compile(r"[^A-Za-z0-9_.+-]")
+
+
+class CampaignError(DrumlmpError):
+    """A campaign file is unreadable, or one of its state points is not a valid scene."""
+
+
+@dataclass
+class StatePoint:
+    label: str
+    values: dict[str, Any]  # swept field -> value
+    scene: Scene
+    hash: str
+    run_dir: Path
+
+
+@dataclass
+class Campaign:
+    name: str
+    path: Path
+    base: str
+    fixed: dict[str, Any]
+    axes: list[tuple[str, list[Any]]]
+    slurm: dict[str, Any] = field(default_factory=dict)
+    root: Path = Path("runs")
+
+    @property
+    def dir(self) -> Path:
+        return self.root / self.name
+
+    @property
+    def fields(self) -> list[str]:
+        return [name for name, _ in self.axes]
+
+
+# --- loading ---------------------------------------------------------------------------------
+
+def _check_field_name(where: str, key: str) -> None:
+    if not isinstance(key, str) or key.count(".") != 1:
+        raise CampaignError(f"{where}: {key!r} is not a scene field (expected section.field, "
+                            "e.g. drum.omega)")
+    section, name = key.split(".")
+    if section not in SCHEMA or name not in SCHEMA[section]:
+        raise CampaignError(f"{where}: unknown scene field {key}")
+
+
+def _axis_values(where: str, key: str, spec: Any) -> list[Any]:
+    if isinstance(spec, list):
+        values = list(spec)
+    elif isinstance(spec, dict):
+        extra = set(spec) - {"start", "stop", "num"}
+        if extra or not {"start", "stop", "num"} <= set(spec):
+            raise CampaignError(f"{where} {key}: a grid is {{start = ..., stop = ..., num = ...}}"
+                                f" (got keys {', '.join(sorted(spec))})")
+        start, stop, num = spec["start"], spec["stop"], spec["num"]
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                   for v in (start, stop)) or not isinstance(num, int) or isinstance(num, bool):
+            raise CampaignError(f"{where} {key}: start and stop must be numbers, num a whole "
+                                "number")
+        if num < 0:
+            raise CampaignError(f"{where} {key}: num = {num} must not be negative")
+        if num == 1:
+            values = [float(start)]
+        else:
+            values = [float(start) + (float(stop) - float(start)) * i / (num - 1)
+                      for i in range(num)]
+            values = [float(f"{v:.12g}") for v in values]  # 0.30000000000000004 -> 0.3
+    else:
+        raise CampaignError(f"{where} {key}: expected a list of values or "
+                            "{start, stop, num}")
+    if not values:
+        raise CampaignError(f"{where} {key}: the axis is empty")
+    if len(set(map(repr, values))) != len(values):
+        raise CampaignError(f"{where} {key}: repeated values {values}")
+    return values
+
+
+def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
+    path = Path(path)
+    if path.is_dir() and (path / INDEX).exists():  # a campaign's run folder: use its file
+        index = json.loads((path / INDEX).read_text())
+        path = Path(index["campaign_file"])
+    if not path.is_file():
+        raise CampaignError(f"campaign {path}: no such file")
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise CampaignError(f"campaign {path}: not valid TOML ({exc})") from None
+    where = f"campaign {path}"
+    unknown = set(raw) - set(TOP_KEYS)
+    if unknown:
+        raise CampaignError(f"{where}: unknown key(s) {', '.join(sorted(unknown))} "
+                            f"(known: {', '.join(TOP_KEYS)})")
+    name = raw.get("name", path.stem)
+    if not isinstance(name, str) or not NAME_PATTERN.match(name):
+        raise CampaignError(f"{where}: name = {name!r} is not allowed (letters, digits, "
+                            "'_', '.', '+', '-', at most 64)")
+    base = raw.get("base")
+    if not isinstance(base, str) or not base:
+        raise CampaignError(f"{where}: base must be a preset name ({', '.join(PRESETS)}) or a "
+                            "scene file")
+    if base not in PRESETS or (path.parent / base).exists():
+        base_path = path.parent / base
+        if not base_path.is_file():
+            raise CampaignError(f"{where}: base = {base!r} is neither a preset "
+                                f"({', '.join(PRESETS)}) nor a file next to the campaign")
+        base = str(base_path.resolve())
+    fixed = raw.get("set", {})
+    sweep = raw.get("sweep", {})
+    slurm = raw.get("slurm", {})
+    for key, table in (("set", fixed), ("sweep", sweep), ("slurm", slurm)):
+        if not isinstance(table, dict):
+            raise CampaignError(f"{where}: [{key}] must be a table")
+    for key in fixed:
+        _check_field_name(f"{where} [set]", key)
+    axes = []
+    for key, spec in sweep.items():
+        _check_field_name(f"{where} [sweep]", key)
+        if key in fixed:
+            raise CampaignError(f"{where}: {key} is both in [set] and in [sweep]")
+        axes.append((key, _axis_values(f"{where} [sweep]", key, spec)))
+    if slurm:
+        from drumlmp.slurm import check_resources
+
+        check_resources(slurm, where)
+    root = Path(root) if root is not None else path.parent.absolute() / "runs"
+    return Campaign(name, path.absolute(), base, dict(fixed), axes, dict(slurm), root)
+
+
+# --- state points ----------------------------------------------------------------------------
+
+def _short_names(fields: list[str]) -> dict[str, str]:
+    last = [f.split(".")[1] for f in fields]
+    return {f: (s if last.count(s) == 1 else f.replace(".", "_")) for f, s in zip(fields, last)}
+
+
+def format_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def label_of(values: dict[str, Any], short: dict[str, str]) -> str:
+    if not values:
+        return "base"
+    text = "-".join(f"{short[k]}{format_value(v)}" for k, v in values.items())
+    return LABEL_CHARS.sub("_", text)[:120]
+
+
+def state_points(campaign: Campaign) -> list[StatePoint]:
+    """Every state point, resolved and validated (raises on the first bad one, naming it)."""
+    from drumlmp.render import deck_context, scene_hash
+
+    short = _short_names(campaign.fields)
+    combos = itertools.product(*(values for _, values in campaign.axes))
+    points, seen = [], {}
+    for combo in combos:
+        values = dict(zip(campaign.fields, combo, strict=True))
+        label = label_of(values, short)
+        try:
+            scene = load_scene(campaign.base, {**campaign.fixed, **values})
+            deck_context(scene)  # checks what only the renderer checks (whole steps, ...)
+        except SceneError as exc:
+            raise CampaignError(f"campaign {campaign.name}: state point {label}: {exc}"
+                                ) from None
+        h = scene_hash(scene)
+        if h in seen:
+            raise CampaignError(f"campaign {campaign.name}: state points {seen[h]} and {label} "
+                                "are the same scene")
+        seen[h] = label
+        points.append(StatePoint(label, values, scene, h, campaign.dir / f"{label}-{h}"))
+    return points
+
+
+def _write_json_atomic(path: Path, data: Any) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(data, indent=2, default=str) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def read_index(campaign: Campaign) -> dict:
+    path = campaign.dir / INDEX
+    if path.exists():
+        return json.loads(path.read_text())
+    return {}
+
+
+def write_index(campaign: Campaign, points: list[StatePoint], extra: dict | None = None
+                ) -> Path:
+    old = read_index(campaign)
+    index = {
+        "name": campaign.name,
+        "campaign_file": str(campaign.path),
+        "base": campaign.base,
+        "set": campaign.fixed,
+        "sweep": {k: v for k, v in campaign.axes},
+        "runs": [{"label": p.label, "hash": p.hash, "dir": p.run_dir.name, "values": p.values}
+                 for p in points],
+        "slurm_jobs": old.get("slurm_jobs", []),
+    }
+    index.update(extra or {})
+    campaign.dir.mkdir(parents=True, exist_ok=True)
+    path = campaign.dir / INDEX
+    _write_json_atomic(path, index)
+    return path
+
+
+def sweep(campaign: Campaign) -> tuple[list[StatePoint], list[StatePoint]]:
+    """Create the run directory of every state point that has none. Returns (all, created)."""
+    from drumlmp.render import render
+
+    points = state_points(campaign)  # everything validated before anything is written
+    if any(p.scene.cohesive for p in points):
+        from drumlmp.plugin import ensure_plugin
+
+        ensure_plugin()
+    created = []
+    for p in points:
+        if not (p.run_dir / "scene.toml").exists():
+            render(p.scene, p.run_dir, overwrite=True)
+            created.append(p)
+    write_index(campaign, points)
+    return points, created
+
+
+# --- status ----------------------------------------------------------------------------------
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def run_status(run_dir: Path, queue: dict[str, str] | None = None) -> dict[str, Any]:
+    """Status of one run from its files: pending, queued, running, done, failed, stale."""
+    run_dir = Path(run_dir)
+    info: dict[str, Any] = {"status": "pending", "analysed": (run_dir / "analysis" /
+                                                             "summary.json").exists()}
+    meta_path = run_dir / "run.json"
+    job_path = run_dir / "slurm.json"
+    job = json.loads(job_path.read_text()) if job_path.exists() else None
+    job_state = None
+    if job and queue is not None:
+        job_state = queue.get(job.get("job_id", ""))
+        info["job_id"] = job.get("job_id")
+        if job_state:
+            info["slurm_state"] = job_state
+    if not run_dir.exists():
+        info["status"] = "missing"
+        return info
+    if meta_path.exists():
+        try:
+            meta = json.loads(meta_path.read_text())
+        except json.JSONDecodeError:
+            meta = {"status": "running"}
+        status = meta.get("status", "running")
+        info.update(status=status, wall_time=meta.get("wall_time"))
+        if status == "failed":
+            info["error"] = meta.get("error")
+        if status == "running":
+            host, pid = meta.get("host"), meta.get("pid")
+            slurm_id = meta.get("slurm_job_id")
+            if slurm_id and queue is not None:
+                if str(slurm_id) not in queue:
+                    info["status"] = "stale"
+            elif host == socket.gethostname() and isinstance(pid, int) and not _pid_alive(pid):
+                info["status"] = "stale"
+            if info["status"] == "stale":
+                info["error"] = "its process is gone (killed?): drumlmp run RUNDIR --resume"
+    elif job_state is not None:
+        info["status"] = "queued" if job_state in ("PENDING", "CONFIGURING") else "running"
+    elif job is not None and queue is not None:
+        info["status"] = "lost"  # submitted, never started, no longer queued (cancelled?)
+        info["error"] = "its Slurm job is gone before it started: submit again"
+    return info
+
+
+def campaign_status(campaign: Campaign, use_slurm: bool = True) -> list[dict[str, Any]]:
+    points = state_points(campaign)
+    queue = None
+    if use_slurm and read_index(campaign).get("slurm_jobs"):
+        from drumlmp.slurm import squeue_states
+
+        queue = squeue_states()
+    rows = []
+    for p in points:
+        row = {"label": p.label, "dir": str(p.run_dir), **run_status(p.run_dir, queue)}
+        rows.append(row)
+    return rows
+
+
+# --- local runs ------------------------------------------------------------------------------
+
+def analyze(run_dir: Path) -> str:
+    """Analyse a finished run if the analysis package is there: 'done', 'absent' or an error."""
+    try:
+        try:
+            from drumlmp.analysis import analyze_run
+        except ImportError:
+            from drumlmp.analysis.pipeline import analyze_run
+    except ImportError:
+        return "absent"
+    try:
+        analyze_run(Path(run_dir))
+    except Exception as exc:  # analysis failing must not fail the run
+        return f"failed: {' '.join(str(exc).split())[:300]}"
+    return "done"
+
+
+def _run_one(run_dir: Path, np: int, resume: bool) -> tuple[Path, int, str]:
+    cmd = [sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q", "--np", str(np)]
+    if resume:
+        cmd.append("--resume")
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    message = (proc.stderr.strip().splitlines() or [""])[-1]
+    if proc.returncode == 0:
+        message = analyze(run_dir)
+    return run_dir, proc.returncode, message
+
+
+def run_pending(campaign: Campaign, jobs: int = 1, np: int = 1, *, retry: bool = False,
+                echo=print) -> list[tuple[Path, int, str]]:
+    """Run every pending run (and stale/failed ones with ``retry``), ``jobs`` at a time."""
+    if jobs < 1 or np < 1:
+        raise CampaignError("--jobs and --np must be at least 1")
+    rows = campaign_status(campaign, use_slurm=False)
+    todo = [(Path(r["dir"]), r["status"] != "pending") for r in rows
+            if r["status"] == "pending" or (retry and r["status"] in ("failed", "stale"))]
+    results = []
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(_run_one, d, np, resume) for d, resume in todo]
+        for fut in futures:
+            run_dir, rc, message = fut.result()
+            echo(f"{run_dir.name}: {'done' if rc == 0 else 'failed'}"
+                 + (f" (analysis {message})" if rc == 0 else f": {message}"))
+            results.append((run_dir, rc, message))
+    return results
+
+
+# --- collect ---------------------------------------------------------------------------------
+
+def collect(campaign: Campaign, out: Path | None = None):
+    """One CSV row per run: label, swept values, status, and the analysis summary scalars."""
+    import pandas as pd
+
+    rows = []
+    for p in state_points(campaign):
+        row: dict[str, Any] = {"label": p.label, **p.values,
+                               "status": run_status(p.run_dir)["status"], "dir": str(p.run_dir)}
+        summary = p.run_dir / "analysis" / "summary.json"
+        if summary.exists():
+            data = json.loads(summary.read_text())
+            for key, value in data.items():
+                if isinstance(value, (int, float, str, bool)) or value is None:
+                    row.setdefault(key, value)
+                elif isinstance(value, list) and len(value) <= 4 and all(
+                        isinstance(v, (int, float)) for v in value):
+                    for i, v in enumerate(value):
+                        row.setdefault(f"{key}_{i}", v)
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    out = Path(out) if out is not None else campaign.dir / "collect.csv"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.tmp")
+    table.to_csv(tmp, index=False)
+    os.replace(tmp, out)
+    return table, out
+
+
+# --- command line ----------------------------------------------------------------------------
+
+def _campaign(args) -> Campaign:
+    return load_campaign(args.campaign, getattr(args, "root", None))
+
+
+def cmd_sweep(args) -> int:
+    campaign = _campaign(args)
+    points, created = sweep(campaign)
+    print(f"{campaign.dir}: {len(points)} state points, {len(created)} new run directories")
+    if args.run:
+        results = run_pending(campaign, args.jobs, args.np, retry=args.retry)
+        failed = sum(1 for _, rc, _ in results if rc)
+        print(f"{len(results) - failed} runs done, {failed} failed")
+        return 1 if failed else 0
+    return 0
+
+
+def cmd_status(args) -> int:
+    campaign = _campaign(args)
+    rows = campaign_status(campaign)
+    if args.json:
+        print(json.dumps(rows, indent=2, default=str))
+        return 0
+    width = max([len(r["label"]) for r in rows] + [5])
+    counts: dict[str, int] = {}
+    for r in rows:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+        extra = []
+        if r.get("job_id"):
+            extra.append(f"job {r['job_id']}" + (f" {r['slurm_state']}"
+                                                 if r.get("slurm_state") else ""))
+        if r.get("analysed"):
+            extra.append("analysed")
+        if r.get("error"):
+            extra.append(str(r["error"])[:100])
+        print(f"{r['label']:<{width}}  {r['status']:<9}  {'  '.join(extra)}".rstrip())
+    print(", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
+    return 0
+
+
+def cmd_collect(args) -> int:
+    campaign = _campaign(args)
+    table, out = collect(campaign, args.output)
+    print(f"{out}: {len(table)} runs")
+    return 0
+
+
+def cmd_submit(args) -> int:
+    from drumlmp import slurm
+
+    campaign = _campaign(args)
+    points, _ = sweep(campaign)
+    result = slurm.submit(campaign, points, dry_run=args.dry_run, np=args.np)
+    print(result)
+    return 0
+
+
+def add_cli(subparsers) -> None:
+    def common(p):
+        p.add_argument("campaign", help="campaign TOML file (or its runs/<name> folder)")
+        p.add_argument("--root", help="folder holding runs/<name> (default: <campaign dir>/runs)")
+
+    p = subparsers.add_parser("sweep", help="create the run directories of a campaign "
+                                            "(--run: and run them locally)")
+    common(p)
+    p.add_argument("--run", action="store_true", help="run pending runs locally")
+    p.add_argument("--jobs", type=int, default=1, help="runs at a time (with --run)")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks per run (with --run)")
+    p.add_argument("--retry", action="store_true", help="also rerun failed runs and resume "
+                                                        "stale ones")
+    p.set_defaults(func=cmd_sweep)
+
+    p = subparsers.add_parser("status", help="pending/queued/running/done/failed per run")
+    common(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_status)
+
+    p = subparsers.add_parser("collect", help="every run's analysis summary in one CSV")
+    common(p)
+    p.add_argument("-o", "--output", help="CSV file (default runs/<name>/collect.csv)")
+    p.set_defaults(func=cmd_collect)
+
+    p = subparsers.add_parser("submit", help="submit a campaign to Slurm as one job array")
+    common(p)
+    p.add_argument("--dry-run", action="store_true", help="write the job script, do not submit")
+    p.add_argument("--np", type=int, default=None, help="MPI ranks (default [slurm] ntasks)")
+    p.set_defaults(func=cmd_submit)
+
+
+def _main(argv: list[str]) -> int:
+    """``python -m drumlmp.campaign analyze RUNDIR``: analyse if the analysis is installed."""
+    if len(argv) == 2 and argv[0] == "analyze":
+        result = analyze(Path(argv[1]))
+        print(f"{argv[1]}: analysis {result}")
+        return 0 if result in ("done", "absent") else 1
+    print("usage: python -m drumlmp.campaign analyze RUNDIR", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main(sys.argv[1:]))

@@ -1,0 +1,201 @@
+"""Resume a killed run from its newest valid checkpoint.
+
+``prepare(run_dir)`` (one process, before any MPI launch) finds the checkpoint
+(``checkpoint.a.restart`` / ``checkpoint.b.restart``, the one with the larger step that LAMMPS
+can read), truncates the outputs to what was written before that step (dump frames with
+step < S, average blocks with step <= S, thermo rows of the rotation stages with step < S),
+and renders ``in.resume``: ``read_restart``, the same settings, fixes and pair coefficients,
+dumps/averages appended, and runs of exactly the remaining steps of each stage.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import sys
+from pathlib import Path
+
+from drumlmp.errors import DrumlmpError
+
+CHECKPOINTS = ("checkpoint.a.restart", "checkpoint.b.restart")
+RESUME_DECK = "in.resume"
+RESUME_INFO = "resume.json"
+
+
+def checkpoint_step(path: Path) -> int | None:
+    """Timestep stored in a restart file, or None when LAMMPS cannot read it."""
+    from drumlmp.lammps_env import open_lammps
+
+    lmp = open_lammps()
+    try:
+        lmp.command(f"read_restart {path}")
+        return int(lmp.extract_global("ntimestep"))
+    except Exception:
+        return None
+    finally:
+        lmp.close()
+
+
+def newest_checkpoint(run_dir: Path) -> tuple[str, int] | None:
+    found = []
+    for name in CHECKPOINTS:
+        path = run_dir / name
+        if path.exists() and path.stat().st_size > 0:
+            step = checkpoint_step(path)
+            if step is not None:
+                found.append((step, name))
+    if not found:
+        return None
+    step, name = max(found)
+    return name, step
+
+
+def _truncate_dump(path: Path, step: int) -> int:
+    """Keep the frames with timestep < step; return how many were kept."""
+    if not path.exists():
+        return 0
+    data = path.read_bytes()
+    marker = b"ITEM: TIMESTEP\n"
+    frames, pos, cut = 0, data.find(marker), len(data)
+    while pos >= 0:
+        end = data.find(b"\n", pos + len(marker))
+        try:
+            frame_step = int(data[pos + len(marker):end])
+        except ValueError:
+            cut = pos
+            break
+        if frame_step >= step:
+            cut = pos
+            break
+        frames += 1
+        pos = data.find(marker, pos + 1)
+    with open(path, "r+b") as fh:
+        fh.truncate(cut)
+    return frames
+
+
+def _truncate_averages(path: Path, step: int) -> int:
+    """Keep the header and the fix ave/chunk blocks with timestep <= step."""
+    if not path.exists():
+        return 0
+    lines = path.read_text(encoding="ascii", errors="replace").splitlines(keepends=True)
+    out, i, blocks = [], 0, 0
+    while i < len(lines) and lines[i].startswith("#"):
+        out.append(lines[i])
+        i += 1
+    while i < len(lines):
+        if lines[i].startswith("#"):  # a header appended by an earlier resume
+            i += 1
+            continue
+        parts = lines[i].split()
+        if len(parts) != 3 or not parts[1].isdigit():
+            break
+        block_step, nchunk = int(parts[0]), int(parts[1])
+        if block_step > step or i + 1 + nchunk > len(lines):
+            break
+        block = lines[i:i + 1 + nchunk]
+        if not block[-1].endswith("\n"):
+            break
+        out.extend(block)
+        blocks += 1
+        i += 1 + nchunk
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("".join(out), encoding="ascii")
+    os.replace(tmp, path)
+    return blocks
+
+
+THERMO_ROW = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]+\s")
+
+
+def _truncate_log(path: Path, step: int) -> None:
+    """Cut log.lammps after the last thermo row of the rotation stages with step < step."""
+    if not path.exists():
+        return
+    lines = path.read_text(errors="replace").splitlines(keepends=True)
+    reset = max((i for i, ln in enumerate(lines) if ln.startswith("reset_timestep")),
+                default=None)
+    if reset is None:
+        return
+    cut = None
+    for i in range(len(lines) - 1, reset, -1):
+        m = THERMO_ROW.match(lines[i])
+        if m and int(m.group(1)) < step:
+            cut = i + 1
+            break
+    if cut is not None:
+        path.write_text("".join(lines[:cut]))
+
+
+def finish(run_dir: Path | str) -> None:
+    """After a resumed run: drop the header fix ave/chunk wrote again when appending."""
+    path = Path(run_dir) / "averages.chunks.txt"
+    if not path.exists():
+        return
+    lines = path.read_text(encoding="ascii", errors="replace").splitlines(keepends=True)
+    first_data = next((i for i, ln in enumerate(lines) if not ln.startswith("#")), len(lines))
+    kept = lines[:first_data] + [ln for ln in lines[first_data:] if not ln.startswith("#")]
+    if len(kept) != len(lines):
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text("".join(kept), encoding="ascii")
+        os.replace(tmp, path)
+
+
+def prepare(run_dir: Path | str) -> str:
+    """Make ``run_dir`` ready to continue. Returns the deck to execute ('' when done)."""
+    from drumlmp.render import DECK, _environment, deck_context
+    from drumlmp.scene import load_scene
+
+    run_dir = Path(run_dir).absolute()
+    if not (run_dir / DECK).exists():
+        raise DrumlmpError(f"{run_dir}: not a run directory (no {DECK})")
+    meta_path = run_dir / "run.json"
+    if meta_path.exists():
+        try:
+            if json.loads(meta_path.read_text()).get("status") == "done":
+                return ""
+        except json.JSONDecodeError:
+            pass
+    scene = load_scene(run_dir / "scene.toml")
+    if scene.cohesive:
+        from drumlmp.plugin import ensure_plugin
+
+        ensure_plugin()
+    found = newest_checkpoint(run_dir)
+    if found is None:  # killed before the first checkpoint: start again from the beginning
+        return DECK
+    name, step = found
+    ctx = deck_context(scene)
+    frames = _truncate_dump(run_dir / "dump.grains.lammpstrj", step)
+    blocks = _truncate_averages(run_dir / "averages.chunks.txt", step)
+    _truncate_log(run_dir / "log.lammps", step)
+    deck = _environment().get_template("in.drum.j2").render(
+        **ctx, resume=True, resume_step=step, restart_file=name)
+    (run_dir / RESUME_DECK).write_text(deck, encoding="ascii")
+    info = {"checkpoint": name, "step": step, "dump_frames_kept": frames,
+            "average_blocks_kept": blocks}
+    old = {}
+    if (run_dir / RESUME_INFO).exists():
+        old = json.loads((run_dir / RESUME_INFO).read_text())
+    info["resumes"] = int(old.get("resumes", 0)) + 1
+    (run_dir / RESUME_INFO).write_text(json.dumps(info, indent=2) + "\n")
+    return RESUME_DECK
+
+
+def _main(argv: list[str]) -> int:
+    """``python -m drumlmp.resume RUNDIR``: prepare, print the deck to run (or 'done')."""
+    if len(argv) != 1:
+        print("usage: python -m drumlmp.resume RUNDIR", file=sys.stderr)
+        return 2
+    try:
+        deck = prepare(argv[0])
+    except DrumlmpError as exc:
+        print(f"drumlmp: {exc}", file=sys.stderr)
+        return 2
+    print(deck or "done")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main(sys.argv[1:]))

@@ -1,0 +1,83 @@
+"""Checkpoint/resume: SIGKILL a real run after its first checkpoint, resume, compare the plan."""
+
+from __future__ import annotations
+
+import json
+import random
+import signal
+import subprocess
+import sys
+import time
+
+from drumlmp.render import render
+from drumlmp.resume import _truncate_averages, _truncate_dump
+from drumlmp.scene import load_scene
+
+SCENE = {"drum.radius": 8.0, "drum.width": 3.0, "fill.settle_time": 0.5,
+         "stages.equilibrate": 2.0, "stages.production": 6.0, "output.dump_interval": 0.25,
+         "output.average_interval": 0.5, "output.restart_interval": 0.2,
+         "output.thermo_interval": 0.1}
+
+
+def dump_steps(path):
+    parts = path.read_text().split("ITEM: TIMESTEP\n")[1:]
+    return [int(p.split("\n", 1)[0]) for p in parts]
+
+
+def average_steps(path):
+    return [int(ln.split()[0]) for ln in path.read_text().splitlines()
+            if not ln.startswith("#") and len(ln.split()) == 3]
+
+
+def test_truncation_helpers(tmp_path):
+    dump = tmp_path / "d"
+    dump.write_text("".join(f"ITEM: TIMESTEP\n{s}\nITEM: NUMBER OF ATOMS\n1\n1 2 3\n"
+                            for s in (0, 10, 20, 30)) + "ITEM: TIMESTEP\n40\nITEM: NU")
+    assert _truncate_dump(dump, 20) == 2 and dump_steps(dump) == [0, 10]
+    av = tmp_path / "a"
+    av.write_text("# h1\n# h2\n10 2 5\n1 a\n2 b\n20 2 5\n1 a\n2 b\n30 2 5\n1 a\n")
+    assert _truncate_averages(av, 25) == 2 and average_steps(av) == [10, 20]
+
+
+def test_kill_and_resume(tmp_path):
+    scene = load_scene("mini", SCENE)
+    run_dir = render(scene, tmp_path / "run")
+    proc = subprocess.Popen([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 60
+    while not (run_dir / "checkpoint.a.restart").exists() and time.time() < deadline:
+        time.sleep(0.02)
+    time.sleep(random.uniform(0.1, 1.5))
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "running", \
+        "the run finished before it was killed: make the scene longer"
+    from drumlmp.campaign import run_status
+
+    assert run_status(run_dir)["status"] == "stale"
+    done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
+                           "--resume"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    meta = json.loads((run_dir / "run.json").read_text())
+    assert meta["status"] == "done" and meta["resumed"]["step"] > 0
+    info = json.loads((run_dir / "drum.json").read_text())
+    start, end = info["production_start_step"], info["production_end_step"]
+    assert end == 80000
+    assert dump_steps(run_dir / "dump.grains.lammpstrj") == list(range(start, end + 1, 2500))
+    assert average_steps(run_dir / "averages.chunks.txt") == list(range(start + 5000, end + 1,
+                                                                        5000))
+    header = [ln for ln in (run_dir / "averages.chunks.txt").read_text().splitlines()
+              if ln.startswith("#")]
+    assert len(header) == 3
+    # thermo rows of the rotation stages: every 1000 steps once (the step where equilibrate
+    # ends is printed twice, as in an uninterrupted run)
+    log = (run_dir / "log.lammps").read_text().splitlines()
+    reset = max(i for i, ln in enumerate(log) if ln.startswith("reset_timestep"))
+    rows = [int(ln.split()[0]) for ln in log[reset:]
+            if len(ln.split()) == 6 and ln.split()[0].isdigit()]
+    expected = list(range(0, start + 1, 1000)) + list(range(start, end + 1, 1000))
+    assert rows == expected
+    again = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
+                            "--resume"], capture_output=True, text=True)
+    assert again.returncode == 0  # a finished run is left alone
+    assert dump_steps(run_dir / "dump.grains.lammpstrj")[-1] == end
