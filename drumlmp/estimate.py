@@ -1,0 +1,184 @@
+"""Cost before running: core-hours and disk of a scene or a campaign.
+
+The cost per atom-step is measured once per machine by a short calibration run (the mini drum's
+settled bed, rotating, with and without cohesion) and stored in
+``~/.cache/drumlmp/calibration.json`` (or ``$DRUMLMP_CACHE_DIR``); ``--recalibrate`` measures
+again. Core-hours assume the atom-step rate stays per core under MPI (ideal scaling), which is
+an upper bound on speed for small drums and close for paper-scale ones.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import socket
+import tempfile
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from drumlmp import physics
+from drumlmp.errors import DrumlmpError
+from drumlmp.scene import Scene, load_scene
+
+# Bytes on disk, measured on mini-drum outputs of this version: a text dump line of 9 columns
+# 70 per grain (more for wider drums), a binary restart 192 per atom, a chunk line 26 per cell.
+DUMP_BYTES_PER_GRAIN = 80
+RESTART_BYTES_PER_ATOM = 200
+AVERAGE_BYTES_PER_CELL = 30
+CALIBRATION_TAU = 0.5  # rotation measured after settling
+
+
+def cache_file() -> Path:
+    root = os.environ.get("DRUMLMP_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
+        "drumlmp")
+    return Path(root) / "calibration.json"
+
+
+def _key(cohesive: bool) -> str:
+    from drumlmp.plugin_path import lammps_wheel_version
+
+    return f"{socket.gethostname()}|lammps-{lammps_wheel_version()}|" + (
+        "cohesive" if cohesive else "dry")
+
+
+def _loop_rate(log: Path) -> float:
+    """Atom-steps per second of the last run in a LAMMPS log."""
+    loops = re.findall(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) "
+                       r"atoms", log.read_text(), re.M)
+    if not loops:
+        raise DrumlmpError(f"calibration: no completed run in {log}")
+    seconds, steps, atoms = loops[-1]
+    return int(steps) * int(atoms) / float(seconds)
+
+
+def calibrate(cohesive: bool, *, force: bool = False, progress: bool = False) -> dict[str, Any]:
+    """Atom-steps per core-second of a settled, rotating mini drum (cached per host and wheel)."""
+    path = cache_file()
+    stored = json.loads(path.read_text()) if path.exists() else {}
+    key = _key(cohesive)
+    if key in stored and not force:
+        return stored[key]
+    from drumlmp.runner import run
+
+    overrides = {"fill.settle_time": 3.0, "stages.equilibrate": 0.0,
+                 "stages.production": CALIBRATION_TAU, "output.dump_interval": 0.0,
+                 "output.average_interval": 0.0, "output.thermo_interval": CALIBRATION_TAU}
+    if cohesive:
+        overrides["cohesion.A"] = 0.1
+    with tempfile.TemporaryDirectory(prefix="drumlmp-calibration-") as tmp:
+        result = run(load_scene("mini", overrides), Path(tmp) / "run", progress=progress)
+        rate = _loop_rate(result.run_dir / "log.lammps")
+    entry = {"atom_steps_per_core_second": rate, "scene": "mini", "cohesion_A":
+             overrides.get("cohesion.A", 0.0), "measured_tau": CALIBRATION_TAU}
+    stored[key] = entry
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp_path = path.with_suffix(".json.tmp")
+    tmp_path.write_text(json.dumps(stored, indent=2) + "\n")
+    os.replace(tmp_path, path)
+    return entry
+
+
+def scene_cost(scene: Scene, rate: float, np: int = 1) -> dict[str, Any]:
+    """Core-hours, wall-hours on ``np`` ranks, and disk [bytes] of one scene at ``rate``."""
+    nums = physics.scene_numbers(scene, rate)
+    out = scene.output
+    frames = (math.floor(scene.stages.production / out.dump_interval) + 1
+              if out.dump_interval > 0 else 0)
+    blocks = (math.floor(scene.stages.production / out.average_interval)
+              if out.average_interval > 0 else 0)
+    cells = (math.ceil(2 * (scene.drum.radius + 1.0) / out.average_bin) ** 2
+             if blocks else 0)
+    disk = {
+        "dumps": frames * nums.grains * DUMP_BYTES_PER_GRAIN,
+        "averages": blocks * cells * AVERAGE_BYTES_PER_CELL,
+        "checkpoints": (3 if out.restart_interval > 0 else 0)
+        * (nums.grains + nums.wall_particles) * RESTART_BYTES_PER_ATOM,
+    }
+    return {
+        "grains": nums.grains,
+        "atoms": nums.grains + nums.wall_particles,
+        "steps": nums.total_steps,
+        "atom_steps": nums.atom_steps,
+        "atom_steps_per_core_second": rate,
+        "core_hours": nums.core_hours,
+        "wall_hours": nums.core_hours / np,
+        "disk_bytes": sum(disk.values()),
+        "disk": disk,
+    }
+
+
+def is_campaign_file(path: Path) -> bool:
+    if path.suffix != ".toml" or not path.is_file():
+        return False
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError):
+        return False
+    return "base" in data or "sweep" in data
+
+
+def estimate(target: str, overrides: dict | None = None, *, np: int = 1,
+             rate: float | None = None, recalibrate: bool = False) -> dict[str, Any]:
+    """Cost of a scene (preset, TOML, run directory) or of every state point of a campaign."""
+    path = Path(target)
+    if is_campaign_file(path):
+        from drumlmp.campaign import load_campaign, state_points
+
+        scenes = [(p.label, p.scene) for p in state_points(load_campaign(path))]
+    else:
+        scenes = [(None, load_scene(target, overrides))]
+    rates: dict[bool, float] = {}
+    rows = []
+    for label, scene in scenes:
+        if rate is None and scene.cohesive not in rates:
+            rates[scene.cohesive] = calibrate(scene.cohesive, force=recalibrate)[
+                "atom_steps_per_core_second"]
+        cost = scene_cost(scene, rate or rates[scene.cohesive], np)
+        rows.append({"label": label or scene.scene.name, **cost})
+    total = {key: sum(r[key] for r in rows) for key in ("core_hours", "wall_hours",
+                                                        "disk_bytes", "atom_steps")}
+    return {"runs": rows, "total": total, "np": np}
+
+
+def _human_bytes(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.3g} {unit}"
+        n /= 1000.0
+    return f"{n:.3g} TB"
+
+
+def cmd_estimate(args) -> int:
+    from drumlmp.scene import parse_override
+
+    overrides = dict(parse_override(p) for p in args.set or [])
+    result = estimate(args.target, overrides, np=args.np, rate=args.rate,
+                      recalibrate=args.recalibrate)
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    for row in result["runs"]:
+        print(f"{row['label']:>28}: {row['atoms']} atoms x {row['steps']} steps = "
+              f"{row['atom_steps']:.3g} atom-steps at {row['atom_steps_per_core_second']:.3g}/s "
+              f"-> {row['core_hours']:.3g} core-hours, {_human_bytes(row['disk_bytes'])}")
+    total = result["total"]
+    print(f"{'total':>28}: {total['core_hours']:.3g} core-hours ({total['wall_hours']:.3g} h on "
+          f"{result['np']} rank(s) each), {_human_bytes(total['disk_bytes'])} on disk")
+    return 0
+
+
+def add_cli(subparsers) -> None:
+    p = subparsers.add_parser("estimate", help="core-hours and disk of a scene or campaign, "
+                                               "from a calibration run on this machine")
+    p.add_argument("target", help="preset, scene TOML, run directory or campaign TOML")
+    p.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
+                   help="override a scene field (scenes only)")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks per run (for wall-hours)")
+    p.add_argument("--rate", type=float, help="atom-steps per core-second (skip calibration)")
+    p.add_argument("--recalibrate", action="store_true", help="measure the rate again")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_estimate)
