@@ -27,12 +27,11 @@ import re
 import socket
 import subprocess
 import sys
+import tomllib
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import tomllib
 
 from drumlmp.errors import DrumlmpError, SceneError
 from drumlmp.scene import NAME_PATTERN, PRESETS, SCHEMA, Scene, load_scene

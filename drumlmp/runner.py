@@ -18,7 +18,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from drumlmp import __version__
@@ -185,7 +185,7 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
         "slurm_job_id": (f"{os.environ['SLURM_ARRAY_JOB_ID']}_{os.environ['SLURM_ARRAY_TASK_ID']}"
                          if "SLURM_ARRAY_TASK_ID" in os.environ
                          else os.environ.get("SLURM_JOB_ID")),
-        "start_time": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "start_time": datetime.now(UTC).isoformat(timespec="seconds"),
         "status": "running",
         "total_steps": total_steps,
     }
@@ -233,7 +233,7 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
 
 
 def _times(started: float) -> dict:
-    return {"end_time": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+    return {"end_time": datetime.now(UTC).isoformat(timespec="seconds"),
             "wall_time": round(time.time() - started, 3)}
 
 

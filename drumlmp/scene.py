@@ -16,13 +16,12 @@ from __future__ import annotations
 import copy
 import math
 import re
+import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
-
-import tomllib
 
 from drumlmp.errors import SceneError
 
