@@ -1,0 +1,443 @@
+"""LIGGGHTS-PUBLIC 3.8 as a second engine: the same scene, the same physics, the same outputs.
+
+``render`` writes a run directory like :func:`drumlmp.render.render` does (scene.toml, in.drum,
+data.drum, drum.json) but the deck comes from ``templates/liggghts/`` and is LIGGGHTS syntax;
+``run`` starts ``liggghts -in in.drum`` (or ``/usr/bin/mpirun -np N liggghts ...``: Debian's
+LIGGGHTS is built with the system OpenMPI, not with the mpich wheel the lammps wheel uses) in
+the run directory, shows progress from its thermo output, and turns its ``ERROR:`` line into a
+:class:`~drumlmp.errors.LammpsRunError`.
+
+How the physics is kept the same (checked by tests/test_liggghts.py):
+
+- contact: LIGGGHTS's ``model hooke/stiffness tangential history`` with ``absolute_damping``
+  off computes F_n = kn delta - m_eff gamma_n v_n and F_t = -kt xi - m_eff gamma_t v_t with
+  |F_t| <= mu |F_n|: the same formula and constants as ``pair_style gran/hooke/history`` (a
+  head-on collision of two grains gives the same velocities to all printed digits on both
+  engines; e_n = 0.8863 at dt = 1e-4 against exp(-gamma_n t_c/2) = 0.8831).
+- rough wall: frozen grains of type 2 with ``fix freeze`` (LIGGGHTS's granular pair styles,
+  like LAMMPS's, then use the moving grain's mass as m_eff).
+- smooth and end walls: primitive walls (``fix wall/gran ... primitive type 3 zcylinder R 0 0``,
+  ``zplane``) of material type 3, whose friction is ``contact.wall_mu``.
+- rotation: rotating gravity g = (sin Omega t, -cos Omega t) with t = step*dt from the start of
+  rotation (the drum frame of drum.json), or a turning wall (``fix move rotate`` of the wall
+  grains; the wall grains' own spin is whatever LIGGGHTS's ``fix move`` gives them).
+
+What LIGGGHTS cannot do here, refused with one line: the Gaussian cohesion of the paper (no
+LIGGGHTS counterpart; LIGGGHTS's own ``cohesion sjkr`` is a different model, see
+:data:`COHESION_REFUSAL`), turning end walls (primitive planes cannot rotate) and a turning
+smooth wall (``primitive ... zcylinder ... shear x v`` moved a resting test grain along +x,
+i.e. counter-clockwise although the manual says clockwise, at twice v: not trusted). In-situ grid
+averages (``fix ave/chunk``) do not exist in LIGGGHTS 3.8: a LIGGGHTS run writes dumps only
+(drum.json then names no averages file and the analysis reads the dumps). The blow-up guards
+are thermo columns watched by drumlmp (LIGGGHTS has no ``fix halt``); the overlap guard of the
+LAMMPS deck is not available.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from collections import deque
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from drumlmp import __version__
+from drumlmp.errors import DrumlmpError, LammpsRunError
+from drumlmp.packing import build_configuration, write_data_file
+from drumlmp.render import (
+    DECK,
+    RUN_FILES,
+    _environment,
+    deck_context,
+    drum_info,
+    format_number,
+    scene_hash,
+)
+from drumlmp.scene import Scene, load_scene
+
+ENGINE = "liggghts"
+TEMPLATE = "liggghts/in.drum.j2"
+SYSTEM_MPIRUN = Path("/usr/bin/mpirun")
+LOG = "log.liggghts"
+SCREEN = "screen.liggghts"
+METADATA = "run.json"
+NTYPES = 3  # 1 grains, 2 frozen wall grains, 3 primitive-wall material
+NOT_FOUND = "liggghts not found: apt-get install liggghts"
+COHESION_REFUSAL = (
+    "the scene has cohesion (cohesion.A = {A:g}, wall_A = {wall_A:g}): the paper's Gaussian "
+    "cohesion has no LIGGGHTS counterpart, so --engine liggghts runs cohesionless scenes only "
+    "(LIGGGHTS's native 'cohesion sjkr' is a different model, not offered by drumlmp; use "
+    "--engine lammps for cohesive drums)")
+STAGE_LINE = re.compile(r"^drumlmp-stage\s+(\w+)\s+(\d+)\s*$")
+VERSION_LINE = re.compile(r"^LIGGGHTS \((.*)\)\s*$")
+
+
+class LiggghtsNotFound(DrumlmpError):
+    """The ``liggghts`` binary is not on PATH."""
+
+
+def liggghts_path() -> Path:
+    found = shutil.which("liggghts")
+    if found is None:
+        raise LiggghtsNotFound(NOT_FOUND)
+    return Path(found)
+
+
+def available() -> bool:
+    return shutil.which("liggghts") is not None
+
+
+def default_run_dir(scene: Scene, root: Path | str = "runs") -> Path:
+    """``runs/<name>-<hash>-liggghts``: never the directory of the LAMMPS run of that scene."""
+    return Path(root) / f"{scene.scene.name}-{scene_hash(scene)}-{ENGINE}"
+
+
+def check_scene(scene: Scene) -> None:
+    """Refuse what LIGGGHTS cannot simulate with the same physics (one line each)."""
+    if scene.cohesive:
+        raise DrumlmpError(COHESION_REFUSAL.format(A=scene.cohesion.A, wall_A=scene.wall_A))
+    d = scene.drum
+    if d.rotation == "wall" and d.omega > 0 and d.wall == "smooth":
+        raise DrumlmpError("drum.rotation = 'wall' with drum.wall = 'smooth' is not available "
+                           "on LIGGGHTS (its turning primitive cylinder, 'shear x', dragged a "
+                           "test grain the wrong way at the wrong speed): use drum.rotation = "
+                           "'gravity' or --engine lammps")
+    if d.rotation == "wall" and d.omega > 0 and d.axis == "endwalls":
+        raise DrumlmpError("drum.rotation = 'wall' with drum.axis = 'endwalls' is not available "
+                           "on LIGGGHTS (its primitive end planes cannot turn with the drum): "
+                           "use drum.rotation = 'gravity' or --engine lammps")
+
+
+def notes(scene: Scene) -> list[str]:
+    """What a LIGGGHTS run of ``scene`` leaves out (printed as warnings by the CLI)."""
+    out = []
+    if scene.output.average_interval > 0:
+        out.append("output.average_interval is ignored on LIGGGHTS (no fix ave/chunk): the run "
+                   "writes dumps only, and the analysis reads them")
+    return out
+
+
+def _matrix(value_of: callable) -> str:
+    return " ".join(format_number(value_of(i, j)) for i in range(1, NTYPES + 1)
+                    for j in range(1, NTYPES + 1))
+
+
+def liggghts_context(scene: Scene) -> dict[str, Any]:
+    """deck_context(scene) plus the LIGGGHTS-only values (per-type-pair matrices, guards)."""
+    check_scene(scene)
+    ctx = deck_context(scene)
+    d = scene.drum
+
+    def friction(i: int, j: int) -> float:
+        return scene.wall_mu if NTYPES in (i, j) else scene.contact.mu
+
+    ctx.update(
+        ntypes=NTYPES,
+        kn_matrix=_matrix(lambda i, j: ctx["kn"]),
+        kt_matrix=_matrix(lambda i, j: ctx["kt"]),
+        gamma_n_matrix=_matrix(lambda i, j: ctx["gamma_n"]),
+        gamma_t_matrix=_matrix(lambda i, j: ctx["gamma_t"]),
+        mu_matrix=_matrix(friction),
+        speed_bound=max(50.0, 5.0 * (2.0 * math.sqrt(d.radius) + d.omega * d.radius)),
+        escape_bound=(d.radius + d.wall_particle_diameter / 2.0 if ctx["wall_particles"]
+                      else d.radius),
+    )
+    return ctx
+
+
+def render_deck(scene: Scene) -> str:
+    """The LIGGGHTS input deck of ``scene`` as text."""
+    return _environment().get_template(TEMPLATE).render(**liggghts_context(scene))
+
+
+def write_liggghts_data(config, path: Path, title: str) -> None:
+    """The LAMMPS data file of drumlmp (``atom_style sphere``: id type diameter density x y z,
+    which LIGGGHTS 3.8 reads in the same column order) declaring a third atom type, the
+    material of the primitive walls."""
+    write_data_file(config, path, title)
+    text = path.read_text(encoding="ascii")
+    if "\n2 atom types\n" not in text:
+        raise DrumlmpError(f"{path}: unexpected data file layout (no '2 atom types' line)")
+    path.write_text(text.replace("\n2 atom types\n", f"\n{NTYPES} atom types\n", 1),
+                    encoding="ascii")
+
+
+def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool = False) -> Path:
+    """Write the LIGGGHTS run directory of ``scene`` (default runs/<name>-<hash>-liggghts)."""
+    out = Path(out_dir) if out_dir is not None else default_run_dir(scene)
+    if out.exists() and not out.is_dir():
+        raise DrumlmpError(f"run directory {out}: exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()) and not overwrite:
+        raise DrumlmpError(f"run directory {out}: exists and is not empty "
+                           "(choose another -o, or --force to replace it)")
+    ctx = liggghts_context(scene)
+    deck = _environment().get_template(TEMPLATE).render(**ctx)
+    config = build_configuration(scene)
+    parent = out.absolute().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise DrumlmpError(f"run directory {out}: cannot create its parent ({exc.strerror})"
+                           ) from None
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
+    try:
+        (tmp / "scene.toml").write_text(scene.to_toml(), encoding="utf-8")
+        (tmp / DECK).write_text(deck, encoding="ascii")
+        write_liggghts_data(config, tmp / "data.drum", f"drumlmp {scene.scene.name}")
+        info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
+        info.pop("averages_grid", None)
+        info.update(engine=ENGINE, averages_file=None)
+        (tmp / "drum.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+        if out.is_dir():
+            shutil.rmtree(out)
+        os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
+
+
+# ----------------------------------------------------------------------------------- run
+
+def _write_json_atomic(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def command(run_dir: Path, np: int = 1) -> list[str]:
+    """The command line that runs ``run_dir/in.drum`` (run it inside ``run_dir``)."""
+    exe = str(liggghts_path())
+    base = [exe, "-in", DECK, "-log", LOG]
+    if np == 1:
+        return base
+    if not SYSTEM_MPIRUN.exists():
+        raise DrumlmpError(f"--np {np} needs the system OpenMPI's mpirun ({SYSTEM_MPIRUN}), "
+                           "which LIGGGHTS is built with: apt-get install openmpi-bin")
+    return [str(SYSTEM_MPIRUN), "-np", str(np), *base]
+
+
+def child_env() -> dict[str, str]:
+    """Environment for LIGGGHTS: OpenMPI allowed to run as root; no mpich paths from the venv."""
+    env = dict(os.environ)
+    env.pop("LD_LIBRARY_PATH", None)
+    venv_bin = str(Path(sys.executable).parent)
+    env["PATH"] = os.pathsep.join(p for p in env.get("PATH", "").split(os.pathsep)
+                                  if p != venv_bin)
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    return env
+
+
+class _Watcher:
+    """Follows LIGGGHTS's screen output: stages, thermo steps, guards, errors."""
+
+    def __init__(self, total: int, dt: float, guards: dict[str, float], progress: bool,
+                 thermo_columns: list[str]):
+        self.total, self.dt, self.guards = total, dt, guards
+        self.thermo_columns = thermo_columns  # LIGGGHTS truncates the names in its header
+        self.stage = "setup"
+        self.done_before = 0
+        self.stage_steps = 0
+        self.run_start: int | None = None
+        self.columns: list[str] | None = None
+        self.error: str | None = None
+        self.guard_tripped: str | None = None
+        self.version: str | None = None
+        self.finished = False
+        self.tail: deque[str] = deque(maxlen=40)
+        self.bar = None
+        if progress and total > 0:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="step", unit_scale=True, dynamic_ncols=True,
+                            file=sys.stderr, smoothing=0.1,
+                            bar_format="{desc} {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} "
+                                       "steps [{elapsed}<{remaining}, {rate_fmt}]{postfix}")
+
+    def _show(self, done: int) -> None:
+        if self.bar is None:
+            return
+        self.bar.n = min(done, self.total)
+        self.bar.set_description_str(f"{self.stage:>11}", refresh=False)
+        self.bar.set_postfix_str(f"t = {done * self.dt:.2f} tau", refresh=False)
+        self.bar.refresh()
+
+    def feed(self, line: str) -> None:
+        text = line.strip()
+        if not text:
+            return
+        self.tail.append(text)
+        if self.version is None:
+            m = VERSION_LINE.match(text)
+            if m:
+                self.version = m.group(1)
+        if text.startswith("ERROR") and self.error is None:
+            self.error = text
+            return
+        m = STAGE_LINE.match(text)
+        if m:
+            if self.run_start is not None:
+                self.done_before += self.stage_steps
+            self.stage, self.stage_steps, self.run_start = m.group(1), int(m.group(2)), None
+            self.columns = None
+            self._show(self.done_before)
+            return
+        if text == "drumlmp-done":
+            self.finished = True
+            self.done_before += self.stage_steps
+            self.stage_steps, self.run_start = 0, None
+            self._show(self.done_before)
+            return
+        words = text.split()
+        if words[0] == "Step":
+            self.columns = self.thermo_columns if len(words) == len(self.thermo_columns) \
+                else words
+            return
+        if text.startswith("Loop time"):
+            self.columns = None
+            return
+        if self.columns is None or len(words) != len(self.columns):
+            return
+        try:
+            values = [float(w) for w in words]
+        except ValueError:
+            return
+        step = int(values[0])
+        if self.run_start is None:
+            self.run_start = step
+        self._show(self.done_before + max(0, step - self.run_start))
+        row = dict(zip(self.columns, values, strict=True))
+        for column, bound in self.guards.items():
+            value = row.get(column)
+            if value is not None and not value <= bound:  # catches nan too
+                self.guard_tripped = (
+                    f"blow-up guard in stage '{self.stage}' at step {step}: {column} = "
+                    f"{value:.6g} > {bound:.6g} (see {LOG})")
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _guard_bounds(run_dir: Path) -> dict[str, float]:
+    """Read the bounds back from the deck's comments (so a hand-edited deck is honoured)."""
+    text = (run_dir / DECK).read_text(encoding="ascii")
+    bounds = {}
+    for column in ("c_guard_vmax", "c_guard_rmax"):
+        m = re.search(rf"{column} > ([-+0-9.eE]+)", text)
+        if m:
+            bounds[column] = float(m.group(1))
+    return bounds
+
+
+def _thermo_columns(run_dir: Path) -> list[str]:
+    text = (run_dir / DECK).read_text(encoding="ascii")
+    m = re.search(r"^thermo_style\s+custom\s+(.*)$", text, re.MULTILINE)
+    return m.group(1).split() if m else []
+
+
+def _total_steps(run_dir: Path) -> int:
+    text = (run_dir / DECK).read_text(encoding="ascii")
+    return sum(int(m.group(1)) for m in re.finditer(r"^run\s+(\d+)", text, re.MULTILINE))
+
+
+def execute(run_dir: Path | str, *, np: int = 1, progress: bool = True):
+    """Run ``run_dir/in.drum`` with LIGGGHTS; returns a :class:`drumlmp.runner.RunResult`."""
+    from drumlmp.runner import RunResult
+
+    run_dir = Path(run_dir).absolute()
+    if np < 1:
+        raise DrumlmpError(f"--np {np}: the number of MPI ranks must be at least 1")
+    cmd = command(run_dir, np)
+    scene = load_scene(run_dir / "scene.toml")
+    total = _total_steps(run_dir)
+    started = time.time()
+    meta: dict = {
+        "drumlmp_version": __version__,
+        "engine": ENGINE,
+        "engine_command": cmd,
+        "command_line": sys.argv,
+        "host": socket.gethostname(),
+        "pid": os.getpid(),
+        "slurm_job_id": os.environ.get("SLURM_JOB_ID"),
+        "start_time": datetime.now(UTC).isoformat(timespec="seconds"),
+        "status": "running",
+        "mpi_ranks": np,
+        "total_steps": total,
+    }
+    _write_json_atomic(run_dir / METADATA, meta)
+    watcher = _Watcher(total, scene.numerics.dt, _guard_bounds(run_dir), progress,
+                       _thermo_columns(run_dir))
+    try:
+        with open(run_dir / SCREEN, "w", encoding="utf-8") as screen:
+            proc = subprocess.Popen(cmd, cwd=run_dir, env=child_env(), stdout=subprocess.PIPE,
+                                    stderr=subprocess.STDOUT, text=True, errors="replace",
+                                    bufsize=1)
+            try:
+                assert proc.stdout is not None
+                for line in proc.stdout:
+                    screen.write(line)
+                    watcher.feed(line)
+                    if watcher.guard_tripped:
+                        proc.terminate()
+                        break
+                rc = proc.wait()
+            except BaseException:
+                proc.kill()
+                proc.wait()
+                raise
+    finally:
+        watcher.close()
+    problem = None
+    if watcher.guard_tripped:
+        problem = f"LIGGGHTS stopped by drumlmp: {watcher.guard_tripped}"
+    elif watcher.error or rc != 0 or not watcher.finished:
+        detail = watcher.error or (watcher.tail[-1] if watcher.tail else f"exit code {rc}")
+        problem = f"LIGGGHTS error in stage '{watcher.stage}': {detail}"
+    meta.update(liggghts_version=watcher.version, end_time=datetime.now(UTC)
+                .isoformat(timespec="seconds"), wall_time=round(time.time() - started, 3))
+    if problem:
+        meta.update(status="failed", error=problem)
+        _write_json_atomic(run_dir / METADATA, meta)
+        raise LammpsRunError(problem)
+    meta.update(status="done")
+    _write_json_atomic(run_dir / METADATA, meta)
+    return RunResult(run_dir, meta["wall_time"], total, meta)
+
+
+def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int = 1,
+        progress: bool = True, overwrite: bool = False, resume: bool = False):
+    """Render ``scene`` for LIGGGHTS (unless it is a run directory already) and run it."""
+    if resume:
+        raise DrumlmpError("--resume is not available with --engine liggghts (its decks write "
+                           "no checkpoints): run the directory again from the start")
+    liggghts_path()  # fail before writing anything
+    if np < 1:
+        raise DrumlmpError(f"--np {np}: the number of MPI ranks must be at least 1")
+    if isinstance(scene, (str, Path)) and Path(scene).is_dir() and (Path(scene) / DECK).exists():
+        run_dir = Path(scene)
+        if out_dir is not None:
+            raise DrumlmpError(f"{scene} is a run directory already: drop -o")
+        missing = [f for f in RUN_FILES if not (run_dir / f).exists()]
+        if missing:
+            raise DrumlmpError(f"run directory {run_dir}: missing {', '.join(missing)}")
+        from drumlmp.engines import engine_of_run_dir
+
+        if engine_of_run_dir(run_dir) != ENGINE:
+            raise DrumlmpError(f"run directory {run_dir} holds a LAMMPS deck: run it with "
+                               "--engine lammps, or render the scene with --engine liggghts")
+    else:
+        resolved = scene if isinstance(scene, Scene) else load_scene(scene)
+        run_dir = render(resolved, out_dir, overwrite=overwrite)
+    return execute(run_dir, np=np, progress=progress)

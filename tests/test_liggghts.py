@@ -1,0 +1,270 @@
+"""LIGGGHTS as a second engine: its deck, its refusals, its contact physics, a tiny drum run.
+
+Tests that run LIGGGHTS skip (with the reason) where the ``liggghts`` binary is not installed
+(``apt-get install liggghts``; .ci/install_liggghts.sh does it on CI).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from drumlmp import physics
+from drumlmp.engines import engine_of_run_dir
+from drumlmp.engines import liggghts as lg
+from drumlmp.errors import DrumlmpError, LammpsRunError
+from drumlmp.render import _environment
+from drumlmp.scene import load_scene
+
+needs_liggghts = pytest.mark.skipif(not lg.available(),
+                                    reason="liggghts not installed (apt-get install liggghts)")
+
+TINY = {"drum.radius": 8.0, "drum.width": 3.0, "fill.settle_time": 1.0,
+        "stages.equilibrate": 0.5, "stages.production": 0.5}
+
+
+def tiny(**more):
+    return load_scene("mini", {**TINY, **more})
+
+
+def commands(deck: str) -> list[str]:
+    return [ln.split("#", 1)[0].strip() for ln in deck.splitlines()
+            if ln.split("#", 1)[0].strip()]
+
+
+# ------------------------------------------------------------------ the rendered deck
+
+def test_deck_has_the_same_contact_constants_and_no_cohesion():
+    scene = tiny()
+    deck = lg.render_deck(scene)
+    cmds = commands(deck)
+    assert "pair_style gran model hooke/stiffness tangential history" in " ".join(
+        cmds[[c.startswith("pair_style") for c in cmds].index(True)].split())
+    kn = [c for c in cmds if " kn peratomtypepair " in c][0].split()
+    assert kn[kn.index("peratomtypepair") + 1] == "3" and kn[-9:] == ["200000"] * 9
+    kt = [c for c in cmds if " kt peratomtypepair " in c][0].split()
+    assert float(kt[-1]) == pytest.approx(scene.kt)
+    gn = [c for c in cmds if " gamman peratomtypepair " in c][0].split()
+    assert gn[-9:] == ["50"] * 9
+    assert "absolute_damping" not in "\n".join(cmds)  # m_eff * gamma_n, as in gran/hooke/history
+    assert not re.search(r"cohesion|sjkr|gauss", "\n".join(cmds))
+    assert "fix             freeze_wall wall freeze" in deck
+    assert "exclude group wall wall" in deck
+    assert "primitive" not in "\n".join(cmds)  # rough wall: no primitive walls at all
+    # rotating gravity, phase Omega * step * dt from the start of rotation
+    assert f"variable        gx equal sin({scene.drum.omega:g}*step*0.0001)" in deck
+    assert "fix             gravity grains gravity 1.0 vector v_gx v_gy 0.0" in deck
+    assert "dump            grains grains custom 5000 dump.grains.lammpstrj id type x y z " \
+           "vx vy vz radius" in deck and "dump_modify     grains sort id" in deck
+
+
+def test_smooth_wall_and_end_walls_are_primitive_walls_of_wall_friction():
+    scene = tiny(**{"drum.wall": "smooth", "drum.axis": "endwalls", "contact.wall_mu": 0.3})
+    deck = lg.render_deck(scene)
+    assert ("fix             wall_drum grains wall/gran model hooke/stiffness tangential "
+            "history primitive type 3 zcylinder 8 0.0 0.0\n") in deck
+    assert "primitive type 3 zplane 0.0\n" in deck and "primitive type 3 zplane 3\n" in deck
+    assert "boundary        f f f" in deck and "freeze" not in deck
+    mu = [c for c in commands(deck) if "coefficientFriction" in c][0].split()[-9:]
+    # rows 1..3, columns 1..3: type 3 (primitive walls) pairs carry wall_mu
+    assert mu == ["0.5", "0.5", "0.3", "0.5", "0.5", "0.3", "0.3", "0.3", "0.3"]
+    plain = lg.render_deck(tiny(**{"drum.wall": "smooth"}))
+    assert "zplane" not in plain and "boundary        f f p" in plain
+
+
+def test_turning_wall_is_a_rotating_ring_of_wall_grains():
+    deck = lg.render_deck(tiny(**{"drum.rotation": "wall"}))
+    assert "fix             turn_wall wall move rotate 0.0 0.0 0.0 0.0 0.0 -1.0" in deck
+    assert "vector 0.0 -1.0 0.0" in deck and "v_gx" not in deck
+
+
+@pytest.mark.parametrize("overrides", [{"cohesion.A": 0.02}, {"cohesion.wall_A": 0.01}])
+def test_cohesion_is_refused_with_one_clear_line(tmp_path, overrides):
+    scene = tiny(**overrides)
+    with pytest.raises(DrumlmpError, match="Gaussian cohesion has no LIGGGHTS counterpart.*sjkr"):
+        lg.render(scene, tmp_path / "r")
+    assert not (tmp_path / "r").exists()
+    args = ["render", "mini", "--engine", "liggghts", "-o", str(tmp_path / "r")]
+    for key, value in overrides.items():
+        args += ["--set", f"{key}={value}"]
+    proc = subprocess.run([sys.executable, "-m", "drumlmp.cli", *args], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("drumlmp: ") and "sjkr" in lines[0]
+    assert not (tmp_path / "r").exists()
+
+
+def test_turning_end_walls_and_turning_smooth_walls_are_refused():
+    with pytest.raises(DrumlmpError, match="end planes cannot turn"):
+        lg.render_deck(tiny(**{"drum.axis": "endwalls", "drum.rotation": "wall"}))
+    with pytest.raises(DrumlmpError, match="turning primitive cylinder"):
+        lg.render_deck(tiny(**{"drum.wall": "smooth", "drum.rotation": "wall"}))
+
+
+def test_run_directory_matches_the_lammps_one(tmp_path):
+    from drumlmp.render import render
+
+    scene = tiny()
+    lig = lg.render(scene, tmp_path / "lig")
+    lmp = render(scene, tmp_path / "lmp")
+    a = json.loads((lig / "drum.json").read_text())
+    b = json.loads((lmp / "drum.json").read_text())
+    assert a.pop("engine") == "liggghts" and a["averages_file"] is None
+    for key in ("averages_file", "averages_grid"):
+        a.pop(key, None)
+        b.pop(key, None)
+    assert a == b  # same geometry, frame, steps, dump file and interval
+    data_l = (lig / "data.drum").read_text().splitlines()
+    data_m = (lmp / "data.drum").read_text().splitlines()
+    assert data_l[3] == "3 atom types" and data_m[3] == "2 atom types"
+    assert data_l[:3] + data_l[4:] == data_m[:3] + data_m[4:]  # same atoms, same columns
+    assert engine_of_run_dir(lig) == "liggghts" and engine_of_run_dir(lmp) == "lammps"
+    assert lg.default_run_dir(scene).name.endswith("-liggghts")
+
+
+def test_missing_liggghts_is_one_line(tmp_path, monkeypatch):
+    monkeypatch.setattr(lg.shutil, "which", lambda name: None)
+    with pytest.raises(lg.LiggghtsNotFound, match=r"^liggghts not found: apt-get install "
+                                                  r"liggghts$"):
+        lg.run(tiny(), tmp_path / "r")
+    assert not (tmp_path / "r").exists()
+
+
+# ------------------------------------------------------------------ LIGGGHTS itself
+
+def _collision_deck(scene, v: float, offset: float = 0.0, spin: float = 0.0) -> str:
+    """Two grains approaching along x at +-v (impact parameter ``offset``), the drum's
+    contact lines, no gravity; prints the velocities after the collision."""
+    ctx = lg.liggghts_context(scene)
+    contact = _environment().get_template("liggghts/contact.j2").render(**ctx)
+    return f"""units lj
+atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+read_data data.two
+{contact}
+neighbor 0.1 bin
+neigh_modify delay 0
+timestep {scene.numerics.dt}
+fix integ all nve/sphere
+set atom 1 vx {v} omegaz {spin}
+set atom 2 vx {-v}
+variable vx1 equal vx[1]
+variable vy1 equal vy[1]
+variable wz1 equal omegaz[1]
+run 3000
+print "RESULT ${{vx1}} ${{vy1}} ${{wz1}}"
+"""
+
+
+def _two_grains(path, offset: float = 0.0) -> None:
+    rho = physics.GRAIN_DENSITY
+    path.write_text(f"two grains\n\n2 atoms\n3 atom types\n\n-5 5 xlo xhi\n-5 5 ylo yhi\n"
+                    f"-5 5 zlo zhi\n\nAtoms\n\n1 1 1.0 {rho:.10g} -0.6 0.0 0.0\n"
+                    f"2 1 1.0 {rho:.10g} 0.6 {offset} 0.0\n")
+
+
+def _liggghts(tmp_path, deck: str) -> list[float]:
+    (tmp_path / "in.coll").write_text(deck)
+    proc = subprocess.run([str(lg.liggghts_path()), "-in", "in.coll", "-log", "none"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=60,
+                          env=lg.child_env())
+    assert proc.returncode == 0, proc.stdout[-2000:]
+    line = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")][-1]
+    return [float(w) for w in line.split()[1:]]
+
+
+@needs_liggghts
+def test_binary_collision_restitution_matches_the_paper(tmp_path):
+    scene = tiny()
+    _two_grains(tmp_path / "data.two")
+    vx1, _, _ = _liggghts(tmp_path, _collision_deck(scene, 1.0))
+    e_n = -vx1 / 1.0
+    expected = physics.restitution(scene.contact.kn, scene.contact.gamma_n)  # 0.8831
+    assert expected == pytest.approx(0.8831, abs=1e-4)
+    assert e_n == pytest.approx(expected, rel=5e-3)  # 0.8863 at dt = 1e-4 (50 steps/contact)
+
+
+@needs_liggghts
+def test_oblique_frictional_collision_matches_lammps(tmp_path, lmp):
+    """Friction and spin too: the same outgoing velocities as gran/hooke/history."""
+    scene = tiny()
+    offset, v, spin = 0.5, 1.0, 3.0
+    _two_grains(tmp_path / "data.two", offset)
+    lig = _liggghts(tmp_path, _collision_deck(scene, v, offset, spin))
+    from drumlmp.render import render_fragment
+
+    for line in ["units lj", "atom_style sphere", "atom_modify map array", "boundary f f f",
+                 "newton off", "comm_modify vel yes", f"read_data {tmp_path / 'data.two'}",
+                 *commands(render_fragment("contact", scene)), "neighbor 0.1 bin",
+                 "neigh_modify delay 0", f"timestep {scene.numerics.dt}",
+                 "fix integ all nve/sphere", f"set atom 1 vx {v} omega 0 0 {spin}",
+                 f"set atom 2 vx {-v}", "run 3000"]:
+        lmp.command(line)
+    x = lmp.numpy.extract_atom("v")
+    w = lmp.numpy.extract_atom("omega")
+    ref = [x[0, 0], x[0, 1], w[0, 2]]
+    assert abs(ref[1]) > 0.05 and abs(ref[2] - spin) > 0.05  # friction acted
+    # LIGGGHTS takes lever arms at the contact radius r - delta/2, LAMMPS at r: ~1e-4 apart
+    assert lig == pytest.approx(ref, rel=2e-3, abs=2e-3)
+
+
+@needs_liggghts
+def test_tiny_drum_keeps_every_grain_inside_and_writes_the_dump(tmp_path):
+    scene = tiny()
+    result = lg.run(scene, tmp_path / "r", progress=False)
+    run_dir = result.run_dir
+    meta = json.loads((run_dir / "run.json").read_text())
+    assert meta["status"] == "done" and meta["engine"] == "liggghts"
+    assert "LIGGGHTS-PUBLIC 3.8" in (meta["liggghts_version"] or "")
+    info = json.loads((run_dir / "drum.json").read_text())
+    frames = (run_dir / "dump.grains.lammpstrj").read_text().split("ITEM: TIMESTEP\n")[1:]
+    steps = [int(f.split("\n", 1)[0]) for f in frames]
+    assert steps == list(range(info["production_start_step"], info["production_end_step"] + 1,
+                               info["dump_interval_steps"]))
+    for frame in frames:
+        lines = frame.splitlines()
+        assert int(lines[2]) == info["n_grains"] and lines[7].split()[2:] == \
+            ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius"]
+        atoms = np.array([ln.split() for ln in lines[8:]], dtype=float)
+        assert (atoms[:, 0] == np.arange(1, info["n_grains"] + 1)).all()  # sorted, grains only
+        assert (atoms[:, 1] == 1).all()
+        r = np.hypot(atoms[:, 2], atoms[:, 3])
+        assert r.max() < scene.drum.radius  # grains nestle between wall grains, never beyond R
+        assert (atoms[:, 4] >= 0).all() and (atoms[:, 4] <= scene.drum.width).all()
+    # the bed sits in the lower half, rotated by gravity's phase Omega t at the last frame
+    t = steps[-1] * scene.numerics.dt
+    g = np.array([math.sin(scene.drum.omega * t), -math.cos(scene.drum.omega * t)])
+    assert (atoms[:, 2:4] @ g).mean() > 2.0
+
+
+@needs_liggghts
+def test_liggghts_error_becomes_one_line(tmp_path):
+    run_dir = lg.render(tiny(), tmp_path / "r")
+    deck = (run_dir / "in.drum").read_text().replace("fix             integrate grains "
+                                                     "nve/sphere",
+                                                     "fix             integrate grains nve/nosuch")
+    (run_dir / "in.drum").write_text(deck)
+    with pytest.raises(LammpsRunError, match=r"LIGGGHTS error in stage 'setup': ERROR.*"
+                                             r"[Ii]nvalid fix style"):
+        lg.run(run_dir, progress=False)
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "failed"
+
+
+@needs_liggghts
+def test_blow_up_guard_stops_the_run(tmp_path):
+    run_dir = lg.render(tiny(), tmp_path / "r")
+    deck = (run_dir / "in.drum").read_text()
+    deck = re.sub(r"c_guard_vmax > [0-9.]+", "c_guard_vmax > 0.01", deck)
+    (run_dir / "in.drum").write_text(deck)
+    with pytest.raises(LammpsRunError, match="blow-up guard in stage 'settle'.*c_guard_vmax"):
+        lg.run(run_dir, progress=False)
