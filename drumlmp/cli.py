@@ -199,7 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
 def _extensions() -> list[Callable]:
     """Subcommands defined next to the code they drive (analysis, campaigns, ...)."""
     found = []
-    for module, name in (("drumlmp.analysis", "add_cli"), ("drumlmp.campaign", "add_cli")):
+    for module, name in (("drumlmp.analysis", "add_cli"), ("drumlmp.campaign", "add_cli"),
+                         ("drumlmp.estimate", "add_cli")):
         try:
             mod = __import__(module, fromlist=[name])
         except ModuleNotFoundError as exc:
