@@ -1,0 +1,347 @@
+"""analyze_run and compare_runs: from a run directory to tables, summary.json and figures.
+
+Units: lengths d, times tau = sqrt(d/g), velocities sqrt(gd), angles degrees, fluxes
+d sqrt(gd) (solid volume per unit time per unit axial length). Conventions and definitions:
+:mod:`drumlmp.analysis.geometry`, :mod:`drumlmp.analysis.surface`,
+:mod:`drumlmp.analysis.flow`. Standard errors (``<key>_err``) are jackknife errors over
+blocks of consecutive frames (dumps: up to 10 blocks) or over the averaging intervals of the
+in-situ averages (often only 2-4, so the error is itself uncertain).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from drumlmp.analysis import flow
+from drumlmp.analysis.geometry import jackknife_field_error
+from drumlmp.analysis.observables import SCALARS, BlockMeasurement, measure_blocks
+from drumlmp.analysis.readers import (
+    DataSet,
+    RunInfo,
+    load_run_info,
+    read_averages,
+    read_dumps,
+    snapshot_from_dump,
+)
+from drumlmp.analysis.surface import SHAPE_THRESHOLD_DEG
+from drumlmp.errors import DrumlmpError
+
+SOURCES = ("auto", "dumps", "averages")
+DEFINITIONS = {
+    "surface": "h(x): where the z- and time-averaged packing falls to half its bulk value",
+    "angles": "atan(-dh/dx) of line fits: theta_top over the upper (left) third of the "
+              "surface's x-range, theta_bottom over the lower third, overall_angle over the "
+              "middle 80 %, theta_local over a third centred above the vortex core",
+    "shape": "concave (inverted S) if delta_theta > +shape_threshold, convex if < "
+             "-shape_threshold, else flat",
+    "vortex": "cell of smallest lab-frame |v| in the bed (phi >= phi_bulk/2, >= 1 d below "
+              "the surface, >= 2 d from the wall, below the middle 60 % of the surface), "
+              "refined by a local linear fit; delta = shortest distance to the surface",
+    "v_theta": "counter-clockwise tangential velocity along the line from the axis through "
+               "the core; solid body = -Omega r",
+    "mass_flux": "down = int_0^R_v phi v_theta dr, up = int_R_v^R phi v_theta dr; imbalance ="
+                 " (down + up) / ((down - up) / 2)",
+    "continuity": "residual = (down + up - measured rate of change of the solid volume "
+                  "counter-clockwise of the line) / ((down - up) / 2)",
+    "flowing_layer": "from the surface along the line to where |v_theta + Omega r| < 0.1 "
+                     "Omega R beyond the core",
+    "plug": "depth below the surface along the line where |dv_theta/dr| first reaches 0.25 "
+            "of its maximum in the flowing layer; Eq. 8 w = A (e-1) / (e sigma sin "
+            "theta_local)",
+}
+TABLES = ("surface_profile.csv", "velocity_field.csv", "vtheta_profile.csv")
+
+
+def load_dataset(info: RunInfo, source: str = "auto") -> DataSet:
+    """The coarse-grained fields of a run from ``source`` ("dumps", "averages" or "auto":
+    dumps when the run has a dump file, else the in-situ averages)."""
+    if source not in SOURCES:
+        raise DrumlmpError(f"--source {source!r}: choose one of {', '.join(SOURCES)}")
+    if source == "auto":
+        if info.dump_path is not None and info.dump_path.exists():
+            source = "dumps"
+        elif info.averages_path is not None and info.averages_path.exists():
+            source = "averages"
+        else:
+            status = info.run_status()
+            raise DrumlmpError(f"run directory {info.run_dir}: no production data (neither a "
+                               f"dump nor in-situ averages; run status: {status or 'unknown'})")
+    return read_dumps(info) if source == "dumps" else read_averages(info)
+
+
+@dataclass
+class RunAnalysis:
+    """Everything analyze_run computes: the data set, the measurements, tables and summary."""
+
+    info: RunInfo
+    data: DataSet
+    blocks: BlockMeasurement
+    summary: dict
+    tables: dict[str, pd.DataFrame]
+    snapshot: dict | None
+
+
+def _mass_rate(ds: DataSet, line_angle: float) -> float:
+    """d/dt of the solid volume counter-clockwise of the line [d sqrt(gd)] (see flow)."""
+    if not np.isfinite(line_angle):
+        return float("nan")
+    width = ds.fields.grid.depth
+    if ds.angle_first is not None and ds.angle_last is not None:
+        t0, t1 = ds.t_span
+        if t1 <= t0:
+            return float("nan")
+        m0 = flow.ccw_side_volume(ds.angle_first, line_angle, width)
+        m1 = flow.ccw_side_volume(ds.angle_last, line_angle, width)
+        return (m1 - m0) / (t1 - t0)
+    used = ds.fields.used_blocks()
+    if len(used) < 2:
+        return float("nan")
+    t0, t1 = ds.t_span
+    times = t0 + (np.arange(len(used)) + 0.5) * (t1 - t0) / len(used)
+    masses = [flow.ccw_side_volume_field(ds.fields.mean(only=int(b)), line_angle)
+              for b in used]
+    return float(np.polyfit(times, masses, 1)[0])
+
+
+def _counting_error(ds: DataSet, v: dict) -> float:
+    """Rough error of the continuity residual from grain counting: 2/sqrt(N), N the number
+    of grains carried across the line (down plus up) during the time span."""
+    span = ds.t_span[1] - ds.t_span[0]
+    grain = math.pi / 6.0 * ds.info.d3_mean
+    n = (v["mass_flux_down"] - v["mass_flux_up"]) * ds.info.width * span / grain
+    return 2.0 / math.sqrt(n) if np.isfinite(n) and n > 0 else float("nan")
+
+
+def analyze_dataset(ds: DataSet, shape_threshold: float = SHAPE_THRESHOLD_DEG) -> RunAnalysis:
+    """Measure every observable of a data set with jackknife errors; build the tables."""
+    info = ds.info
+    bm = measure_blocks(ds.fields, info.radius, info.omega, info.cohesion_A,
+                        info.cohesion_sigma, ds.profile, ds.profile_window, shape_threshold)
+    m = bm.full
+    v, e = m.values, bm.errors
+    line_angle = math.atan2(m.core.y, m.core.x) if m.core.found else float("nan")
+    rate = _mass_rate(ds, line_angle)
+    summary: dict = {}
+    for key in SCALARS:
+        summary[key] = v[key]
+        summary[key + "_err"] = e[key]
+    summary.update({
+        "shape": m.angles.shape,
+        "shape_threshold": shape_threshold,
+        "mass_flux_net": v["mass_flux_down"] + v["mass_flux_up"],
+        "mass_rate_ccw": rate,
+        "mass_continuity_residual": flow.continuity(v["mass_flux_down"], v["mass_flux_up"],
+                                                    rate),
+        "mass_continuity_residual_err": _counting_error(ds, v),
+        "frames_used": ds.frames_used,
+        "blocks_used": ds.blocks_used,
+        "time_span": [ds.t_span[0], ds.t_span[1]],
+        "source": ds.source,
+        "radius": info.radius, "width": info.width, "omega": info.omega,
+        "frame": info.frame, "cohesion_A": info.cohesion_A,
+        "cohesion_sigma": info.cohesion_sigma, "n_grains": info.n_grains,
+        "froude": info.radius * info.omega**2,
+        "grid": ds.fields.grid.as_dict(),
+        "run_status": info.run_status(),
+        "definitions": DEFINITIONS,
+        "units": {"length": "d", "time": "tau = sqrt(d/g)", "velocity": "sqrt(gd)",
+                  "angle": "deg", "mass_flux": "d sqrt(gd) (solid volume / time / axial "
+                  "length)", "shear_rate": "1/tau"},
+    })
+    tables = _tables(m, bm, info)
+    snapshot = ds.last_frame if ds.last_frame is not None else snapshot_from_dump(info)
+    return RunAnalysis(info, ds, bm, summary, tables, snapshot)
+
+
+def _tables(m, bm: BlockMeasurement, info: RunInfo) -> dict[str, pd.DataFrame]:
+    parts = bm.parts
+    h_err = jackknife_field_error([p.h for p in parts]) if parts else np.full_like(m.h, np.nan)
+    surface = pd.DataFrame({"x": m.x, "h": m.h, "h_err": h_err})
+    surface = surface[np.isfinite(surface["h"])].reset_index(drop=True)
+    f = m.field
+    X, Y = f.grid.centers()
+
+    def err(attr: str) -> np.ndarray:
+        if not parts:
+            return np.full(f.grid.shape, np.nan)
+        return jackknife_field_error([getattr(p.field, attr) for p in parts])
+
+    field = pd.DataFrame({
+        "x": X.ravel(), "y": Y.ravel(), "phi": f.phi.ravel(), "phi_err": err("phi").ravel(),
+        "vx": f.vx.ravel(), "vx_err": err("vx").ravel(), "vy": f.vy.ravel(),
+        "vy_err": err("vy").ravel(), "speed": f.speed.ravel(),
+        "occupancy": f.occupancy.ravel(), "in_bed": m.mask.ravel(),
+    })
+    field = field[field["occupancy"] > 0].reset_index(drop=True)
+    cols = m.radial.as_columns()
+    if parts and m.core.found:
+        vt = [flow.radial_profile(p.field, m.core, info.radius, info.omega, p.x, p.h).v_theta
+              for p in parts]
+        cols["v_theta_err"] = jackknife_field_error(vt)
+    else:
+        cols["v_theta_err"] = np.full_like(cols["r"], np.nan)
+    order = ["r", "depth", "x", "y", "phi", "v_theta", "v_theta_err", "v_solid", "dv",
+             "j_theta", "shear_rate"]
+    vtheta = pd.DataFrame({k: cols[k] for k in order})
+    return {"surface_profile.csv": surface, "velocity_field.csv": field,
+            "vtheta_profile.csv": vtheta}
+
+
+def _json_safe(obj):
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def _replace_dir(tmp: Path, target: Path) -> None:
+    """Move ``tmp`` to ``target``, replacing an existing directory only at the very end."""
+    old = None
+    if target.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
+        os.rmdir(old)
+        os.replace(target, old)
+    os.replace(tmp, target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def check_output_dir(out_dir: Path) -> None:
+    """An existing output directory is replaced only if it is empty or a previous analysis
+    (holds summary.json), never an unrelated directory."""
+    if out_dir.exists():
+        if not out_dir.is_dir():
+            raise DrumlmpError(f"{out_dir}: exists and is not a directory")
+        if any(out_dir.iterdir()) and not (out_dir / "summary.json").exists():
+            raise DrumlmpError(f"{out_dir}: exists and is not an analysis directory (no "
+                               "summary.json); choose another -o")
+
+
+def write_outputs(result: RunAnalysis, out_dir: Path, figures: bool = True,
+                  started: float | None = None) -> None:
+    """Write tables, summary.json and figures into ``out_dir`` (atomically replaced).
+    ``started`` (a time.perf_counter() value) sets summary["analysis_seconds"]."""
+    out_dir = Path(out_dir)
+    check_output_dir(out_dir)
+    parent = out_dir.absolute().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=parent))
+    except OSError as exc:
+        raise DrumlmpError(f"{out_dir}: cannot write the analysis ({exc.strerror})") from None
+    try:
+        for name, table in result.tables.items():
+            table.to_csv(tmp / name, index=False, float_format="%.6g")
+        if figures:
+            from drumlmp.analysis import figures as figs
+
+            figs.run_figures(result, tmp)
+        if started is not None:
+            result.summary["analysis_seconds"] = time.perf_counter() - started
+        (tmp / "summary.json").write_text(json.dumps(_json_safe(result.summary), indent=2)
+                                          + "\n", encoding="utf-8")
+        _replace_dir(tmp, out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def analyze_run(run_dir: Path, *, source: str = "auto", out_dir: Path | None = None,
+                figures: bool = True) -> dict:
+    """Analyse one run directory and write ``out_dir`` (default ``RUNDIR/analysis/``).
+
+    Writes surface_profile.csv (x, h [d]), velocity_field.csv (lab-frame grid: x, y [d],
+    phi, vx, vy [sqrt(gd)] with errors), vtheta_profile.csv (along the line from the axis
+    through the vortex core), summary.json (scalars with ``_err`` jackknife errors; see
+    :mod:`drumlmp.analysis.flow` and :mod:`drumlmp.analysis.surface` for the definitions)
+    and the figures fig1_snapshot.png ... fig6_vtheta.png. ``source``: "dumps", "averages"
+    or "auto" (dumps if present). Everything is written to a temporary directory first, so
+    a failure leaves ``out_dir`` as it was. Returns the summary dict.
+    """
+    started = time.perf_counter()
+    run_dir = Path(run_dir)
+    info = load_run_info(run_dir)
+    target = Path(out_dir) if out_dir is not None else run_dir / "analysis"
+    check_output_dir(target)
+    ds = load_dataset(info, source)
+    result = analyze_dataset(ds)
+    result.summary["run_dir"] = str(run_dir)
+    write_outputs(result, target, figures, started)
+    return _json_safe(result.summary)
+
+
+# --------------------------------------------------------------------------- compare
+
+def _load_or_analyze(run_dir: Path, out_dir: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
+    """Summary and profiles of a run: from RUNDIR/analysis when it is newer than the run's
+    data files, else analysed afresh (into RUNDIR/analysis, or into OUT/<run name>/ when the
+    run directory is not writable)."""
+    run_dir = Path(run_dir)
+    ana = run_dir / "analysis"
+    data_files = [run_dir / n for n in ("drum.json", "dump.grains.lammpstrj",
+                                        "averages.chunks.txt") if (run_dir / n).exists()]
+    newest = max((p.stat().st_mtime for p in data_files), default=0.0)
+    fresh = (ana / "summary.json").exists() and all((ana / t).exists() for t in TABLES) and \
+        (ana / "summary.json").stat().st_mtime >= newest
+    if not fresh:
+        try:
+            analyze_run(run_dir)
+        except PermissionError:
+            ana = out_dir / run_dir.name
+            analyze_run(run_dir, out_dir=ana)
+    summary = json.loads((ana / "summary.json").read_text())
+    return (summary, pd.read_csv(ana / "surface_profile.csv"),
+            pd.read_csv(ana / "vtheta_profile.csv"))
+
+
+def compare_runs(run_dirs: list[Path], out_dir: Path) -> pd.DataFrame:
+    """Overlay several runs (an Omega or A series) as in the paper's Figs. 2, 3, 5 and 6.
+
+    Each run is analysed (or its up-to-date RUNDIR/analysis is reused). Writes into
+    ``out_dir``: compare_summary.csv (one row per run, the summary scalars), and
+    fig2_compare_surface.png, fig3_compare_angles.png, fig5_compare_vortex_plug.png,
+    fig6_compare_vtheta.png. Returns the summary table.
+    """
+    if not run_dirs:
+        raise DrumlmpError("compare: give at least one run directory")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows, surfaces, profiles = [], [], []
+    for rd in run_dirs:
+        summary, surf, prof = _load_or_analyze(Path(rd), out_dir)
+        row = {"run": Path(rd).name, "run_dir": str(rd)}
+        row.update({k: v for k, v in summary.items()
+                    if not isinstance(v, (dict, list))})
+        row["t0"], row["t1"] = summary.get("time_span", [None, None])
+        rows.append(row)
+        surfaces.append(surf)
+        profiles.append(prof)
+    table = pd.DataFrame(rows)
+    tmp = Path(tempfile.mkdtemp(prefix=".compare.", dir=out_dir))
+    try:
+        table.to_csv(tmp / "compare_summary.csv", index=False, float_format="%.6g")
+        from drumlmp.analysis import figures as figs
+
+        figs.compare_figures(table, surfaces, profiles, tmp)
+        for p in tmp.iterdir():
+            os.replace(p, out_dir / p.name)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return table

@@ -1,0 +1,503 @@
+"""Reading a run directory: drum.json, the grain dumps (through MDAnalysis) and the in-situ
+chunk averages, into per-block coarse-grained lab-frame fields (:class:`FieldBlocks`).
+
+Conventions: see :mod:`drumlmp.analysis.geometry`. Every problem with an input file raises
+:class:`drumlmp.errors.DrumlmpError` with one line naming the file.
+
+MDAnalysis's LAMMPS dump reader shifts positions so that the box starts at 0 and stores them
+as float32: the box origin (xlo, ylo) of drum.json is added back here. It cannot read a dump
+whose atom count changes and silently drops an incomplete last frame, so the dump is checked
+first (header, atom count, box, and total line count = frames * (N + 9)).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from drumlmp.analysis.geometry import FieldBlocks, Grid, drum_to_lab
+from drumlmp.errors import DrumlmpError
+
+PROFILE_REFINE = 4  # sub-rows per cell for the surface profile from dumps
+MAX_BLOCKS = 10
+ANGLE_BINS = 1440  # lab polar-angle bins of the grain volume (continuity check)
+DUMP_REQUIRED = ("id", "x", "y", "z", "vx", "vy")
+CHUNK_HEADER = ["Chunk", "Ncount", "v_xlab", "v_ylab", "v_vxlab", "v_vylab"]
+
+
+@dataclass
+class RunInfo:
+    """What drum.json says about a run (lengths d, times tau, rates 1/tau)."""
+
+    run_dir: Path
+    radius: float
+    width: float
+    omega: float
+    frame: str
+    box: list[list[float]]
+    dt: float
+    n_grains: int
+    cohesion_A: float
+    cohesion_sigma: float
+    production_start_step: int
+    production_end_step: int
+    dump_file: str | None
+    dump_interval_steps: int | None
+    averages_file: str | None
+    averages_grid: dict | None
+    raw: dict = field(default_factory=dict)
+    d3_mean: float = 1.0  # <d^3> of the grains [d^3]
+
+    @property
+    def dump_path(self) -> Path | None:
+        return self.run_dir / self.dump_file if self.dump_file else None
+
+    @property
+    def averages_path(self) -> Path | None:
+        return self.run_dir / self.averages_file if self.averages_file else None
+
+    def default_grid(self) -> Grid:
+        """The in-situ averages' grid when there is one, else the renderer's 1 d grid."""
+        g = self.averages_grid
+        if g:
+            return Grid.square(g["xlo"], g["ylo"], g["bin"], g["nx"], g["ny"], g["depth"])
+        return Grid.for_drum(self.radius, self.width, 1.0)
+
+    def run_status(self) -> str | None:
+        try:
+            return json.loads((self.run_dir / "run.json").read_text()).get("status")
+        except (OSError, ValueError):
+            return None
+
+
+def load_run_info(run_dir: Path) -> RunInfo:
+    """Read and check ``run_dir/drum.json``."""
+    run_dir = Path(run_dir)
+    path = run_dir / "drum.json"
+    if not run_dir.is_dir():
+        raise DrumlmpError(f"run directory {run_dir}: no such directory")
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise DrumlmpError(f"{path}: missing (not a drumlmp run directory?)") from None
+    except (OSError, ValueError) as exc:
+        raise DrumlmpError(f"{path}: cannot be read as JSON ({exc})") from None
+    keys = ("radius", "width", "omega", "frame", "box", "dt", "n_grains",
+            "production_start_step", "production_end_step")
+    missing = [k for k in keys if k not in raw]
+    if missing:
+        raise DrumlmpError(f"{path}: missing {', '.join(missing)}")
+    if raw["frame"] not in ("drum", "lab"):
+        raise DrumlmpError(f"{path}: frame must be 'drum' or 'lab', not {raw['frame']!r}")
+    info = RunInfo(
+        run_dir=run_dir, radius=float(raw["radius"]), width=float(raw["width"]),
+        omega=float(raw["omega"]), frame=raw["frame"], box=raw["box"], dt=float(raw["dt"]),
+        n_grains=int(raw["n_grains"]), cohesion_A=float(raw.get("cohesion_A", 0.0)),
+        cohesion_sigma=float(raw.get("cohesion_sigma", 0.01)),
+        production_start_step=int(raw["production_start_step"]),
+        production_end_step=int(raw["production_end_step"]),
+        dump_file=raw.get("dump_file"), dump_interval_steps=raw.get("dump_interval_steps"),
+        averages_file=raw.get("averages_file"), averages_grid=raw.get("averages_grid"),
+        raw=raw)
+    info.d3_mean = _mean_cubed_diameter(run_dir)
+    return info
+
+
+def _mean_cubed_diameter(run_dir: Path) -> float:
+    """<d^3> of the grains (atom type 1) from data.drum, else from scene.toml, else 1."""
+    data = run_dir / "data.drum"
+    try:
+        with data.open() as f:
+            for line in f:
+                if line.startswith("Atoms"):
+                    break
+            d3, n = 0.0, 0
+            for line in f:
+                parts = line.split()
+                if not parts:
+                    if n:
+                        break
+                    continue
+                if len(parts) < 7 or not parts[0].isdigit():
+                    break
+                if parts[1] == "1":
+                    d3 += float(parts[2]) ** 3
+                    n += 1
+            if n:
+                return d3 / n
+    except (OSError, ValueError):
+        pass
+    try:
+        text = (run_dir / "scene.toml").read_text()
+        m = re.search(r"^polydispersity\s*=\s*([0-9.eE+-]+)", text, re.M)
+        if m:
+            return 1.0 + float(m.group(1)) ** 2
+    except OSError:
+        pass
+    return 1.0
+
+
+# --------------------------------------------------------------------------- dumps
+
+@dataclass
+class DumpHeader:
+    n_atoms: int
+    columns: list[str]
+    box: list[tuple[float, float]]
+    n_frames: int
+
+
+def check_dump(path: Path, info: RunInfo) -> DumpHeader:
+    """Check that ``path`` is a complete LAMMPS text dump of this run's grains."""
+    if not path.exists():
+        raise DrumlmpError(f"{path}: dump file missing")
+    if path.stat().st_size == 0:
+        raise DrumlmpError(f"{path}: empty (no production frames)")
+    try:
+        with path.open("r", encoding="ascii") as f:
+            head = [f.readline() for _ in range(9)]
+    except (OSError, UnicodeDecodeError):
+        raise DrumlmpError(f"{path}: not a LAMMPS text dump (cannot be read as text)") from None
+    head = [h.strip() for h in head]
+    try:
+        if head[0] != "ITEM: TIMESTEP" or head[2] != "ITEM: NUMBER OF ATOMS":
+            raise ValueError
+        int(head[1])
+        n_atoms = int(head[3])
+        if not head[4].startswith("ITEM: BOX BOUNDS") or not head[8].startswith("ITEM: ATOMS"):
+            raise ValueError
+        box = [tuple(float(v) for v in head[k].split()[:2]) for k in (5, 6, 7)]
+        columns = head[8].split()[2:]
+    except (ValueError, IndexError):
+        raise DrumlmpError(f"{path}: not a LAMMPS text dump (bad frame header)") from None
+    missing = [c for c in DUMP_REQUIRED if c not in columns]
+    if missing:
+        raise DrumlmpError(f"{path}: dump lacks column(s) {', '.join(missing)} "
+                           f"(has {' '.join(columns)})")
+    if n_atoms != info.n_grains:
+        raise DrumlmpError(f"{path}: {n_atoms} atoms per frame but drum.json has "
+                           f"{info.n_grains} grains (a dump of another run?)")
+    for k, axis in enumerate("xy"):
+        pairs = zip(box[k], info.box[k], strict=False)
+        if any(abs(a - b) > 1e-6 * max(1.0, abs(b)) for a, b in pairs):
+            raise DrumlmpError(f"{path}: box {axis} bounds {box[k]} differ from drum.json's "
+                               f"{tuple(info.box[k])} (a dump of another run?)")
+    lines, frames, last = 0, 0, b"\n"
+    with path.open("rb") as f:
+        prev = b""
+        while True:
+            chunk = f.read(1 << 24)
+            if not chunk:
+                break
+            lines += chunk.count(b"\n")
+            frames += (prev[-20:] + chunk).count(b"ITEM: TIMESTEP") - prev[-20:].count(
+                b"ITEM: TIMESTEP")
+            last = chunk[-1:]
+            prev = chunk
+    if last != b"\n":
+        lines += 1
+    if lines != frames * (n_atoms + 9):
+        expected = frames * (n_atoms + 9)
+        raise DrumlmpError(f"{path}: truncated or inconsistent: {lines} lines for {frames} "
+                           f"frame headers, expected {expected} ({n_atoms} atoms + 9 header "
+                           f"lines per frame)")
+    return DumpHeader(n_atoms, columns, box, frames)
+
+
+def _dump_analysis_class():
+    """The AnalysisBase subclass, defined lazily so that importing this module stays cheap."""
+    from MDAnalysis.analysis.base import AnalysisBase
+
+    class DumpFields(AnalysisBase):
+        """Accumulate lab-frame fields from a LAMMPS dump, one frame at a time.
+
+        Memory does not grow with the number of frames: per block, the sums of
+        :class:`FieldBlocks` on the velocity grid and (for the surface profile) on the same
+        grid refined ``PROFILE_REFINE`` times in y, plus the last frame for Fig. 1.
+        Frames outside [production_start_step, production_end_step] are skipped, and so is
+        a frame whose step is not larger than the previous one (a repeated frame).
+        """
+
+        def __init__(self, universe, info: RunInfo, grid: Grid, nblocks: int, **kwargs):
+            super().__init__(universe.trajectory, **kwargs)
+            self.info, self.grid, self.nblocks = info, grid, nblocks
+            self.origin = (float(info.box[0][0]), float(info.box[1][0]),
+                           float(info.box[2][0]))
+
+        def _prepare(self):
+            self.fields = FieldBlocks(self.grid, self.nblocks)
+            self.profile = FieldBlocks(self.grid.refined_y(PROFILE_REFINE), self.nblocks)
+            self.steps: list[int] = []
+            self.skipped = 0
+            self.last: dict | None = None
+            self.angle_first: np.ndarray | None = None
+            self.angle_last: np.ndarray | None = None
+
+        def _single_frame(self):
+            ts = self._ts
+            step = int(ts.data["step"])
+            info = self.info
+            if (step < info.production_start_step or step > info.production_end_step
+                    or (self.steps and step <= self.steps[-1])):
+                self.skipped += 1  # outside production, or a repeated frame
+                return
+            pos = ts.positions
+            x = pos[:, 0].astype(np.float64) + self.origin[0]
+            y = pos[:, 1].astype(np.float64) + self.origin[1]
+            if ts.has_velocities:
+                vel = ts.velocities
+                vx, vy = vel[:, 0].astype(np.float64), vel[:, 1].astype(np.float64)
+            else:
+                vx = vy = np.zeros_like(x)
+            if info.frame == "drum":
+                x, y, vx, vy = drum_to_lab(x, y, vx, vy, step * info.dt, info.omega)
+            radius = ts.data.get("radius")
+            d = 2.0 * np.asarray(radius, np.float64) if radius is not None else np.ones_like(x)
+            d3 = d**3
+            block = min(self._frame_index * self.nblocks // max(self.n_frames, 1),
+                        self.nblocks - 1)
+            self.fields.add_frame(block, x, y, vx, vy, d3)
+            self.profile.add_frame(block, x, y, None, None, d3)
+            self.steps.append(step)
+            self.last = {"step": step, "x": x, "y": y,
+                         "z": pos[:, 2].astype(np.float64) + self.origin[2], "d": d}
+            self.angle_last = angle_histogram(x, y, d3)
+            if self.angle_first is None:
+                self.angle_first = self.angle_last
+
+        def _conclude(self):
+            self.results.fields = self.fields
+            self.results.profile = self.profile
+            self.results.steps = np.array(self.steps, dtype=np.int64)
+            self.results.last = self.last
+            self.results.skipped = self.skipped
+            self.results.angle_first = self.angle_first
+            self.results.angle_last = self.angle_last
+
+    return DumpFields
+
+
+@dataclass
+class DataSet:
+    """Coarse-grained fields of one run from one data path."""
+
+    info: RunInfo
+    source: str  # "dumps" or "averages"
+    fields: FieldBlocks
+    profile: FieldBlocks | None  # fine-y grid for the surface (dumps only)
+    profile_window: int
+    t_span: tuple[float, float]  # [tau]
+    frames_used: int
+    blocks_used: int
+    last_frame: dict | None = None  # lab x, y, z, d of the last frame (dumps)
+    read_seconds: float = 0.0
+    # grain volume [d^3] per lab polar-angle bin in the first and last frame (dumps)
+    angle_first: np.ndarray | None = None
+    angle_last: np.ndarray | None = None
+
+
+def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = None
+               ) -> DataSet:
+    """Fields from the run's dump file through MDAnalysis (see module docstring)."""
+    import time
+
+    path = info.dump_path
+    if path is None:
+        raise DrumlmpError(f"{info.run_dir / 'drum.json'}: this run wrote no dumps "
+                           "(output.dump_interval = 0)")
+    header = check_dump(path, info)
+    grid = grid or info.default_grid()
+    t0 = time.perf_counter()
+    try:
+        import MDAnalysis as mda
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            universe = mda.Universe(str(path), topology_format="LAMMPSDUMP",
+                                    format="LAMMPSDUMP", additional_columns=["radius"],
+                                    dt=info.dt)
+    except DrumlmpError:
+        raise
+    except Exception as exc:  # MDAnalysis raises many kinds for a bad file
+        raise DrumlmpError(f"{path}: MDAnalysis cannot read it ({type(exc).__name__}: "
+                           f"{' '.join(str(exc).split())})") from None
+    n_frames = universe.trajectory.n_frames
+    if n_frames != header.n_frames:
+        raise DrumlmpError(f"{path}: MDAnalysis reads {n_frames} of {header.n_frames} frames")
+    nb = nblocks or min(MAX_BLOCKS, max(n_frames, 1))
+    analysis = _dump_analysis_class()(universe, info, grid, nb)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            analysis.run()
+    except (ValueError, IndexError, EOFError) as exc:
+        raise DrumlmpError(f"{path}: cannot be read ({' '.join(str(exc).split())})") from None
+    finally:
+        universe.trajectory.close()
+    res = analysis.results
+    steps = res.steps
+    if steps.size == 0:
+        raise DrumlmpError(f"{path}: no production frames (steps "
+                           f"{info.production_start_step}..{info.production_end_step})")
+    return DataSet(info, "dumps", res.fields, res.profile, PROFILE_REFINE,
+                   (float(steps[0] * info.dt), float(steps[-1] * info.dt)), int(steps.size),
+                   len(res.fields.used_blocks()), res.last, time.perf_counter() - t0,
+                   res.angle_first, res.angle_last)
+
+
+def angle_histogram(x: np.ndarray, y: np.ndarray, d3: np.ndarray | float) -> np.ndarray:
+    """Grain volume [d^3] in ANGLE_BINS bins of the lab polar angle atan2(y, x) in [-pi, pi)."""
+    phi = np.arctan2(y, x)
+    k = np.clip(((phi + np.pi) / (2 * np.pi) * ANGLE_BINS).astype(np.int64), 0,
+                ANGLE_BINS - 1)
+    w = np.broadcast_to(np.asarray(d3, float) * (np.pi / 6.0), np.shape(x))
+    return np.bincount(k, weights=w, minlength=ANGLE_BINS)
+
+
+# --------------------------------------------------------------------------- averages
+
+def averages_grid(info: RunInfo, path: Path) -> Grid:
+    g = info.averages_grid
+    if not g:
+        raise DrumlmpError(f"{info.run_dir / 'drum.json'}: no averages_grid for {path.name}")
+    try:
+        return Grid.square(g["xlo"], g["ylo"], g["bin"], g["nx"], g["ny"], g["depth"])
+    except (KeyError, TypeError, ValueError):
+        raise DrumlmpError(f"{info.run_dir / 'drum.json'}: averages_grid incomplete") from None
+
+
+def read_averages(info: RunInfo) -> DataSet:
+    """Fields from ``averages.chunks.txt`` (LAMMPS fix ave/chunk output, lab-frame values).
+
+    Each block of the file is the average over one interval: it becomes one block of the
+    fields (weight 1). Ncount is the mean number of grains per sample in the cell, so
+    phi = Ncount (pi/6) <d^3> / (bin^2 width).
+    """
+    import time
+
+    path = info.averages_path
+    if path is None:
+        raise DrumlmpError(f"{info.run_dir / 'drum.json'}: this run wrote no in-situ averages "
+                           "(output.average_interval = 0)")
+    if not path.exists():
+        raise DrumlmpError(f"{path}: averages file missing")
+    grid = averages_grid(info, path)
+    t0 = time.perf_counter()
+    try:
+        text = path.read_text(encoding="ascii")
+    except (OSError, UnicodeDecodeError):
+        raise DrumlmpError(f"{path}: not a LAMMPS chunk-average file (not text)") from None
+    lines = text.splitlines()
+    header = [ln for ln in lines[:3] if ln.startswith("#")]
+    if len(header) < 3 or header[2].lstrip("#").split() != CHUNK_HEADER:
+        raise DrumlmpError(f"{path}: not the grid averages of drumlmp (expected the header "
+                           f"'# {' '.join(CHUNK_HEADER)}')")
+    # comment lines anywhere are skipped (a resumed run appends to the file)
+    body = " ".join(ln for ln in lines if not ln.lstrip().startswith("#"))
+    try:
+        values = np.array(body.split(), dtype=np.float64)
+    except ValueError:
+        raise DrumlmpError(f"{path}: holds non-numeric data") from None
+    n = grid.ncells
+    per_block = 3 + 6 * n
+    by_step: dict[int, np.ndarray] = {}
+    pos = 0
+    while pos < values.size:
+        if pos + 3 > values.size:
+            raise DrumlmpError(f"{path}: truncated (incomplete block header)")
+        step, nchunks = values[pos], values[pos + 1]
+        if nchunks != n:
+            raise DrumlmpError(f"{path}: {int(nchunks)} chunks per block but drum.json's "
+                               f"averages_grid has {grid.nx} x {grid.ny} = {n} cells "
+                               "(a chunk file from another grid?)")
+        if pos + per_block > values.size:
+            raise DrumlmpError(f"{path}: truncated (block at step {int(step)} is incomplete)")
+        rows = values[pos + 3:pos + per_block].reshape(n, 6)
+        if not np.array_equal(rows[:, 0], np.arange(1, n + 1)):
+            raise DrumlmpError(f"{path}: block at step {int(step)}: chunk ids are not 1..{n}")
+        by_step[int(step)] = rows  # a repeated step (resumed run): the later block wins
+        pos += per_block
+    blocks = sorted(by_step.items())
+    if not blocks:
+        raise DrumlmpError(f"{path}: no averaging blocks (no production data)")
+    interval = int((info.averages_grid or {}).get("interval_steps") or 0)
+    used = [(s, r) for s, r in blocks
+            if info.production_start_step < s <= info.production_end_step]
+    if not used:
+        raise DrumlmpError(f"{path}: no blocks within production steps "
+                           f"{info.production_start_step}..{info.production_end_step}")
+    X, Y = grid.centers()
+    X, Y = X.ravel(), Y.ravel()
+    fb = FieldBlocks(grid, len(used))
+    for b, (step, rows) in enumerate(used):
+        ncount = rows[:, 1]
+        occupied = ncount > 0
+        bad = occupied & ((np.abs(rows[:, 2] - X) > 0.5 * grid.dx + 1e-6)
+                          | (np.abs(rows[:, 3] - Y) > 0.5 * grid.dy + 1e-6))
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise DrumlmpError(f"{path}: block at step {step}: chunk {k + 1} has mean position "
+                               f"({rows[k, 2]:.3g}, {rows[k, 3]:.3g}) outside its cell of "
+                               "drum.json's averages_grid (a chunk file from another grid?)")
+        fb.add_means(b, ncount, rows[:, 4], rows[:, 5], info.d3_mean)
+    first, last = used[0][0], used[-1][0]
+    t_start = (first - interval if interval else info.production_start_step) * info.dt
+    return DataSet(info, "averages", fb, None, 1, (float(t_start), float(last * info.dt)),
+                   _samples_per_block(info) * len(used), len(used), None,
+                   time.perf_counter() - t0)
+
+
+def _samples_per_block(info: RunInfo) -> int:
+    """Samples per averaging interval, from the ave/chunk line of in.drum (1 if unknown)."""
+    try:
+        text = (info.run_dir / "in.drum").read_text()
+    except OSError:
+        return 1
+    m = re.search(r"ave/chunk\s+(\d+)\s+(\d+)\s+(\d+)", text)
+    return int(m.group(2)) if m else 1
+
+
+def snapshot_from_dump(info: RunInfo) -> dict | None:
+    """Lab positions of the last dump frame (for Fig. 1 when the fields come from the
+    averages), read directly from the end of the file; None when there is no usable dump."""
+    path = info.dump_path
+    if path is None or not path.exists():
+        return None
+    try:
+        header = check_dump(path, info)
+    except DrumlmpError:
+        return None
+    n = header.n_atoms
+    size = path.stat().st_size
+    guess = int(1.5 * size / max(header.n_frames, 1)) + 4096
+    with path.open("rb") as f:
+        f.seek(max(0, size - guess))
+        tail = f.read().decode("ascii", "replace")
+    k = tail.rfind("ITEM: TIMESTEP")
+    if k < 0:
+        return None
+    lines = tail[k:].splitlines()
+    step = int(lines[1])
+    cols = lines[8].split()[2:]
+    data = np.array(" ".join(lines[9:9 + n]).split(), dtype=np.float64).reshape(n, len(cols))
+    c = {name: data[:, i] for i, name in enumerate(cols)}
+    x, y = c["x"], c["y"]
+    vx, vy = c.get("vx", np.zeros(n)), c.get("vy", np.zeros(n))
+    if info.frame == "drum":
+        x, y, vx, vy = drum_to_lab(x, y, vx, vy, step * info.dt, info.omega)
+    d = 2.0 * c["radius"] if "radius" in c else np.ones(n)
+    return {"step": step, "x": x, "y": y, "z": c["z"], "d": d}
+
+
+def production_time(info: RunInfo) -> float:
+    """Length of the production stage [tau]."""
+    return (info.production_end_step - info.production_start_step) * info.dt
+
+
+__all__ = ["RunInfo", "DataSet", "load_run_info", "read_dumps", "read_averages",
+           "check_dump", "snapshot_from_dump", "production_time", "angle_histogram"]

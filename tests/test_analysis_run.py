@@ -1,0 +1,234 @@
+"""Analysis of a real short run (one LAMMPS run shared by the module), the CLI, compare_runs,
+and bad inputs (each one DrumlmpError naming the file, nothing half-written)."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from drumlmp.analysis import analyze_run, compare_runs
+from drumlmp.analysis.synthetic import make_run, tilted_surface
+from drumlmp.errors import DrumlmpError
+
+FIGURES = ("fig1_snapshot.png", "fig2_surface_profile.png", "fig3_surface_angles.png",
+           "fig4_velocity_field.png", "fig5_vortex_depth.png", "fig6_vtheta.png")
+TABLES = ("surface_profile.csv", "velocity_field.csv", "vtheta_profile.csv")
+
+# The mini preset shrunk to R = 10 d, W = 3 d and turned at Omega = 0.03/tau (Fr = 9e-3):
+# it flows continuously after ~12 tau, so the 10 tau of production after 20 tau of
+# equilibration are close to a steady state (the R = 16 d mini drum needs ~50-100 tau).
+# About 15 s on one core.
+RUN_OVERRIDES = {"drum.radius": 10.0, "drum.width": 3.0, "drum.omega": 0.03,
+                 "fill.settle_time": 4.0, "stages.equilibrate": 20.0,
+                 "stages.production": 10.0, "output.dump_interval": 0.1,
+                 "output.average_interval": 2.5}
+
+
+@pytest.fixture(scope="module")
+def real_run(tmp_path_factory):
+    from drumlmp.runner import run
+    from drumlmp.scene import load_scene
+
+    out = tmp_path_factory.mktemp("analysis") / "run"
+    run(load_scene("mini", RUN_OVERRIDES), out, progress=False)
+    dumps = analyze_run(out)
+    averages = analyze_run(out, source="averages", out_dir=out / "analysis-averages")
+    return out, dumps, averages
+
+
+@pytest.mark.slow
+def test_real_run_outputs(real_run):
+    out, s, _ = real_run
+    for name in TABLES + FIGURES + ("summary.json",):
+        assert (out / "analysis" / name).stat().st_size > 0, name
+    saved = json.loads((out / "analysis" / "summary.json").read_text())
+    for key in ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "shape",
+                "vortex_x", "vortex_y", "delta", "delta_over_R", "flowing_layer_thickness",
+                "plug_w", "plug_w_eq8", "mass_flux_down", "mass_flux_up",
+                "mass_flux_imbalance", "frames_used", "time_span", "source",
+                "theta_top_err", "delta_over_R_err"):
+        assert key in saved, key
+    assert saved["source"] == "dumps" and saved["frames_used"] == 101
+    assert saved["time_span"] == pytest.approx([20.0, 30.0])  # t = 0 when rotation starts
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temp dirs left
+
+
+@pytest.mark.slow
+def test_real_run_physics(real_run):
+    """Angles plausible, core inside the bed below the surface, plug absent without cohesion,
+    the mass carried down the slope balancing the mass carried up (Eq. 7)."""
+    out, s, _ = real_run
+    for key in ("overall_angle", "theta_top", "theta_bottom", "theta_local"):
+        assert 15.0 < s[key] < 40.0, (key, s[key])
+    assert s["shape"] in ("convex", "flat", "concave")
+    surf = pd.read_csv(out / "analysis" / "surface_profile.csv")
+    h_core = np.interp(s["vortex_x"], surf["x"], surf["h"])
+    assert s["vortex_y"] < h_core - 1.0  # below the free surface
+    assert math.hypot(s["vortex_x"], s["vortex_y"]) < 10.0 - 2.0  # inside the bed
+    assert 0.5 < s["delta"] < 6.0 and s["delta_over_R"] == pytest.approx(s["delta"] / 10.0)
+    assert s["plug_w_eq8"] == 0.0  # A = 0
+    assert s["plug_w"] < 1.5
+    # Eq. 7: in a (nearly) steady flow the fluxes down and up balance. Tolerance: 0.35 of
+    # their mean magnitude (the jackknife error of the imbalance is ~0.15 for 10 tau here)
+    assert s["mass_flux_down"] > 0 > s["mass_flux_up"]
+    assert abs(s["mass_flux_imbalance"]) < max(0.35, 3 * s["mass_flux_imbalance_err"])
+    # continuity, steady or not: the net flux is the measured rate of change of the mass on
+    # the downstream side, within grain-counting statistics
+    assert abs(s["mass_continuity_residual"]) < 3 * s["mass_continuity_residual_err"]
+    prof = pd.read_csv(out / "analysis" / "vtheta_profile.csv")
+    deep = prof[(prof["r"] > 9.0) & (prof["r"] < 9.5)]
+    # near the wall the grains turn with the drum: v_theta = -Omega r
+    assert np.allclose(deep["v_theta"], -0.03 * deep["r"], atol=0.03)
+
+
+@pytest.mark.slow
+def test_dumps_and_averages_agree(real_run):
+    """The two data paths give the same lab-frame field within statistical error."""
+    out, s_d, s_a = real_run
+    d = pd.read_csv(out / "analysis" / "velocity_field.csv")
+    a = pd.read_csv(out / "analysis-averages" / "velocity_field.csv")
+    m = d.merge(a, on=["x", "y"], suffixes=("_d", "_a"))
+    bed = m[(m["phi_d"] > 0.3) & (m["phi_a"] > 0.3)]
+    assert len(bed) > 100
+    for q in ("vx", "vy", "phi"):
+        err = np.hypot(bed[f"{q}_err_d"], bed[f"{q}_err_a"])
+        z = (bed[f"{q}_d"] - bed[f"{q}_a"]) / err
+        assert np.mean(np.abs(z) < 3) > 0.97, q
+    # the frame transform matters: lab velocities are not the drum-frame ones
+    assert np.max(np.abs(bed["vx_d"])) > 0.2
+    for key in ("overall_angle", "theta_top", "delta", "mass_flux_down", "mass_flux_up"):
+        tol = 3 * math.hypot(s_d[key + "_err"], s_a[key + "_err"]) + 1e-3
+        assert s_d[key] == pytest.approx(s_a[key], abs=tol), key
+
+
+# --------------------------------------------------------------------------- CLI, compare
+
+def synthetic(tmp_path, name="syn", **kw):
+    kw.setdefault("velocity_frame", "drum")
+    return make_run(tmp_path / name, tilted_surface(25.0), None, n_frames=4,
+                    frames_per_block=2, **kw)
+
+
+def test_cli_analyze_and_errors(tmp_path, capsys):
+    from drumlmp.cli import main
+
+    run = synthetic(tmp_path)
+    assert main(["analyze", str(run), "--source", "averages", "-o", str(tmp_path / "o")]) == 0
+    assert "theta_top" in capsys.readouterr().out
+    assert (tmp_path / "o" / "summary.json").exists()
+    assert main(["analyze", str(tmp_path / "nowhere")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("drumlmp: ") and "nowhere" in err and err.count("\n") == 1
+
+
+def test_compare_runs(tmp_path):
+    runs = [synthetic(tmp_path, f"w{k}", omega=om, cohesion_A=A, seed=k)
+            for k, (om, A) in enumerate([(0.01, 0.0), (0.02, 0.0), (0.01, 0.02)])]
+    table = compare_runs(runs, tmp_path / "cmp")
+    assert list(table["omega"]) == [0.01, 0.02, 0.01]
+    assert (tmp_path / "cmp" / "compare_summary.csv").exists()
+    for name in ("fig2_compare_surface.png", "fig3_compare_angles.png",
+                 "fig5_compare_vortex_plug.png", "fig6_compare_vtheta.png"):
+        assert (tmp_path / "cmp" / name).stat().st_size > 0
+    assert table["overall_angle"].between(24.0, 26.0).all()
+    assert all((r / "analysis" / "summary.json").exists() for r in runs)
+
+
+# --------------------------------------------------------------------------- bad inputs
+
+def _expect_error(run, match, **kw):
+    before = sorted(p.name for p in run.iterdir())
+    with pytest.raises(DrumlmpError, match=match) as info:
+        analyze_run(run, **kw)
+    message = str(info.value)
+    assert "\n" not in message
+    assert sorted(p.name for p in run.iterdir()) == before  # nothing created or left over
+    return message
+
+
+def test_missing_dump(tmp_path):
+    run = synthetic(tmp_path)
+    (run / "dump.grains.lammpstrj").unlink()
+    msg = _expect_error(run, "dump file missing", source="dumps")
+    assert "dump.grains.lammpstrj" in msg
+
+
+def test_truncated_dump(tmp_path):
+    run = synthetic(tmp_path)
+    path = run / "dump.grains.lammpstrj"
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) - 1000])
+    assert "dump.grains.lammpstrj" in _expect_error(run, "truncated")
+
+
+def test_foreign_and_garbage_dumps(tmp_path):
+    run = synthetic(tmp_path)
+    other = synthetic(tmp_path, "other", radius=12.0)
+    shutil.copy(other / "dump.grains.lammpstrj", run / "dump.grains.lammpstrj")
+    assert "dump.grains.lammpstrj" in _expect_error(run, "atoms per frame")
+    (run / "dump.grains.lammpstrj").write_text("hello\nworld\n")
+    _expect_error(run, "not a LAMMPS text dump")
+    (run / "dump.grains.lammpstrj").write_bytes(bytes(range(256)) * 10)
+    _expect_error(run, "not a LAMMPS text dump")
+
+
+def test_no_production_frames(tmp_path):
+    run = synthetic(tmp_path)
+    info = json.loads((run / "drum.json").read_text())
+    info["production_start_step"] = info["production_end_step"] + 1000
+    info["production_end_step"] += 100000
+    (run / "drum.json").write_text(json.dumps(info))
+    assert "dump.grains.lammpstrj" in _expect_error(run, "no production frames")
+    assert "averages.chunks.txt" in _expect_error(run, "no blocks", source="averages")
+    (run / "dump.grains.lammpstrj").write_text("")
+    _expect_error(run, "empty")
+
+
+def test_chunk_file_from_another_grid(tmp_path):
+    run = synthetic(tmp_path)
+    other = synthetic(tmp_path, "fine", bin=0.5)
+    shutil.copy(other / "averages.chunks.txt", run / "averages.chunks.txt")
+    msg = _expect_error(run, "another grid", source="averages")
+    assert "averages.chunks.txt" in msg
+
+
+def test_truncated_chunk_file(tmp_path):
+    run = synthetic(tmp_path)
+    path = run / "averages.chunks.txt"
+    path.write_text(path.read_text()[:-300])
+    assert "averages.chunks.txt" in _expect_error(run, "truncated", source="averages")
+
+
+def test_no_data_and_no_run(tmp_path):
+    run = synthetic(tmp_path)
+    (run / "dump.grains.lammpstrj").unlink()
+    (run / "averages.chunks.txt").unlink()
+    _expect_error(run, "no production data")
+    (run / "drum.json").unlink()
+    assert "drum.json" in _expect_error(run, "missing")
+
+
+def test_failed_analysis_keeps_the_previous_one(tmp_path):
+    run = synthetic(tmp_path)
+    analyze_run(run, source="averages")
+    old = (run / "analysis" / "summary.json").read_text()
+    (run / "averages.chunks.txt").write_text("# garbage\n")
+    with pytest.raises(DrumlmpError):
+        analyze_run(run, source="averages")
+    assert (run / "analysis" / "summary.json").read_text() == old
+    assert sorted(p.name for p in run.iterdir() if p.name.startswith(".")) == []
+
+
+def test_refuses_to_replace_an_unrelated_directory(tmp_path):
+    run = synthetic(tmp_path)
+    precious = tmp_path / "precious"
+    precious.mkdir()
+    (precious / "thesis.tex").write_text("keep me")
+    with pytest.raises(DrumlmpError, match="not an analysis directory"):
+        analyze_run(run, out_dir=precious)
+    assert (precious / "thesis.tex").read_text() == "keep me"

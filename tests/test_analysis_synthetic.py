@@ -1,0 +1,224 @@
+"""Analysis against known answers: synthetic beds written as real LAMMPS dumps (in the drum
+frame, so the frame transform is exercised) and real fix ave/chunk files."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from drumlmp.analysis import flow
+from drumlmp.analysis.geometry import Grid, drum_to_lab, lab_to_drum
+from drumlmp.analysis.pipeline import analyze_dataset, load_dataset
+from drumlmp.analysis.readers import load_run_info
+from drumlmp.analysis.surface import classify_shape, surface_angles
+from drumlmp.analysis.synthetic import kinked_surface, make_run, tilted_surface
+
+OMEGA = 0.01
+R = 16.0
+
+
+def analyse(run_dir, source="dumps"):
+    return analyze_dataset(load_dataset(load_run_info(run_dir), source))
+
+
+# --------------------------------------------------------------------------- frames
+
+def test_drum_to_lab_is_the_drum_rotation():
+    """Zero drum-frame velocity is solid-body rotation: v_lab = Omega x r = (Omega y, -Omega x)
+    for a clockwise drum, and the position turns by beta = -Omega t (clockwise)."""
+    rng = np.random.default_rng(0)
+    x, y = rng.uniform(-10, 10, 50), rng.uniform(-10, 10, 50)
+    t = 37.0
+    xl, yl, vxl, vyl = drum_to_lab(x, y, np.zeros(50), np.zeros(50), t, OMEGA)
+    np.testing.assert_allclose(vxl, OMEGA * yl, atol=1e-15)
+    np.testing.assert_allclose(vyl, -OMEGA * xl, atol=1e-15)
+    # the lab angle is the drum angle minus Omega t (clockwise), radius unchanged
+    dang = np.angle(np.exp(1j * (np.arctan2(yl, xl) - np.arctan2(y, x))))
+    np.testing.assert_allclose(dang, -OMEGA * t, atol=1e-12)
+    np.testing.assert_allclose(np.hypot(xl, yl), np.hypot(x, y), rtol=1e-14)
+    # lab gravity (0, -1) is the drum-frame gravity of the deck, (sin Omega t, -cos Omega t)
+    gx, gy, _, _ = drum_to_lab(np.sin(OMEGA * t), -np.cos(OMEGA * t), 0.0, 0.0, t, OMEGA)
+    assert abs(gx) < 1e-15 and abs(gy + 1) < 1e-15
+    back = lab_to_drum(xl, yl, vxl, vyl, t, OMEGA)
+    for a, b in zip(back, (x, y, np.zeros(50), np.zeros(50)), strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-12)
+
+
+def _parse_dump(path):
+    frames = []
+    for block in path.read_text().split("ITEM: TIMESTEP\n")[1:]:
+        lines = block.splitlines()
+        n = int(lines[2])
+        frames.append((int(lines[0]), np.array([ln.split() for ln in lines[8:8 + n]], float)))
+    return frames
+
+
+def test_solid_body_rotation_through_the_dump_reader(tmp_path):
+    """A bed at rest in the drum frame (dump velocities exactly 0): the lab field from
+    MDAnalysis must be Omega x r, cell by cell (checked against an independent transform of
+    the dump text), and v_theta = -Omega r along the radial line."""
+    run = make_run(tmp_path / "solid", tilted_surface(25.0), None, velocity_frame="drum",
+                   omega=OMEGA, n_frames=6, frames_per_block=3)
+    frames = _parse_dump(run / "dump.grains.lammpstrj")
+    assert max(np.abs(f[:, 5:7]).max() for _, f in frames) < 1e-12  # at rest in the drum
+    result = analyse(run)
+    field = result.blocks.full.field
+    grid = field.grid
+    sums = np.zeros((3, grid.ncells))
+    for step, f in frames:
+        beta = -OMEGA * step * 1e-4
+        xl = math.cos(beta) * f[:, 2] - math.sin(beta) * f[:, 3]
+        yl = math.sin(beta) * f[:, 2] + math.cos(beta) * f[:, 3]
+        idx = grid.cell_index(xl, yl)
+        np.add.at(sums, (slice(None), idx), np.vstack([np.ones_like(xl), xl, yl]))
+    occupied = sums[0] > 0
+    mean_x = sums[1][occupied] / sums[0][occupied]
+    mean_y = sums[2][occupied] / sums[0][occupied]
+    np.testing.assert_allclose(field.vx.ravel()[occupied], OMEGA * mean_y, atol=2e-7)
+    np.testing.assert_allclose(field.vy.ravel()[occupied], -OMEGA * mean_x, atol=2e-7)
+    # the line from the axis: in the bed, v_theta is the solid body's -Omega r
+    core = flow.Core(0.0, -8.0)
+    m = result.blocks.full
+    prof = flow.radial_profile(field, core, R, OMEGA, m.x, m.h)
+    inside = (prof.r > prof.r_s + 1.5) & (prof.r < R - 1.5)
+    assert np.nanmax(np.abs(prof.dv[inside])) < 0.02 * OMEGA * R
+
+
+# --------------------------------------------------------------------------- surface
+
+@pytest.mark.parametrize("theta", [20.0, 32.0])
+def test_flat_tilted_bed_angles(tmp_path, theta):
+    """A flat bed tilted at theta: theta_top, theta_bottom and the overall angle within 0.5
+    deg (dumps) and 1 deg (1 d chunk averages); flat shape; h(x) on the plane."""
+    surf = tilted_surface(theta, offset=-2.5)
+    run = make_run(tmp_path / "flat", surf, None, velocity_frame="drum", omega=OMEGA,
+                   n_frames=30, frames_per_block=6, seed=int(theta))
+    s = analyse(run).summary
+    for key in ("theta_top", "theta_bottom", "overall_angle"):
+        assert s[key] == pytest.approx(theta, abs=0.5), key
+    assert s["shape"] == "flat"
+    tab = analyse(run).tables["surface_profile.csv"]
+    assert len(tab) > 20
+    # a plane cut through a lattice-like bed: the half-packing level is the plane itself
+    assert np.max(np.abs(tab["h"] - surf(tab["x"].to_numpy()))) < 0.35
+    avg = analyse(run, "averages").summary
+    for key in ("theta_top", "theta_bottom", "overall_angle"):
+        assert avg[key] == pytest.approx(theta, abs=1.0), key
+
+
+@pytest.mark.parametrize("top, bottom, shape", [(32.0, 18.0, "concave"),
+                                                (18.0, 32.0, "convex")])
+def test_curved_surfaces_shape(tmp_path, top, bottom, shape):
+    """Upper part steeper (inverted S, the paper's concave): delta_theta > 0; upper part
+    flatter (convex): delta_theta < 0. Angles of the two straight parts recovered."""
+    run = make_run(tmp_path / shape, kinked_surface(top, bottom, offset=-3.0), None,
+                   velocity_frame="drum", omega=OMEGA, n_frames=6, frames_per_block=2)
+    s = analyse(run).summary
+    assert s["shape"] == shape
+    assert s["delta_theta"] == pytest.approx(top - bottom, abs=1.5)
+    assert s["theta_top"] == pytest.approx(top, abs=1.0)
+    assert s["theta_bottom"] == pytest.approx(bottom, abs=1.0)
+
+
+def test_shape_classification_threshold():
+    assert classify_shape(5.0) == "concave"
+    assert classify_shape(-5.0) == "convex"
+    assert classify_shape(1.0) == "flat"
+    assert classify_shape(float("nan")) == "unknown"
+    x = np.linspace(-10, 10, 21)
+    a = surface_angles(x, -0.5 * x)  # a plane at atan(0.5)
+    assert a.theta_top == pytest.approx(math.degrees(math.atan(0.5)))
+    assert a.shape == "flat"
+
+
+# --------------------------------------------------------------------------- velocity field
+
+def stream_flow(theta=25.0, offset=-2.5, c=1e-3, rb=R - 0.5):
+    """A steady, divergence-free circulation inside the bed: stream function
+    psi = c (rb^2 - r^2)(y - h(x)), zero on the wall and on the surface, v = (dpsi/dy,
+    -dpsi/dx). The surface flows downhill (+x), the wall side moves up on the left."""
+    b = -math.tan(math.radians(theta))
+
+    def psi(x, y):
+        return c * (rb**2 - x * x - y * y) * (y - offset - b * x)
+
+    def velocity(x, y):
+        h = offset + b * x
+        vx = c * (-2 * y * (y - h) + (rb**2 - x * x - y * y))
+        vy = -c * (-2 * x * (y - h) - b * (rb**2 - x * x - y * y))
+        return vx, vy
+
+    return psi, velocity
+
+
+def test_stagnation_point_and_steady_mass_balance(tmp_path):
+    """Known stagnation point (the extremum of psi) recovered within 0.3 d; in this steady
+    divergence-free flow the fluxes down and up the line balance (Eq. 7) within 5 %; the
+    surface flow is positive (down), the return flow negative."""
+    psi, velocity = stream_flow()
+    run = make_run(tmp_path / "vortex", tilted_surface(25.0, -2.5), velocity, omega=OMEGA,
+                   n_frames=6, frames_per_block=2, velocity_noise=0.005)
+    X, Y = np.meshgrid(np.linspace(-15, 15, 1201), np.linspace(-15, 5, 801))
+    inside = (np.hypot(X, Y) < R - 0.5) & (Y < -2.5 - math.tan(math.radians(25)) * X)
+    k = np.argmin(np.where(inside, psi(X, Y), np.inf))
+    x0, y0 = X.ravel()[k], Y.ravel()[k]
+    for source in ("dumps", "averages"):
+        s = analyse(run, source).summary
+        assert math.hypot(s["vortex_x"] - x0, s["vortex_y"] - y0) < 0.3, source
+        assert s["mass_flux_down"] > 0 > s["mass_flux_up"]
+        assert abs(s["mass_flux_imbalance"]) < 0.05, source
+        # the core's depth below the plane surface
+        depth = (-2.5 - math.tan(math.radians(25)) * x0 - y0) * math.cos(math.radians(25))
+        assert s["delta"] == pytest.approx(depth, abs=0.35)
+
+
+def plug_flow(theta=25.0, offset=-2.5, w=3.0, u0=0.4, shear=0.1, eps=0.02):
+    """Flow parallel to a plane surface: a plug of thickness w moving at u0 down the slope,
+    then a linear shear (rate ``shear``) below it; a weak term eps*xi along the normal makes
+    the stagnation point unique (on the normal through the axis, at depth w + u0/shear)."""
+    th = math.radians(theta)
+    t = (math.cos(th), -math.sin(th))  # down the slope
+    n = (math.sin(th), math.cos(th))  # out of the bed
+
+    def velocity(x, y):
+        h = offset - math.tan(th) * x
+        s = (h - y) * math.cos(th)  # depth below the surface
+        u = np.where(s < w, u0, u0 - shear * (s - w))
+        xi = x * t[0] + y * t[1]
+        return u * t[0] + eps * xi * n[0], u * t[1] + eps * xi * n[1]
+
+    return velocity
+
+
+@pytest.mark.parametrize("w", [0.0, 3.0])
+def test_plug_thickness(tmp_path, w):
+    """The plug thickness from the shear-rate profile along the line axis-core: 3 d (a plug)
+    and 0 (shear up to the surface), within 0.6 d on 1 d cells; Eq. 8 by hand."""
+    run = make_run(tmp_path / f"plug{w:g}", tilted_surface(25.0, -2.5), plug_flow(w=w),
+                   omega=OMEGA, n_frames=6, frames_per_block=2, bin=0.5)
+    s = analyse(run).summary
+    assert s["plug_w"] == pytest.approx(w, abs=0.6)
+    th = math.radians(25.0)
+    assert s["vortex_r"] == pytest.approx(2.5 * math.cos(th) + w + 0.4 / 0.1, abs=0.4)
+    assert flow.plug_eq8(0.02, 0.01, 25.0) == pytest.approx(
+        0.02 * (math.e - 1) / (math.e * 0.01 * math.sin(th)))
+
+
+def test_grid_matches_lammps_chunk_ids():
+    """Cell (ix, iy) is chunk 1 + ix + nx*iy with origin (xlo, ylo), as in averages.j2."""
+    g = Grid.for_drum(16.0, 5.0, 1.0)
+    assert (g.nx, g.xlo) == (34, -17.0)
+    x, y = np.array([-16.9, 0.2, 16.9]), np.array([-16.9, -0.2, 16.9])
+    lammps = 1 + np.floor((x + 17) / 1) + 34 * np.floor((y + 17) / 1)
+    np.testing.assert_array_equal(g.cell_index(x, y) + 1, lammps)
+
+
+def test_lab_frame_dumps_need_no_transform(tmp_path):
+    """frame = "lab" (the wall turns): positions are used as they are."""
+    run = make_run(tmp_path / "lab", tilted_surface(28.0), None, frame="lab", omega=OMEGA,
+                   n_frames=12, frames_per_block=3)
+    s = analyse(run).summary
+    assert s["overall_angle"] == pytest.approx(28.0, abs=0.4)
+    assert s["frame"] == "lab"
