@@ -132,6 +132,10 @@ def deck_context(scene: Scene) -> dict[str, Any]:
         "equilibrate_steps": physics.steps(scene, scene.stages.equilibrate),
         "production_time": scene.stages.production,
         "production_steps": production_steps,
+        # steps the deck runs in each stage: all of them, unless drumlmp.resume continues
+        "resume": False,
+        "equilibrate_run": physics.steps(scene, scene.stages.equilibrate),
+        "production_run": production_steps,
         "dump_steps": _interval_steps(scene, "output.dump_interval", out.dump_interval),
         "restart_steps": _interval_steps(scene, "output.restart_interval",
                                          out.restart_interval),

@@ -170,8 +170,11 @@ def prepare(run_dir: Path | str) -> str:
     frames = _truncate_dump(run_dir / "dump.grains.lammpstrj", step)
     blocks = _truncate_averages(run_dir / "averages.chunks.txt", step)
     _truncate_log(run_dir / "log.lammps", step)
-    deck = _environment().get_template("in.drum.j2").render(
-        **ctx, resume=True, resume_step=step, restart_file=name)
+    # the steps left of each stage after the checkpoint's step
+    eq, prod = ctx["equilibrate_steps"], ctx["production_steps"]
+    ctx.update(resume=True, resume_step=step, restart_file=name,
+               equilibrate_run=max(0, eq - step), production_run=eq + prod - max(step, eq))
+    deck = _environment().get_template("in.drum.j2").render(**ctx)
     (run_dir / RESUME_DECK).write_text(deck, encoding="ascii")
     info = {"checkpoint": name, "step": step, "dump_frames_kept": frames,
             "average_blocks_kept": blocks}
