@@ -243,18 +243,32 @@ def lammps_wheel() -> str:
     return lammps_wheel_version()
 
 
+def _relay(stream, out, keep: int = 8192) -> str:
+    """Copy a child's stderr to ``out`` as it comes (the rank-0 progress bar redraws with
+    carriage returns, not newlines) and return its last ``keep`` characters."""
+    tail = ""
+    while chunk := os.read(stream.fileno(), 4096):
+        text = chunk.decode(errors="replace")
+        if out is not None:
+            out.write(text)
+            out.flush()
+        tail = (tail + text)[-keep:]
+    return tail
+
+
 def run_mpi(run_dir: Path, np: int, *, progress: bool = True, deck: str = DECK) -> RunResult:
     """Run under the mpich wheel's mpirun with ``np`` ranks."""
     cmd = [str(mpirun_path()), "-np", str(np), sys.executable, "-m", "drumlmp.runner",
            str(run_dir), "--deck", deck]
     if not progress:
         cmd.append("--no-progress")
-    proc = subprocess.run(cmd, env=child_env(), stderr=subprocess.PIPE, text=True)
-    if proc.returncode != 0:
-        lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
-        message = next((ln for ln in reversed(lines) if "LAMMPS error" in ln or "error" in
-                        ln.lower()), lines[-1] if lines else f"exit code {proc.returncode}")
-        raise LammpsRunError(f"mpirun -np {np} failed: {message.strip()}")
+    proc = subprocess.Popen(cmd, env=child_env(), stderr=subprocess.PIPE)
+    tail = _relay(proc.stderr, sys.stderr if progress else None)
+    if proc.wait() != 0:
+        lines = [ln for ln in tail.replace("\r", "\n").splitlines() if ln.strip()]
+        message = next((ln for ln in reversed(lines) if ln.startswith("drumlmp: ")),
+                       lines[-1] if lines else f"exit code {proc.returncode}")
+        raise LammpsRunError(f"mpirun -np {np} failed: {message.removeprefix('drumlmp: ')}")
     meta = json.loads((Path(run_dir) / METADATA).read_text())
     return RunResult(Path(run_dir), meta.get("wall_time", 0.0), meta.get("total_steps", 0), meta)
 
@@ -303,7 +317,9 @@ def _worker(argv: list[str]) -> int:
     try:
         execute_deck(run_dir, progress="--no-progress" not in argv, deck=deck)
     except DrumlmpError as exc:
-        print(f"drumlmp: {exc}", file=sys.stderr)
+        # every rank raises the same LAMMPS error: one of them says it (PMI_RANK: MPICH)
+        if os.environ.get("PMI_RANK", "0") == "0":
+            print(f"drumlmp: {exc}", file=sys.stderr)
         return 2
     return 0
 

@@ -186,3 +186,12 @@ def test_rotating_wall_carries_the_bed_in_the_lab_frame(tmp_path):
     # solid-body velocity of a clockwise drum at the bottom: (Omega y, -Omega x)
     expected = scene.drum.omega * y[bottom]
     assert np.median(vx[bottom] / expected) == pytest.approx(1.0, abs=0.3)
+
+
+def test_mpi_run_errors_carry_the_lammps_message(tmp_path):
+    out = render(load_scene(small_drum()), tmp_path / "run")
+    deck = (out / "in.drum").read_text().replace("nve/sphere", "nve/spheer")
+    (out / "in.drum").write_text(deck)
+    with pytest.raises(LammpsRunError, match="mpirun -np 2 failed: LAMMPS error in stage "
+                                             "'setup'.*Unrecognized fix style 'nve/spheer'"):
+        run(out, np=2, progress=False)
