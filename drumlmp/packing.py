@@ -129,6 +129,11 @@ def build_configuration(scene: Scene) -> Configuration:
 
 
 def write_data_file(config: Configuration, path: Path, title: str) -> None:
+    """Write :func:`data_file_text` to ``path``."""
+    path.write_text(data_file_text(config, title), encoding="ascii")
+
+
+def data_file_text(config: Configuration, title: str) -> str:
     """A LAMMPS data file for ``atom_style sphere`` (id type diameter density x y z)."""
     (xlo, xhi), (ylo, yhi), (zlo, zhi) = config.box
     lines = [
@@ -150,4 +155,4 @@ def write_data_file(config: Configuration, path: Path, title: str) -> None:
         for i, (t, dia, (x, y, z)) in enumerate(zip(config.types, config.diameters,
                                                     config.positions, strict=True))
     )
-    path.write_text("\n".join(lines) + "\n" + body + "\n", encoding="ascii")
+    return "\n".join(lines) + "\n" + body + "\n"

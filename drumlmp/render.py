@@ -25,7 +25,7 @@ import jinja2
 
 from drumlmp import __version__, physics
 from drumlmp.errors import DrumlmpError, SceneError
-from drumlmp.packing import build_configuration, write_data_file
+from drumlmp.packing import build_configuration, data_file_text
 from drumlmp.scene import Scene
 
 COHESION_REACH = 3.0  # the Gaussian force is computed out to rc + 3 sigma (paper: 1.02 d)
@@ -215,22 +215,18 @@ def drum_info(scene: Scene, ctx: dict[str, Any], n_grains: int, n_wall: int,
     return info
 
 
-def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool = False
-           ) -> Path:
-    """Write the run directory of ``scene`` (default ``runs/<name>-<hash>``) and return it.
-
-    Everything is written to a temporary sibling first and moved into place at the end, so a
-    failure leaves nothing half-written.
-    """
-    out = Path(out_dir) if out_dir is not None else default_run_dir(scene)
+def check_run_dir(out: Path, overwrite: bool) -> None:
+    """Refuse to write over a file, or over a non-empty directory unless ``overwrite``."""
     if out.exists() and not out.is_dir():
         raise DrumlmpError(f"run directory {out}: exists and is not a directory")
     if out.is_dir() and any(out.iterdir()) and not overwrite:
         raise DrumlmpError(f"run directory {out}: exists and is not empty "
                            "(choose another -o, or --force to replace it)")
-    ctx = deck_context(scene)
-    deck = _environment().get_template("in.drum.j2").render(**ctx)
-    config = build_configuration(scene)
+
+
+def write_run_directory(out: Path, files: dict[str, str]) -> Path:
+    """Write ``files`` (name -> text) into a temporary sibling of ``out``, then move it into
+    place, so that a failure leaves nothing half-written."""
     parent = out.absolute().parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
@@ -239,11 +235,8 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
                            ) from None
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
     try:
-        (tmp / "scene.toml").write_text(scene.to_toml(), encoding="utf-8")
-        (tmp / DECK).write_text(deck, encoding="ascii")
-        write_data_file(config, tmp / "data.drum", f"drumlmp {scene.scene.name}")
-        info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
-        (tmp / "drum.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+        for name, text in files.items():
+            (tmp / name).write_text(text, encoding="utf-8")
         if out.is_dir():
             shutil.rmtree(out)
         os.replace(tmp, out)
@@ -251,3 +244,23 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out
+
+
+def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool = False
+           ) -> Path:
+    """Write the run directory of ``scene`` (default ``runs/<name>-<hash>``) and return it.
+
+    Everything is written to a temporary sibling first and moved into place at the end, so a
+    failure leaves nothing half-written.
+    """
+    out = Path(out_dir) if out_dir is not None else default_run_dir(scene)
+    check_run_dir(out, overwrite)
+    ctx = deck_context(scene)
+    config = build_configuration(scene)
+    info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
+    return write_run_directory(out, {
+        "scene.toml": scene.to_toml(),
+        DECK: _environment().get_template("in.drum.j2").render(**ctx),
+        "data.drum": data_file_text(config, f"drumlmp {scene.scene.name}"),
+        "drum.json": json.dumps(info, indent=2) + "\n",
+    })

@@ -273,6 +273,20 @@ def run_mpi(run_dir: Path, np: int, *, progress: bool = True, deck: str = DECK) 
     return RunResult(Path(run_dir), meta.get("wall_time", 0.0), meta.get("total_steps", 0), meta)
 
 
+def existing_run_dir(scene: Scene | str | Path, out_dir: Path | str | None) -> Path | None:
+    """``scene`` itself when it names a complete run directory (then no -o), else None."""
+    if not (isinstance(scene, (str, Path)) and Path(scene).is_dir()
+            and (Path(scene) / DECK).exists()):
+        return None
+    run_dir = Path(scene)
+    if out_dir is not None:
+        raise DrumlmpError(f"{scene} is a run directory already: drop -o")
+    missing = [f for f in RUN_FILES if not (run_dir / f).exists()]
+    if missing:
+        raise DrumlmpError(f"run directory {run_dir}: missing {', '.join(missing)}")
+    return run_dir
+
+
 def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int = 1,
         progress: bool = True, overwrite: bool = False, resume: bool = False) -> RunResult:
     """Render ``scene`` into a run directory (unless it is one already) and run it.
@@ -282,14 +296,8 @@ def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int
     """
     if np < 1:
         raise DrumlmpError(f"--np {np}: the number of MPI ranks must be at least 1")
-    if isinstance(scene, (str, Path)) and Path(scene).is_dir() and (Path(scene) / DECK).exists():
-        run_dir = Path(scene)
-        if out_dir is not None:
-            raise DrumlmpError(f"{scene} is a run directory already: drop -o")
-        missing = [f for f in RUN_FILES if not (run_dir / f).exists()]
-        if missing:
-            raise DrumlmpError(f"run directory {run_dir}: missing {', '.join(missing)}")
-    else:
+    run_dir = existing_run_dir(scene, out_dir)
+    if run_dir is None:
         resolved = scene if isinstance(scene, Scene) else load_scene(scene)
         if resolved.cohesive:  # fail before writing anything when the plugin cannot be built
             from drumlmp.plugin import ensure_plugin

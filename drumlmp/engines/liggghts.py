@@ -43,7 +43,6 @@ import shutil
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 from collections import deque
 from datetime import UTC, datetime
@@ -52,15 +51,16 @@ from typing import Any
 
 from drumlmp import __version__
 from drumlmp.errors import DrumlmpError, LammpsRunError
-from drumlmp.packing import build_configuration, write_data_file
+from drumlmp.packing import build_configuration, data_file_text
 from drumlmp.render import (
     DECK,
-    RUN_FILES,
     _environment,
+    check_run_dir,
     deck_context,
     drum_info,
     format_number,
     scene_hash,
+    write_run_directory,
 )
 from drumlmp.scene import Scene, load_scene
 
@@ -159,51 +159,29 @@ def render_deck(scene: Scene) -> str:
     return _environment().get_template(TEMPLATE).render(**liggghts_context(scene))
 
 
-def write_liggghts_data(config, path: Path, title: str) -> None:
+def liggghts_data_text(config, title: str) -> str:
     """The LAMMPS data file of drumlmp (``atom_style sphere``: id type diameter density x y z,
     which LIGGGHTS 3.8 reads in the same column order) declaring a third atom type, the
     material of the primitive walls."""
-    write_data_file(config, path, title)
-    text = path.read_text(encoding="ascii")
-    if "\n2 atom types\n" not in text:
-        raise DrumlmpError(f"{path}: unexpected data file layout (no '2 atom types' line)")
-    path.write_text(text.replace("\n2 atom types\n", f"\n{NTYPES} atom types\n", 1),
-                    encoding="ascii")
+    text = data_file_text(config, title)
+    return text.replace("\n2 atom types\n", f"\n{NTYPES} atom types\n", 1)
 
 
 def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool = False) -> Path:
     """Write the LIGGGHTS run directory of ``scene`` (default runs/<name>-<hash>-liggghts)."""
     out = Path(out_dir) if out_dir is not None else default_run_dir(scene)
-    if out.exists() and not out.is_dir():
-        raise DrumlmpError(f"run directory {out}: exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()) and not overwrite:
-        raise DrumlmpError(f"run directory {out}: exists and is not empty "
-                           "(choose another -o, or --force to replace it)")
+    check_run_dir(out, overwrite)
     ctx = liggghts_context(scene)
-    deck = _environment().get_template(TEMPLATE).render(**ctx)
     config = build_configuration(scene)
-    parent = out.absolute().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise DrumlmpError(f"run directory {out}: cannot create its parent ({exc.strerror})"
-                           ) from None
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
-    try:
-        (tmp / "scene.toml").write_text(scene.to_toml(), encoding="utf-8")
-        (tmp / DECK).write_text(deck, encoding="ascii")
-        write_liggghts_data(config, tmp / "data.drum", f"drumlmp {scene.scene.name}")
-        info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
-        info.pop("averages_grid", None)
-        info.update(engine=ENGINE, averages_file=None)
-        (tmp / "drum.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
-        if out.is_dir():
-            shutil.rmtree(out)
-        os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out
+    info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
+    info.pop("averages_grid", None)
+    info.update(engine=ENGINE, averages_file=None)
+    return write_run_directory(out, {
+        "scene.toml": scene.to_toml(),
+        DECK: _environment().get_template(TEMPLATE).render(**ctx),
+        "data.drum": liggghts_data_text(config, f"drumlmp {scene.scene.name}"),
+        "drum.json": json.dumps(info, indent=2) + "\n",
+    })
 
 
 # ----------------------------------------------------------------------------------- run
@@ -425,13 +403,10 @@ def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int
     liggghts_path()  # fail before writing anything
     if np < 1:
         raise DrumlmpError(f"--np {np}: the number of MPI ranks must be at least 1")
-    if isinstance(scene, (str, Path)) and Path(scene).is_dir() and (Path(scene) / DECK).exists():
-        run_dir = Path(scene)
-        if out_dir is not None:
-            raise DrumlmpError(f"{scene} is a run directory already: drop -o")
-        missing = [f for f in RUN_FILES if not (run_dir / f).exists()]
-        if missing:
-            raise DrumlmpError(f"run directory {run_dir}: missing {', '.join(missing)}")
+    from drumlmp.runner import existing_run_dir
+
+    run_dir = existing_run_dir(scene, out_dir)
+    if run_dir is not None:
         from drumlmp.engines import engine_of_run_dir
 
         if engine_of_run_dir(run_dir) != ENGINE:
