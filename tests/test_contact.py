@@ -43,17 +43,14 @@ def velocities(lmp) -> np.ndarray:
     return np.array(lmp.numpy.extract_atom("v"), copy=True)
 
 
-def test_head_on_collision_restitution_is_0883():
-    scene = load_scene("mini")
-    expected = physics.restitution(scene.contact.kn, scene.contact.gamma_n)
-    assert expected == pytest.approx(0.883, abs=5e-4)
+def head_on_collision(scene) -> np.ndarray:
+    """Velocities after two grains of the scene's contact meet head-on at relative speed 2."""
     lmp = open_lammps()
     system(lmp, "-3 3 -3 3 -3 3", "f f f")
     lmp.commands_string(render_fragment("contact", scene))
     add_grain(lmp, 1, -0.6, 0.0, 0.0)
     add_grain(lmp, 1, 0.6, 0.0, 0.0)
     lmp.commands_string("""
-        velocity all set 0 0 0
         group left id 1
         group right id 2
         velocity left set 1.0 0 0
@@ -63,33 +60,25 @@ def test_head_on_collision_restitution_is_0883():
     """)
     v = velocities(lmp)
     lmp.close()
+    return v
+
+
+def test_head_on_collision_restitution_is_0883():
+    scene = load_scene("mini")
+    expected = physics.restitution(scene.contact.kn, scene.contact.gamma_n)
+    assert expected == pytest.approx(0.883, abs=5e-4)
+    v = head_on_collision(scene)
     e_n = (v[1, 0] - v[0, 0]) / 2.0  # relative speed after / before
     assert e_n == pytest.approx(expected, rel=5e-3)
     assert np.abs(v[:, 1:]).max() < 1e-12  # head-on: no sideways motion
 
 
 def test_cohesive_deck_keeps_restitution_of_separated_grains_unchanged():
-    """The hybrid/overlay deck with A = 0 in the well equals plain Hookean contact."""
-    pytest.importorskip("drumlmp.plugin")
+    """The cohesive deck with a vanishing well equals plain Hookean contact."""
     from drumlmp.plugin import ensure_plugin
 
     ensure_plugin()
-    scene = load_scene("mini", {"cohesion.A": 1e-12})  # the overlay, with a vanishing well
-    lmp = open_lammps()
-    system(lmp, "-3 3 -3 3 -3 3", "f f f")
-    lmp.commands_string(render_fragment("contact", scene))
-    add_grain(lmp, 1, -0.6, 0.0, 0.0)
-    add_grain(lmp, 1, 0.6, 0.0, 0.0)
-    lmp.commands_string("""
-        group left id 1
-        group right id 2
-        velocity left set 1.0 0 0
-        velocity right set -1.0 0 0
-        fix integrate all nve/sphere
-        run 2000
-    """)
-    v = velocities(lmp)
-    lmp.close()
+    v = head_on_collision(load_scene("mini", {"cohesion.A": 1e-12}))
     assert (v[1, 0] - v[0, 0]) / 2.0 == pytest.approx(physics.restitution(2e5, 50.0), rel=5e-3)
 
 
