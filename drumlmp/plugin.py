@@ -42,6 +42,9 @@ SOURCES = (
     "pair_gauss_cohesion.cpp",
     "fix_wall_gauss_cohesion.h",
     "fix_wall_gauss_cohesion.cpp",
+    "fix_neigh_history_abi.h",
+    "pair_gran_hooke_history_gauss.h",
+    "pair_gran_hooke_history_gauss.cpp",
 )
 COMPILERS = ("c++", "g++", "clang++")
 _MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")

@@ -34,10 +34,18 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3")
 
 # MODULE: a dlopen()-only object; PREFIX "" gives gausscohesionplugin.so, the
 # "*plugin.so" name LAMMPS auto-loads from LAMMPS_PLUGIN_PATH
-add_library(gausscohesionplugin MODULE
+set(DRUMLMP_PLUGIN_SOURCES
   gausscohesionplugin.cpp
   pair_gauss_cohesion.cpp
   fix_wall_gauss_cohesion.cpp)
+# fused gran/hooke/history + Gaussian cohesion pair style (registered only if
+# present: gausscohesionplugin.cpp tests for its header with __has_include)
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/pair_gran_hooke_history_gauss.cpp")
+  list(APPEND DRUMLMP_PLUGIN_SOURCES pair_gran_hooke_history_gauss.cpp)
+  # sqrt() without the errno branch; results are unchanged (sqrt is exact-rounded either way)
+  set_source_files_properties(pair_gran_hooke_history_gauss.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+endif()
+add_library(gausscohesionplugin MODULE ${DRUMLMP_PLUGIN_SOURCES})
 set_target_properties(gausscohesionplugin PROPERTIES
   PREFIX ""
   SUFFIX ".so"

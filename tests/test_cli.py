@@ -68,6 +68,6 @@ def test_info_json(capsys):
 def test_render_command_writes_the_run_directory(tmp_path, capsys):
     assert main(["render", "mini", "--set", "cohesion.A=0.05", "-o", str(tmp_path / "r")]) == 0
     deck = (tmp_path / "r" / "in.drum").read_text()
-    assert "gauss/cohesion 0.05 0.01" in deck
+    assert "gran/hooke/history/gauss" in deck and "pair_coeff      1 1 0.05 0.01" in deck
     assert main(["render", "mini", "-o", str(tmp_path / "r")]) == 2  # exists: refuse
     assert "exists and is not empty" in capsys.readouterr().err

@@ -39,18 +39,20 @@ def test_golden_deck(preset):
 
 def test_cohesionless_scene_loads_no_plugin_styles():
     text = deck(**{"cohesion.A": 0.0})
-    assert "gauss/cohesion" not in text and "hybrid" not in text and "plugin" not in text
+    assert "gauss" not in text and "hybrid" not in text and "plugin" not in text
     assert "pair_style      gran/hooke/history 200000 57142.85714 50 0 0.5 0" in text
 
 
 def test_cohesive_scene_overlays_the_gaussian_well():
     text = deck(**{"cohesion.A": 0.1})
-    assert ("pair_style      hybrid/overlay gran/hooke/history 200000 57142.85714 50 0 0.5 0 "
-            "gauss/cohesion 3") in text
-    assert "pair_coeff      1 1 gauss/cohesion 0.1 0.01" in text
-    assert "pair_coeff      1 2 gauss/cohesion 0.1 0.01" in text  # wall grains: wall_A = A
+    assert ("pair_style      gran/hooke/history/gauss 200000 57142.85714 50 0 0.5 0 "
+            "cutoff_extra 3") in text
+    assert "pair_coeff      1 1 0.1 0.01" in text
+    assert "pair_coeff      1 2 0.1 0.01" in text  # wall grains: wall_A = A
     text = deck(**{"cohesion.A": 0.1, "cohesion.wall_A": 0.0})
-    assert "pair_coeff      1 2 gauss/cohesion 0 0.01" in text
+    assert "pair_coeff      1 2 0 0.01" in text
+    smooth = deck(**{"cohesion.A": 0.1, "drum.wall": "smooth", "cohesion.wall_A": 0.0})
+    assert "pair_coeff      * 2 0.0 0.01" in smooth  # the unused wall type needs coefficients
 
 
 def test_periodic_drum_has_no_end_walls_and_end_walls_are_rendered_when_asked():

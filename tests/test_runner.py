@@ -157,7 +157,7 @@ def test_two_mpi_ranks_run_the_same_drum(tmp_path):
 
 
 def test_cohesive_drum_runs_with_the_plugin(tmp_path):
-    """A = 0.05 through hybrid/overlay in a real drum: runs, records the plugin version."""
+    """A = 0.05 through the plugin's pair style in a real drum: runs, records its version."""
     scene = load_scene(small_drum(cohesion__A=0.05, stages__equilibrate=0.3,
                                   stages__production=0.3))
     result = run(scene, tmp_path / "coh", progress=False)

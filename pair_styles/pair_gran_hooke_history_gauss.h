@@ -1,0 +1,97 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   drumlmp: pair style gran/hooke/history/gauss
+
+   One pair style, one neighbour list, one loop: the Hookean
+   spring-dashpot contact with tangential history of LAMMPS'
+   gran/hooke/history (Silbert et al. 2001; same force law, same Coulomb
+   truncation on the elastic + damping normal force, same treatment of
+   frozen partners and torques) plus the Gaussian cohesion of Brewster,
+   Grest & Levine, PRE 79, 011305 (2009), Eqs. 3-4:
+
+     U(r) = -A exp(-(r - rc)^2 / sigma^2),   rc = ri + rj - sigma
+
+   cut at rc + k sigma (k = cutoff_extra, default 3).  The Coulomb limit
+   |Ft| <= mu |Fn| uses the elastic + damping normal force only, exactly
+   as hybrid/overlay gran/hooke/history + gauss/cohesion does.
+
+     pair_style gran/hooke/history/gauss kn kt gamman gammat xmu dampflag
+                [cutoff_extra k] [limit_damping]
+     pair_coeff I J A sigma [k]
+
+   Contact history is kept by LAMMPS' own FixNeighHistory (declared in
+   fix_neigh_history_abi.h, the wheel ships no header for it).
+------------------------------------------------------------------------- */
+
+#ifndef LMP_PAIR_GRAN_HOOKE_HISTORY_GAUSS_H
+#define LMP_PAIR_GRAN_HOOKE_HISTORY_GAUSS_H
+
+#include "pair.h"
+
+#include <string>
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class PairGranHookeHistoryGauss : public Pair {
+ public:
+  PairGranHookeHistoryGauss(class LAMMPS *);
+  ~PairGranHookeHistoryGauss() override;
+
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void write_data(FILE *) override;
+  void write_data_all(FILE *) override;
+  void reset_dt() override;
+  double memory_usage() override;
+
+ protected:
+  // contact (as gran/hooke/history)
+  double kn, kt, gamman, gammat, xmu;
+  int dampflag, limit_damping;
+  double dt;
+  int freeze_group_bit;
+  int neighprev;
+  int size_history;
+
+  class FixNeighHistory *fix_history;
+  class Fix *fix_dummy;
+  std::string id_history, id_dummy;
+
+  double *onerad_dynamic, *onerad_frozen;
+  double *maxrad_dynamic, *maxrad_frozen;
+
+  // cohesion (as gauss/cohesion)
+  double cut_extra_global;
+  double **a;            // well depth A (energy)
+  double **sigma;        // well width sigma (distance)
+  double **cut_extra;    // range beyond rc in units of sigma
+  double **reach;        // (cut_extra - 1) * sigma: range beyond contact; 0 if A = 0
+  double **coef_f;       // 2 A / sigma^2
+  double **inv_sig2;     // 1 / sigma^2
+  double **offset;       // energy at the cutoff (pair_modify shift yes)
+  int **cohesive;        // 1 if A > 0 for this type pair
+
+  // per type pair, flat (ntypes+1)^2, for the inner loop
+  struct CohParam {
+    double reach = 0.0, sigma = 1.0, inv_sig2 = 1.0, coef_f = 0.0, a = 0.0, offset = 0.0;
+    int coh = 0;
+  };
+  std::vector<CohParam> cohpar;
+
+  void allocate();
+  void check_radii();
+  void check_history_fix(const char *when);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

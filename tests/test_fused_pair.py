@@ -1,0 +1,286 @@
+"""Fused pair style gran/hooke/history/gauss against LAMMPS' own styles.
+
+(1) A = 0: bit-for-bit the trajectory of gran/hooke/history (frozen floor grains, a restart
+    through write_restart/read_restart in the middle);
+(2) A > 0: the trajectory of hybrid/overlay gran/hooke/history + gauss/cohesion to 1e-9;
+(3) single() (compute pair/local): contact + cohesion force and the cohesive energy;
+(4) 2 MPI ranks against 1;
+(5) bad arguments stop with error->all messages.
+
+The plugin is built here from the package's sources into a temporary folder (the same CMake
+arguments as drumlmp.plugin) and loaded with `plugin load`, so the test does not depend on
+what the auto-loaded copy contains.  Simulation units: m = d = g = 1.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+import textwrap
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drumlmp import plugin
+from drumlmp.lammps_env import child_env, lmp_path, mpirun_path
+
+KN, KT, GN, GT, MU = 200000.0, 57142.857, 50.0, 0.0, 0.5
+GRAN_ARGS = f"{KN} {KT} {GN} {GT} {MU} 0"
+A, SIG = 0.1, 0.01
+
+
+@pytest.fixture(scope="module")
+def fused_so(tmp_path_factory) -> Path:
+    """Build gausscohesionplugin.so with the fused style from the package sources."""
+    src = tmp_path_factory.mktemp("fused_src")
+    pkg = resources.files("drumlmp.pair_styles")
+    for entry in pkg.iterdir():
+        if entry.name.endswith((".cpp", ".h")) or entry.name == "CMakeLists.txt":
+            (src / entry.name).write_bytes(entry.read_bytes())
+    assert (src / "pair_gran_hooke_history_gauss.cpp").is_file()
+    build = src / "build"
+    cmake = plugin.find_cmake()
+    cfg = [
+        cmake, "-S", str(src), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
+        f"-DCMAKE_CXX_COMPILER={plugin.find_compiler()}",
+        f"-DLAMMPS_INCLUDE_DIR={plugin.lammps_include_dir()}",
+        f"-DMPI_INCLUDE_DIR={plugin.mpi_include_dir()}",
+        f"-DDRUMLMP_LAMMPS_VERSION={plugin.lammps_version_string()}",
+    ]  # fmt: skip
+    for cmd in (cfg, [cmake, "--build", str(build), "-j", "2"]):
+        res = subprocess.run(cmd, capture_output=True, text=True)
+        assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    so = build / "gausscohesionplugin.so"
+    assert so.is_file()
+    return so
+
+
+def run_lmp(deck: str, workdir: Path, name: str, np_: int = 1, check: bool = True):
+    """Run `lmp -in` (optionally under mpirun); return (returncode, screen output)."""
+    inp = workdir / f"in.{name}"
+    inp.write_text(textwrap.dedent(deck))
+    cmd = [str(lmp_path()), "-in", str(inp), "-log", str(workdir / f"log.{name}")]
+    if np_ > 1:
+        cmd = [str(mpirun_path()), "-np", str(np_)] + cmd
+    res = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, env=child_env(),
+                         timeout=120)  # fmt: skip
+    out = res.stdout + res.stderr
+    if check:
+        assert res.returncode == 0, out[-3000:]
+    return res.returncode, out
+
+
+def load_dump(path: Path) -> np.ndarray:
+    """id x y z vx vy vz wx wy wz, sorted by id."""
+    data = np.loadtxt(path, skiprows=9)
+    return data[np.argsort(data[:, 0])]
+
+
+def bed(so: Path, pair: str, steps: str, dump: str, restart_in: str | None = None,
+        newton: str = "on") -> str:
+    """A small settling bed: 150 mobile grains (two sizes) thrown onto a frozen floor."""
+    head = f"plugin load {so}\n"
+    if restart_in:
+        head += f"read_restart {restart_in}\n"
+    else:
+        head += textwrap.dedent(
+            """
+            units lj
+            atom_style sphere
+            boundary p p f
+            newton {newton}
+            region box block 0 7 0 7 -0.5 12
+            create_box 2 box
+            lattice sc 1.0
+            region floor block 0 7 0 7 -0.1 0.1
+            create_atoms 2 region floor
+            region fill block 0.5 6.5 0.5 6.5 1.2 5.0
+            create_atoms 1 random 150 4711 fill overlap 1.0 maxtry 200
+            set type 1 diameter 1.0
+            group small id <= 100
+            set group small diameter 0.9
+            set type 2 diameter 1.0
+            group wall type 2
+            group grains type 1
+            velocity grains create 2.0 12345 loop geom
+            """
+        ).format(newton=newton)
+        head += pair + "\n"
+    return head + textwrap.dedent(
+        f"""
+        comm_modify vel yes
+        neighbor 0.1 bin
+        neigh_modify delay 0 every 1 check yes exclude group wall wall
+        timestep 0.0001
+        fix 1 wall freeze
+        fix 2 grains nve/sphere
+        fix 3 grains gravity 1.0 vector 0.3 0.0 -1.0
+        thermo 500
+        {steps}
+        write_dump all custom {dump} id x y z vx vy vz omegax omegay omegaz &
+          modify sort id format float %.17g
+        """
+    )
+
+
+def fused(a11: float, a12: float) -> str:
+    return (
+        f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\n"
+        f"pair_coeff 1 1 {a11} {SIG}\npair_coeff 1 2 {a12} {SIG}\npair_coeff 2 2 0.0 {SIG}"
+    )
+
+
+def hybrid(a11: float, a12: float) -> str:
+    return (
+        f"pair_style hybrid/overlay gran/hooke/history {GRAN_ARGS} gauss/cohesion 3\n"
+        "pair_coeff * * gran/hooke/history\n"
+        f"pair_coeff 1 1 gauss/cohesion {a11} {SIG}\npair_coeff 1 2 gauss/cohesion {a12} {SIG}\n"
+        f"pair_coeff 2 2 gauss/cohesion 0.0 {SIG}"
+    )
+
+
+GRAN = f"pair_style gran/hooke/history {GRAN_ARGS}\npair_coeff * *"
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_a0_is_gran_hooke_history_bitwise_with_restart(fused_so, tmp_path, newton):
+    """A = 0: same trajectory as gran/hooke/history, bit for bit, across a restart."""
+    res = {}
+    for name, pair in (("gran", GRAN), ("fused", fused(0.0, 0.0))):
+        run_lmp(bed(fused_so, pair, "run 1500\nwrite_restart half.restart\nrun 1500",
+                    f"{name}.cont.dump", newton=newton), tmp_path, f"{name}_cont")  # fmt: skip
+        run_lmp(bed(fused_so, pair, "run 1500\nwrite_restart r.restart", f"{name}.h.dump",
+                    newton=newton), tmp_path, f"{name}_half")  # fmt: skip
+        shutil.move(tmp_path / "r.restart", tmp_path / f"{name}.restart")
+        run_lmp(bed(fused_so, "", "run 1500", f"{name}.rest.dump",
+                    restart_in=f"{name}.restart"), tmp_path, f"{name}_rest")  # fmt: skip
+        res[name] = {k: load_dump(tmp_path / f"{name}.{k}.dump") for k in ("cont", "rest")}
+    g, f = res["gran"], res["fused"]
+    # the grains did move and touch (a settling bed, not a frozen one)
+    moved = np.abs(g["cont"][:, 1:4] - load_dump(tmp_path / "gran.h.dump")[:, 1:4]).max()
+    assert moved > 0.05
+    assert np.array_equal(g["cont"], f["cont"])  # uninterrupted runs: identical
+    assert np.array_equal(g["rest"], f["rest"])  # through write_restart / read_restart
+    # and the restart carried the shear history (else the runs would part)
+    assert np.abs(f["rest"][:, 1:4] - f["cont"][:, 1:4]).max() <= 1e-10
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_cohesive_matches_hybrid_overlay(fused_so, tmp_path, newton):
+    """A > 0: hybrid/overlay gran/hooke/history + gauss/cohesion, to <= 1e-9 in 2000 steps."""
+    for name, pair in (("hyb", hybrid(A, A)), ("fused", fused(A, A))):
+        run_lmp(bed(fused_so, pair, "run 2000", f"{name}.dump", newton=newton), tmp_path, name)
+    h = load_dump(tmp_path / "hyb.dump")
+    f = load_dump(tmp_path / "fused.dump")
+    assert np.abs(h[:, 1:4] - f[:, 1:4]).max() <= 1e-9
+    vmax = np.abs(h[:, 4:7]).max()
+    assert np.abs(h[:, 4:] - f[:, 4:]).max() <= 1e-7 * max(vmax, 1.0)
+    # cohesion did something: the cohesionless bed differs
+    run_lmp(bed(fused_so, GRAN, "run 2000", "gran.dump", newton=newton), tmp_path, "gran")
+    assert np.abs(load_dump(tmp_path / "gran.dump")[:, 1:4] - f[:, 1:4]).max() > 1e-4
+
+
+@pytest.mark.parametrize("sep", [0.999, 0.9995, 1.004, 1.012, 1.025])
+def test_single_gives_contact_plus_cohesion(fused_so, tmp_path, sep):
+    """compute pair/local (single()) and compute pe / the atom forces agree with the closed form."""
+    deck = textwrap.dedent(
+        f"""
+        plugin load {fused_so}
+        units lj
+        atom_style sphere
+        atom_modify map array
+        comm_modify vel yes
+        region box block -5 5 -5 5 -5 5
+        create_box 1 box
+        create_atoms 1 single 0 0 0
+        create_atoms 1 single {sep} 0 0
+        set type 1 diameter 1.0
+        set type 1 mass 1.0
+        pair_style gran/hooke/history/gauss {GRAN_ARGS}
+        pair_coeff 1 1 {A} {SIG}
+        neighbor 0.1 bin
+        compute pl all pair/local dist eng force
+        compute sum all reduce sum c_pl[2] c_pl[3] inputs local
+        compute pe all pe pair
+        variable fx1 equal fx[1]
+        thermo_style custom step c_sum[1] c_sum[2] c_pe v_fx1
+        thermo_modify norm no format float %.17g
+        run 0
+        """
+    )
+    _, out = run_lmp(deck, tmp_path, "single")
+    lines = out.splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln.split()[:1] == ["Step"])
+    _, eng_single, f_single, pe, fx1 = (float(v) for v in lines[i + 1].split())
+    r, radsum = sep, 1.0
+    rc = radsum - SIG
+    g = math.exp(-(((r - rc) / SIG) ** 2)) if r < rc + 3 * SIG else 0.0
+    u = -A * g
+    f_coh = -2 * A * (r - rc) / SIG**2 * g  # radial force on atom 1 along (x1 - x2) / r
+    f_contact = KN * (radsum - r) if r < radsum else 0.0  # at rest: no damping, no shear
+    f_tot = f_contact + f_coh
+    assert eng_single == pytest.approx(u, rel=1e-12, abs=1e-300)
+    assert pe == pytest.approx(u, rel=1e-12, abs=1e-300)
+    # pair/local force = fforce * r (signed: > 0 repulsive)
+    assert f_single == pytest.approx(f_tot, rel=1e-10, abs=1e-12)
+    # atom 1 sits at x = 0, atom 2 at x = sep: a repulsive force pushes atom 1 to -x
+    assert fx1 == pytest.approx(-f_tot, rel=1e-10, abs=1e-12)
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_two_ranks_agree_with_one(fused_so, tmp_path, newton):
+    for np_ in (1, 2):
+        run_lmp(bed(fused_so, fused(A, A), "run 1500", f"np{np_}.dump", newton=newton),
+                tmp_path, f"np{np_}", np_=np_)  # fmt: skip
+    a = load_dump(tmp_path / "np1.dump")
+    b = load_dump(tmp_path / "np2.dump")
+    assert np.abs(a[:, 1:4] - b[:, 1:4]).max() <= 1e-9
+
+
+@pytest.mark.parametrize(
+    "pair, message",
+    [
+        ("pair_style gran/hooke/history/gauss 1 2 3", "needs: kn kt gamman gammat xmu dampflag"),
+        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS} bogus", "unknown argument bogus"),
+        ("pair_style gran/hooke/history/gauss 200000 NULL 50 NULL 0.5 2", "dampflag must be 0 or 1"),
+        ("pair_style gran/hooke/history/gauss -1 NULL 50 NULL 0.5 0", "must be >= 0"),
+        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS} cutoff_extra 0", "cutoff_extra must be > 0"),
+        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\npair_coeff 1 1 0.1", "needs: pair_coeff I J A sigma"),
+        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\npair_coeff 1 1 -0.1 0.01", "A must be >= 0"),
+        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\npair_coeff 1 1 0.1 0", "sigma must be > 0"),
+    ],
+)  # fmt: skip
+def test_bad_arguments(fused_so, tmp_path, pair, message):
+    deck = textwrap.dedent(
+        f"""
+        plugin load {fused_so}
+        units lj
+        atom_style sphere
+        region box block -2 2 -2 2 -2 2
+        create_box 1 box
+        """
+    ) + pair + "\n"
+    rc, out = run_lmp(deck, tmp_path, "bad", check=False)
+    assert rc != 0
+    assert "ERROR" in out and message in out, out[-2000:]
+
+
+def test_needs_ghost_velocity(fused_so, tmp_path):
+    deck = textwrap.dedent(
+        f"""
+        plugin load {fused_so}
+        units lj
+        atom_style sphere
+        region box block -2 2 -2 2 -2 2
+        create_box 1 box
+        create_atoms 1 single 0 0 0
+        pair_style gran/hooke/history/gauss {GRAN_ARGS}
+        pair_coeff * * 0.1 0.01
+        run 0
+        """
+    )
+    rc, out = run_lmp(deck, tmp_path, "ghostvel", check=False)
+    assert rc != 0 and "comm_modify vel yes" in out, out[-2000:]
