@@ -120,6 +120,7 @@ def deck_context(scene: Scene) -> dict[str, Any]:
         "wall_cohesion": wall_cohesion,
         "wall_cohesion_regions": wall_regions,
         "skin": scene.numerics.skin,
+        "balance_every": scene.numerics.balance_every,
         "dt": scene.numerics.dt,
         "thermo_steps": max(1, _interval_steps(scene, "output.thermo_interval",
                                                out.thermo_interval)),

@@ -130,6 +130,8 @@ SCHEMA: dict[str, dict[str, Field]] = {
     "numerics": {
         "dt": F(1e-4, float, "time step", "tau", lo=0.0, lo_open=True, hi=1.0),
         "skin": F(0.1, float, "neighbour-list skin", "d", lo=0.03, hi=1.0),
+        "balance_every": F(1000, int, "steps between MPI load balancing (0: never); the bed "
+                           "moves around the drum frame as gravity turns", "", lo=0, hi=10**9),
         "min_steps_per_collision": F(10.0, float,
                                      "smallest allowed t_c/dt (stability guard)", "",
                                      lo=5.0, hi=1e4),
