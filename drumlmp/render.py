@@ -75,8 +75,14 @@ def _interval_steps(scene: Scene, field: str, interval: float) -> int:
     return n
 
 
-def deck_context(scene: Scene) -> dict[str, Any]:
-    """Every value the templates print; a fragment renders only when its switch is true."""
+def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
+    """Every value the templates print; a fragment renders only when its switch is true.
+
+    ``engine`` is "lammps" unless drumlmp.engines.liggghts builds on this context."""
+    if engine == "lammps" and scene.liggghts.cohesion == "sjkr":
+        raise SceneError("scene field liggghts.cohesion = 'sjkr' is LIGGGHTS's SJKR cohesion "
+                         "model, which the LAMMPS deck does not have: run it with --engine "
+                         "liggghts, or use the paper's Gaussian cohesion (cohesion.A) on LAMMPS")
     d, c, coh, out = scene.drum, scene.contact, scene.cohesion, scene.output
     wall_particles = d.wall == "particles"
     smooth_wall = d.wall == "smooth"

@@ -1,9 +1,9 @@
 """Scenes: a drum described in TOML, checked field by field, resolved with defaults.
 
 A scene has sections ``[drum]``, ``[grains]``, ``[contact]``, ``[cohesion]``, ``[fill]``,
-``[stages]``, ``[output]`` and ``[numerics]`` (see ``SCHEMA`` for every field, its unit,
-default and allowed range). Lengths are in grain diameters d, times in tau = sqrt(d/g),
-rates in 1/tau, energies in mgd.
+``[stages]``, ``[output]``, ``[numerics]`` and ``[liggghts]`` (read by ``--engine liggghts``
+only; see ``SCHEMA`` for every field, its unit, default and allowed range). Lengths are in
+grain diameters d, times in tau = sqrt(d/g), rates in 1/tau, energies in mgd.
 
 Conventions: the drum axis is z, through x = y = 0. Viewed from +z, the drum turns
 clockwise at rate ``omega`` (so the upper end of the free surface is on the left, as in the
@@ -135,6 +135,14 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "min_steps_per_collision": F(10.0, float,
                                      "smallest allowed t_c/dt (stability guard)", "",
                                      lo=5.0, hi=1e4),
+    },
+    # read by --engine liggghts only (the LAMMPS deck refuses cohesion = "sjkr")
+    "liggghts": {
+        "cohesion": F("none", str, "LIGGGHTS's native cohesion model: none, or SJKR (F = k_c "
+                      "times the contact area; not the paper's Gaussian well)",
+                      choices=("none", "sjkr")),
+        "cohesion_energy_density": F(0.0, float, "SJKR cohesion energy density k_c, between "
+                                     "grains and with the walls", "mg/d^2", lo=0.0, hi=1e9),
     },
 }
 del F
@@ -278,6 +286,12 @@ def _check_consistency(scene: Scene) -> None:
             raise SceneError("scene field output.average_interval = "
                              f"{scene.output.average_interval!r} is shorter than "
                              f"output.average_every = {scene.output.average_every!r}")
+    if scene.liggghts.cohesion == "sjkr" and (scene.cohesion.A > 0.0 or scene.wall_A > 0.0):
+        raise SceneError(
+            f"scene fields liggghts.cohesion = 'sjkr' and cohesion.A = {scene.cohesion.A!r} "
+            f"(cohesion.wall_A = {scene.wall_A!r}) contradict each other: choose either the "
+            "paper's Gaussian cohesion (cohesion.A, LAMMPS) or LIGGGHTS's SJKR "
+            "(liggghts.cohesion_energy_density), not both")
     dt_max = physics.max_stable_dt(scene)
     if scene.numerics.dt > dt_max * (1 + 1e-9):
         raise SceneError(

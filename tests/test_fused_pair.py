@@ -245,12 +245,12 @@ def test_two_ranks_agree_with_one(fused_so, tmp_path, newton):
     [
         ("pair_style gran/hooke/history/gauss 1 2 3", "needs: kn kt gamman gammat xmu dampflag"),
         (f"pair_style gran/hooke/history/gauss {GRAN_ARGS} bogus", "unknown argument bogus"),
-        ("pair_style gran/hooke/history/gauss 200000 NULL 50 NULL 0.5 2", "dampflag must be 0 or 1"),
+        ("pair_style gran/hooke/history/gauss 200000 NULL 50 NULL 0.5 2", "dampflag must be 0 or 1"),  # noqa: E501
         ("pair_style gran/hooke/history/gauss -1 NULL 50 NULL 0.5 0", "must be >= 0"),
-        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS} cutoff_extra 0", "cutoff_extra must be > 0"),
-        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\npair_coeff 1 1 0.1", "needs: pair_coeff I J A sigma"),
-        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\npair_coeff 1 1 -0.1 0.01", "A must be >= 0"),
-        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\npair_coeff 1 1 0.1 0", "sigma must be > 0"),
+        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS} cutoff_extra 0", "cutoff_extra must be > 0"),  # noqa: E501
+        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\npair_coeff 1 1 0.1", "needs: pair_coeff I J A sigma"),  # noqa: E501
+        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\npair_coeff 1 1 -0.1 0.01", "A must be >= 0"),  # noqa: E501
+        (f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\npair_coeff 1 1 0.1 0", "sigma must be > 0"),  # noqa: E501
     ],
 )  # fmt: skip
 def test_bad_arguments(fused_so, tmp_path, pair, message):

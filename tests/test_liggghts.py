@@ -18,7 +18,7 @@ import pytest
 from drumlmp import physics
 from drumlmp.engines import engine_of_run_dir
 from drumlmp.engines import liggghts as lg
-from drumlmp.errors import DrumlmpError, LammpsRunError
+from drumlmp.errors import DrumlmpError, LammpsRunError, SceneError
 from drumlmp.render import _environment
 from drumlmp.scene import load_scene
 
@@ -87,7 +87,9 @@ def test_turning_wall_is_a_rotating_ring_of_wall_grains():
 @pytest.mark.parametrize("overrides", [{"cohesion.A": 0.02}, {"cohesion.wall_A": 0.01}])
 def test_cohesion_is_refused_with_one_clear_line(tmp_path, overrides):
     scene = tiny(**overrides)
-    with pytest.raises(DrumlmpError, match="Gaussian cohesion has no LIGGGHTS counterpart.*sjkr"):
+    with pytest.raises(DrumlmpError, match="Gaussian cohesion has no LIGGGHTS counterpart.*"
+                                           "--set liggghts.cohesion=sjkr --set "
+                                           "liggghts.cohesion_energy_density="):
         lg.render(scene, tmp_path / "r")
     assert not (tmp_path / "r").exists()
     args = ["render", "mini", "--engine", "liggghts", "-o", str(tmp_path / "r")]
@@ -99,6 +101,72 @@ def test_cohesion_is_refused_with_one_clear_line(tmp_path, overrides):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("drumlmp: ") and "sjkr" in lines[0]
     assert not (tmp_path / "r").exists()
+
+
+SJKR = {"liggghts.cohesion": "sjkr", "liggghts.cohesion_energy_density": 5e4}
+
+
+def test_sjkr_deck_says_it_is_not_the_papers_cohesion():
+    scene = tiny(**SJKR, **{"drum.wall": "smooth", "drum.axis": "endwalls"})
+    deck = lg.render_deck(scene)
+    cmds = commands(deck)
+    assert "pair_style      gran model hooke/stiffness tangential history cohesion sjkr" in cmds
+    kc = [c for c in cmds if "cohesionEnergyDensity" in c]
+    # grains, wall grains and primitive walls alike
+    assert kc == ["fix             m_kc all property/global cohesionEnergyDensity "
+                  "peratomtypepair 3 " + " ".join(["50000"] * 9)]
+    walls = [c for c in cmds if "wall/gran" in c]
+    assert len(walls) == 3 and all("tangential history cohesion sjkr primitive type 3" in c
+                                   for c in walls)
+    assert "LIGGGHTS's SJKR model (cohesion sjkr), NOT the paper's Gaussian well" in deck
+    assert "# Cohesion: LIGGGHTS's SJKR model, k_c = 50000 mg/d^2" in deck
+    # the default scene renders none of it (and says nothing about SJKR)
+    assert "sjkr" not in lg.render_deck(tiny()).lower()
+
+
+def test_sjkr_contact_area_is_the_one_of_liggghts_3_8():
+    r, delta = 0.5, 0.01
+    # equal spheres: pi (R delta - delta^2/4), the contact circle of radius^2 R^2 - (r/2)^2
+    assert lg.sjkr_area(delta, r, r) == pytest.approx(math.pi * (r * delta - delta ** 2 / 4))
+    assert lg.sjkr_area(delta, r, None) == pytest.approx(math.pi * (2 * r * delta - delta ** 2))
+    # with a Hooke spring, no resting overlap below k_c = kn / (2 pi R*), R* = R/2 (grains)
+    assert lg.sjkr_rest_overlap(2e5, 1.27e5, r, r) == 0.0
+    assert lg.sjkr_rest_overlap(2e5, 1.3e5, r, r) == pytest.approx(
+        4 * r * (1 - 2e5 / (math.pi * 1.3e5 * r)))
+
+
+def test_sjkr_with_gaussian_cohesion_is_contradictory():
+    with pytest.raises(SceneError, match=r"liggghts\.cohesion = 'sjkr' and cohesion\.A = 0\.02"):
+        tiny(**SJKR, **{"cohesion.A": 0.02})
+
+
+def test_sjkr_on_lammps_is_one_line(tmp_path):
+    from drumlmp.render import render
+
+    with pytest.raises(SceneError, match="sjkr' is LIGGGHTS's SJKR cohesion model"):
+        render(tiny(**SJKR), tmp_path / "r")
+    assert not (tmp_path / "r").exists()
+    args = ["run", "mini", "-o", str(tmp_path / "r")]
+    for key, value in SJKR.items():
+        args += ["--set", f"{key}={value}"]
+    proc = subprocess.run([sys.executable, "-m", "drumlmp.cli", *args], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("drumlmp: ") and "--engine liggghts" in lines[0]
+    assert not (tmp_path / "r").exists()
+
+
+def test_sjkr_too_strong_or_unused_is_refused():
+    # a flat wall pulls twice as hard as a grain at the same overlap: its limit comes first
+    with pytest.raises(DrumlmpError, match=r"hold a grain and a flat wall at an overlap above "
+                                           r"0\.1 d \(allowed: <= 70735"):
+        lg.render_deck(tiny(**{**SJKR, "liggghts.cohesion_energy_density": 1e5,
+                                  "drum.wall": "smooth"}))
+    lg.render_deck(tiny(**{**SJKR, "liggghts.cohesion_energy_density": 1e5}))  # rough wall: ok
+    with pytest.raises(DrumlmpError, match="no effect with liggghts.cohesion = 'none'"):
+        lg.render_deck(tiny(**{"liggghts.cohesion_energy_density": 1e4}))
+    assert any("only softens" in n for n in lg.notes(tiny(**SJKR)))
 
 
 def test_turning_end_walls_and_turning_smooth_walls_are_refused():
@@ -216,6 +284,99 @@ def test_oblique_frictional_collision_matches_lammps(tmp_path, lmp):
     assert abs(ref[1]) > 0.05 and abs(ref[2] - spin) > 0.05  # friction acted
     # LIGGGHTS takes lever arms at the contact radius r - delta/2, LAMMPS at r: ~1e-4 apart
     assert lig == pytest.approx(ref, rel=2e-3, abs=2e-3)
+
+
+def _pair_deck(scene, tmp_path, overlap: float, press: float, pull: float) -> str:
+    """Two grains at rest overlapping by ``overlap``, the drum's contact lines, no gravity:
+    pressed together by +-``press`` for 2 tau, then pulled apart by +-``pull`` for 0.5 tau;
+    prints the centre distance after each stage."""
+    rho = physics.GRAIN_DENSITY
+    x = 0.5 - overlap / 2
+    (tmp_path / "data.two").write_text(
+        f"two grains\n\n2 atoms\n3 atom types\n\n-50 50 xlo xhi\n-50 50 ylo yhi\n"
+        f"-50 50 zlo zhi\n\nAtoms\n\n1 1 1.0 {rho:.10g} {-x} 0.0 0.0\n"
+        f"2 1 1.0 {rho:.10g} {x} 0.0 0.0\n")
+    contact = _environment().get_template("liggghts/contact.j2").render(
+        **lg.liggghts_context(scene))
+    return f"""units lj
+atom_style sphere
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+read_data data.two
+{contact}
+neighbor 0.1 bin
+neigh_modify delay 0
+timestep {scene.numerics.dt}
+group one id 1
+group two id 2
+fix integ all nve/sphere
+variable gap equal x[2]-x[1]
+fix f1 one addforce {press} 0.0 0.0
+fix f2 two addforce {-press} 0.0 0.0
+run 20000
+variable pressed equal ${{gap}}
+unfix f1
+unfix f2
+fix f1 one addforce {-pull} 0.0 0.0
+fix f2 two addforce {pull} 0.0 0.0
+run 5000
+print "RESULT ${{pressed}} ${{gap}}"
+"""
+
+
+def _root(f, lo: float, hi: float) -> float:
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if f(lo) * f(mid) > 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+@needs_liggghts
+def test_sjkr_overlap_and_pull_off_follow_the_sjkr_law(tmp_path):
+    """Hooke spring + SJKR between two grains of radius R = d/2: the net repulsion is
+    f(delta) = kn delta - k_c pi (R delta - delta^2/4). Pressed by F, the overlap solves
+    f = F; below k_c = kn/(pi R) there is no pull-off force, above it the grains rest at
+    f = 0 and hold together up to a pull of max(-f) = (pi k_c R - kn)^2 / (pi k_c)."""
+    kn, r, press = tiny().contact.kn, 0.5, 1000.0
+
+    def net(kc):
+        return lambda delta: kn * delta - kc * math.pi * (r * delta - delta ** 2 / 4)
+
+    def run(kc, overlap, press, pull):
+        scene = tiny(**{**SJKR, "liggghts.cohesion_energy_density": kc})
+        pressed, final = _liggghts(tmp_path, _pair_deck(scene, tmp_path, overlap, press, pull))
+        return 1.0 - pressed, 1.0 - final
+
+    # pressed: the overlap grows with k_c as the law says (0.00500, 0.00944 d at k_c = 0, 6e4)
+    measured = [run(kc, 0.001, press, 0.0)[0] for kc in (0.0, 6e4)]
+    expected = [_root(lambda x, kc=kc: net(kc)(x) - press, 1e-9, 0.5) for kc in (0.0, 6e4)]
+    assert expected[1] > 1.8 * expected[0]
+    assert measured == pytest.approx(expected, rel=0.01)
+    # below the onset a pull separates them at once, with SJKR as without
+    assert run(6e4, 0.001, press, 1.0)[1] < 0 and run(0.0, 0.001, press, 1.0)[1] < 0
+
+    kc = 1.3e5  # above the onset kn/(pi R) = 1.27e5: resting overlap 0.0412 d, pull-off 43.3 mg
+    rest = lg.sjkr_rest_overlap(kn, kc, r, r)
+    pull_off = (math.pi * kc * r - kn) ** 2 / (math.pi * kc)
+    assert rest == pytest.approx(0.0412, abs=1e-4) and pull_off == pytest.approx(43.3, abs=0.1)
+    at_rest, held = run(kc, 0.001, 0.0, 0.5 * pull_off)
+    assert at_rest == pytest.approx(rest, rel=0.01)
+    weakest = 2 * (math.pi * kc * r - kn) / (math.pi * kc)  # where -f is largest
+    assert held == pytest.approx(_root(lambda x: net(kc)(x) + 0.5 * pull_off, weakest, rest),
+                                 rel=0.01)
+    assert run(kc, 0.001, 0.0, 1.5 * pull_off)[1] < 0  # beyond the pull-off force: apart
+    assert run(0.0, 0.001, 0.0, 0.5 * pull_off)[1] < 0  # no cohesion: the same pull separates
+
+
+@needs_liggghts
+def test_tiny_sjkr_drum_runs(tmp_path):
+    scene = tiny(**{**SJKR, "drum.wall": "smooth", "drum.axis": "endwalls"})
+    result = lg.run(scene, tmp_path / "r", progress=False)
+    info = json.loads((result.run_dir / "drum.json").read_text())
+    assert info["liggghts_cohesion"] == "sjkr" and info["cohesion_energy_density"] == 5e4
+    assert result.metadata["status"] == "done"
 
 
 @needs_liggghts

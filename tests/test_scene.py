@@ -115,3 +115,18 @@ def test_resolved_scene_round_trips(tmp_path):
     path.write_text(scene.to_toml())
     again = load_scene(path)
     assert again.data == scene.data
+
+
+def test_liggghts_section_defaults_and_the_sjkr_gaussian_contradiction():
+    scene = load_scene("mini")
+    assert scene.liggghts.cohesion == "none" and scene.liggghts.cohesion_energy_density == 0.0
+    sjkr = {"liggghts.cohesion": "sjkr", "liggghts.cohesion_energy_density": 5e4}
+    assert load_scene("mini", sjkr).liggghts.cohesion == "sjkr"
+    for gaussian in ({"cohesion.A": 0.02}, {"cohesion.wall_A": 0.01}):
+        with pytest.raises(SceneError, match=r"liggghts\.cohesion = 'sjkr' and cohesion\.A = "
+                                             r".*contradict each other"):
+            load_scene("mini", {**sjkr, **gaussian})
+    with pytest.raises(SceneError, match=r"liggghts\.cohesion = 'jkr' is not allowed"):
+        load_scene("mini", {"liggghts.cohesion": "jkr"})
+    with pytest.raises(SceneError, match=r"cohesion_energy_density = -1\.0 is out of range"):
+        load_scene("mini", {"liggghts.cohesion_energy_density": -1.0})

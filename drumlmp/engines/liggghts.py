@@ -21,12 +21,24 @@ How the physics is kept the same (checked by tests/test_liggghts.py):
 - rotation: rotating gravity g = (sin Omega t, -cos Omega t) with t = step*dt from the start of
   rotation (the drum frame of drum.json), or a turning wall (``fix move rotate`` of the wall
   grains; the wall grains' own spin is whatever LIGGGHTS's ``fix move`` gives them).
+- cohesion (``liggghts.cohesion = "sjkr"``, an explicitly different model from the paper's):
+  LIGGGHTS's ``cohesion sjkr`` adds, while two surfaces overlap, an attractive normal force
+  F = k_c A with k_c = ``liggghts.cohesion_energy_density`` and A the area of the contact
+  circle; LIGGGHTS 3.8 (src/cohesion_model_sjkr.h) takes A = -pi/4 (r-Ri-Rj)(r+Ri-Rj)(r-Ri+Rj)
+  (r+Ri+Rj)/r^2 between spheres at distance r (equal spheres: pi (R delta - delta^2/4)) and
+  A = pi (R^2 - r^2) for a sphere at distance r from a primitive wall. The walls (wall grains
+  and primitive walls) get the grains' k_c, as cohesion.wall_A defaults to cohesion.A. With a
+  Hooke spring the net normal force is (kn - 2 pi R* k_c) delta + O(delta^2): below k_c =
+  kn/(2 pi R*) SJKR only softens the contact (no pull-off force, no resting overlap); above it
+  touching grains are pulled in to a finite overlap (:func:`sjkr_rest_overlap`), refused beyond
+  the overlap guard's 0.1 d.
 
 What LIGGGHTS cannot do here, refused with one line: the Gaussian cohesion of the paper (no
-LIGGGHTS counterpart; LIGGGHTS's own ``cohesion sjkr`` is a different model, see
-:data:`COHESION_REFUSAL`), turning end walls (primitive planes cannot rotate) and a turning
-smooth wall (``primitive ... zcylinder ... shear x v`` moved a resting test grain along +x,
-i.e. counter-clockwise although the manual says clockwise, at twice v: not trusted). In-situ grid
+LIGGGHTS counterpart; LIGGGHTS's own ``cohesion sjkr`` is a different model, offered as
+``liggghts.cohesion = "sjkr"``, see :data:`COHESION_REFUSAL`), turning end walls (primitive
+planes cannot rotate) and a turning smooth wall (``primitive ... zcylinder ... shear x v``
+moved a resting test grain along +x, i.e. counter-clockwise although the manual says clockwise,
+at twice v: not trusted). In-situ grid
 averages (``fix ave/chunk``) do not exist in LIGGGHTS 3.8: a LIGGGHTS run writes dumps only
 (drum.json then names no averages file and the analysis reads the dumps). The blow-up guards
 are thermo columns watched by drumlmp (LIGGGHTS has no ``fix halt``); the overlap guard of the
@@ -74,9 +86,10 @@ NTYPES = 3  # 1 grains, 2 frozen wall grains, 3 primitive-wall material
 NOT_FOUND = "liggghts not found: apt-get install liggghts"
 COHESION_REFUSAL = (
     "the scene has cohesion (cohesion.A = {A:g}, wall_A = {wall_A:g}): the paper's Gaussian "
-    "cohesion has no LIGGGHTS counterpart, so --engine liggghts runs cohesionless scenes only "
-    "(LIGGGHTS's native 'cohesion sjkr' is a different model, not offered by drumlmp; use "
-    "--engine lammps for cohesive drums)")
+    "cohesion has no LIGGGHTS counterpart; use --engine lammps for it, or LIGGGHTS's own, "
+    "different SJKR model with --set cohesion.A=0 --set liggghts.cohesion=sjkr "
+    "--set liggghts.cohesion_energy_density=K (K in mg/d^2)")
+SJKR_MAX_OVERLAP = 0.1  # d: the LAMMPS deck's overlap guard (drumlmp.render.MAX_OVERLAP)
 STAGE_LINE = re.compile(r"^drumlmp-stage\s+(\w+)\s+(\d+)\s*$")
 VERSION_LINE = re.compile(r"^LIGGGHTS \((.*)\)\s*$")
 
@@ -101,10 +114,64 @@ def default_run_dir(scene: Scene, root: Path | str = "runs") -> Path:
     return Path(root) / f"{scene.scene.name}-{scene_hash(scene)}-{ENGINE}"
 
 
+def sjkr_area(delta: float, ri: float, rj: float | None = None) -> float:
+    """LIGGGHTS 3.8's SJKR contact area at overlap ``delta`` of a sphere of radius ``ri`` with
+    a sphere of radius ``rj`` (``None``: with a primitive wall), as src/cohesion_model_sjkr.h
+    computes it."""
+    if rj is None:
+        r = ri - delta
+        return math.pi * (ri * ri - r * r)
+    r = ri + rj - delta
+    return -math.pi / 4 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / (r * r)
+
+
+def sjkr_rest_overlap(kn: float, kc: float, ri: float, rj: float | None = None) -> float:
+    """The overlap at which a Hooke spring kn delta balances the SJKR pull kc A(delta) under no
+    load (0 when the pull never wins: kc <= kn / (2 pi R*))."""
+    def net(delta: float) -> float:
+        return kn * delta - kc * sjkr_area(delta, ri, rj)
+
+    lo, hi = 1e-12, (ri if rj is None else min(ri, rj))  # net < 0 just above 0 iff pulled in
+    if kc <= 0 or net(lo) >= 0:
+        return 0.0
+    if net(hi) < 0:
+        return math.inf
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if net(mid) < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def _sjkr_contacts(scene: Scene) -> list[tuple[str, float, float | None]]:
+    """(name, ri, rj) of each kind of contact the drum has, with its largest grains."""
+    d = scene.drum
+    r = 0.5 * (1.0 + scene.grains.polydispersity)
+    out: list[tuple[str, float, float | None]] = [("two grains", r, r)]
+    if d.wall == "particles":
+        out.append(("a grain and a wall grain", r, 0.5 * d.wall_particle_diameter))
+    if d.wall == "smooth" or d.axis == "endwalls":
+        out.append(("a grain and a flat wall", r, None))
+    return out
+
+
 def check_scene(scene: Scene) -> None:
     """Refuse what LIGGGHTS cannot simulate with the same physics (one line each)."""
     if scene.cohesive:
         raise DrumlmpError(COHESION_REFUSAL.format(A=scene.cohesion.A, wall_A=scene.wall_A))
+    lig = scene.liggghts
+    if lig.cohesion == "none" and lig.cohesion_energy_density > 0:
+        raise DrumlmpError(f"scene field liggghts.cohesion_energy_density = "
+                           f"{lig.cohesion_energy_density!r} has no effect with liggghts.cohesion "
+                           "= 'none': add --set liggghts.cohesion=sjkr (or set it to 0)")
+    if lig.cohesion == "sjkr":
+        kn, kc = scene.contact.kn, lig.cohesion_energy_density
+        for what, ri, rj in _sjkr_contacts(scene):
+            if sjkr_rest_overlap(kn, kc, ri, rj) > SJKR_MAX_OVERLAP:
+                limit = kn * SJKR_MAX_OVERLAP / sjkr_area(SJKR_MAX_OVERLAP, ri, rj)
+                raise DrumlmpError(
+                    f"scene field liggghts.cohesion_energy_density = {kc!r} is too strong for "
+                    f"contact.kn = {kn!r}: the SJKR pull would hold {what} at an overlap above "
+                    f"{SJKR_MAX_OVERLAP:g} d (allowed: <= {limit:.6g} mg/d^2)")
     d = scene.drum
     if d.rotation == "wall" and d.omega > 0 and d.wall == "smooth":
         raise DrumlmpError("drum.rotation = 'wall' with drum.wall = 'smooth' is not available "
@@ -120,6 +187,14 @@ def check_scene(scene: Scene) -> None:
 def notes(scene: Scene) -> list[str]:
     """What a LIGGGHTS run of ``scene`` leaves out (printed as warnings by the CLI)."""
     out = []
+    lig = scene.liggghts
+    if lig.cohesion == "sjkr":
+        r = 0.5 * (1.0 + scene.grains.polydispersity)
+        onset = scene.contact.kn / (math.pi * r)  # 2 pi R* k_c = kn for two grains
+        if lig.cohesion_energy_density <= onset:
+            out.append(f"liggghts.cohesion = 'sjkr' with k_c = {lig.cohesion_energy_density:g} "
+                       f"<= kn/(pi R) = {onset:.6g} mg/d^2: with the Hooke spring SJKR only "
+                       "softens grain-grain contacts (no pull-off force, no resting overlap)")
     if scene.output.average_interval > 0:
         out.append("output.average_interval is ignored on LIGGGHTS (no fix ave/chunk): the run "
                    "writes dumps only, and the analysis reads them")
@@ -134,8 +209,10 @@ def _matrix(value_of: callable) -> str:
 def liggghts_context(scene: Scene) -> dict[str, Any]:
     """deck_context(scene) plus the LIGGGHTS-only values (per-type-pair matrices, guards)."""
     check_scene(scene)
-    ctx = deck_context(scene)
+    ctx = deck_context(scene, engine=ENGINE)
     d = scene.drum
+    sjkr = scene.liggghts.cohesion == "sjkr"
+    kc = scene.liggghts.cohesion_energy_density
 
     def friction(i: int, j: int) -> float:
         return scene.wall_mu if NTYPES in (i, j) else scene.contact.mu
@@ -147,6 +224,12 @@ def liggghts_context(scene: Scene) -> dict[str, Any]:
         gamma_n_matrix=_matrix(lambda i, j: ctx["gamma_n"]),
         gamma_t_matrix=_matrix(lambda i, j: ctx["gamma_t"]),
         mu_matrix=_matrix(friction),
+        sjkr=sjkr,
+        cohesion_energy_density=kc,
+        # every pair the same k_c: grain-grain, grain-wall grain (2), grain-primitive wall (3)
+        kc_matrix=_matrix(lambda i, j: kc) if sjkr else "",
+        # appended to pair_style gran and fix wall/gran
+        cohesion_model=" cohesion sjkr" if sjkr else "",
         speed_bound=max(50.0, 5.0 * (2.0 * math.sqrt(d.radius) + d.omega * d.radius)),
         escape_bound=(d.radius + d.wall_particle_diameter / 2.0 if ctx["wall_particles"]
                       else d.radius),
@@ -176,6 +259,9 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
     info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
     info.pop("averages_grid", None)
     info.update(engine=ENGINE, averages_file=None)
+    if ctx["sjkr"]:
+        info.update(liggghts_cohesion="sjkr",
+                    cohesion_energy_density=ctx["cohesion_energy_density"])
     return write_run_directory(out, {
         "scene.toml": scene.to_toml(),
         DECK: _environment().get_template(TEMPLATE).render(**ctx),
