@@ -52,7 +52,8 @@ def main() -> None:
         text = (chute / "in.chute").read_text()
         (chute / "in.chute").write_text(re.sub(r"^run\s+\d+", f"run {args.steps}", text,
                                                flags=re.M))
-        scene = load_scene("mini", {"fill.settle_time": 1.5, "stages.equilibrate": 0.0,
+        # the mini drum flowing: its settle stage, 2 tau for the flow to start, then timed
+        scene = load_scene("mini", {"stages.equilibrate": 2.0,
                                     "stages.production": args.tau, "cohesion.A": args.A,
                                     "output.dump_interval": 0.0, "output.average_interval": 0.0,
                                     "output.thermo_interval": 0.1})
@@ -66,7 +67,9 @@ def main() -> None:
               "median_chute": statistics.median(chute_rates),
               "median_drum": statistics.median(drum_rates),
               "ratio_median": statistics.median(ratios), "ratios": ratios, "goal": 0.8,
-              "drum": "mini (R 16, W 5), settled 1.5 tau, timed production", "A": args.A}
+              "drum": "mini (R 16, W 5), settled, flowing: timed production after 2 tau of "
+                      "rotation; atoms = grains + frozen wall grains (the chute counts its "
+                      "frozen base too)", "A": args.A}
     print(f"chute {result['median_chute'] / 1e6:.2f} M atom-steps/s, drum "
           f"{result['median_drum'] / 1e6:.2f} M; drum/chute median {result['ratio_median']:.3f}"
           " (goal >= 0.8)")
