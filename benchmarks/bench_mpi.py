@@ -1,7 +1,11 @@
-"""1 against 2 MPI ranks (the mpich wheel's mpirun) on a drum of >= 2e4 grains, a short run
-through `lmp -in`, alternated and repeated. Writes runs/results/mpi.json.
+"""1 against 2 MPI ranks (the mpich wheel's mpirun) on a settled, flowing drum of >= 2e4 grains.
 
-    .venv/bin/python benchmarks/bench_mpi.py [--repeats 2] [--tau 0.1]
+The drum (the mini preset at R = 40 d, W = 10 d) is rendered, settled and set flowing once (on
+2 ranks), and saved with write_restart; each variant then runs the same steps of rotation from
+that restart with the deck's physics and load balancing, through `lmp -in`, alternated and
+repeated. Writes runs/results/mpi.json.
+
+    .venv/bin/python benchmarks/bench_mpi.py [--repeats 3] [--steps 5000]
 """
 
 from __future__ import annotations
@@ -20,41 +24,62 @@ from drumlmp.render import render
 from drumlmp.scene import load_scene
 
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
+LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs", re.M)
 
 
-def loop(run_dir: Path, np: int) -> float:
-    cmd = [str(lmp_path()), "-in", "in.drum", "-screen", "none", "-log", "log.lammps"]
+def lmp(run_dir: Path, deck: str, np: int) -> float:
+    cmd = [str(lmp_path()), "-in", deck, "-screen", "none", "-log", f"log.{deck}.{np}"]
     if np > 1:
         cmd = [str(mpirun_path()), "-np", str(np), *cmd]
     subprocess.run(cmd, cwd=run_dir, env=child_env(), check=True)
-    return float(re.findall(r"^Loop time of ([0-9.eE+-]+)", (run_dir / "log.lammps").read_text(),
-                            re.M)[-1])
+    return float(LOOP.findall((run_dir / f"log.{deck}.{np}").read_text())[-1][0])
+
+
+def continuation(deck: str, steps: int) -> str:
+    """The rendered deck's physics, continued from settled.restart for ``steps`` steps."""
+    keep = []
+    for line in deck.splitlines():
+        word = line.split()[0] if line.split() else ""
+        if word in ("pair_style", "pair_coeff", "neighbor", "neigh_modify", "timestep",
+                    "group", "variable", "compute", "thermo_style", "thermo_modify"):
+            keep.append(line)
+        elif word == "fix" and line.split()[3] not in ("halt", "ave/chunk"):
+            keep.append(line)
+    body = "\n".join(ln for ln in keep if "gravity 1.0 vector" not in ln or "v_gx" in ln)
+    return f"read_restart settled.restart\ncomm_modify vel yes\n{body}\nthermo 1000\nrun {steps}\n"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=2)
-    parser.add_argument("--tau", type=float, default=0.1)
-    parser.add_argument("--settle", type=float, default=0.5)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--steps", type=int, default=5000)
     args = parser.parse_args()
-    scene = load_scene("mini", {"drum.radius": 40.0, "drum.width": 10.0, "fill.tilt": 0.0,
-                                "fill.settle_time": args.settle, "stages.equilibrate": 0.0,
-                                "stages.production": args.tau, "output.dump_interval": 0.0,
-                                "output.average_interval": 0.0, "output.thermo_interval": 0.05})
+    scene = load_scene("mini", {"drum.radius": 40.0, "drum.width": 10.0,
+                                "fill.settle_time": 12.0, "stages.equilibrate": 0.0,
+                                "stages.production": 2.0, "output.dump_interval": 0.0,
+                                "output.average_interval": 0.0, "output.thermo_interval": 1.0})
     n = grain_count(scene)
     assert n >= 20000, n
     t1, t2 = [], []
     with tempfile.TemporaryDirectory() as tmp:
         run_dir = render(scene, Path(tmp) / "run")
+        deck = (run_dir / "in.drum").read_text()
+        (run_dir / "in.drum").write_text(deck + "\nwrite_restart settled.restart\n")
+        lmp(run_dir, "in.drum", 2)
+        (run_dir / "in.timed").write_text(continuation(deck, args.steps))
         for _ in range(args.repeats):
-            t1.append(loop(run_dir, 1))
-            t2.append(loop(run_dir, 2))
-    speedups = [a / b for a, b in zip(t1, t2)]
-    result = {"grains": n, "timed_tau": args.tau, "loop_1_rank_s": t1, "loop_2_ranks_s": t2,
+            t1.append(lmp(run_dir, "in.timed", 1))
+            t2.append(lmp(run_dir, "in.timed", 2))
+    speedups = [a / b for a, b in zip(t1, t2, strict=True)]
+    atoms = n + 0  # grains; the wall grains add to both sides alike
+    result = {"grains": atoms, "steps": args.steps, "loop_1_rank_s": t1, "loop_2_ranks_s": t2,
               "speedup_median": statistics.median(speedups), "speedups": speedups,
-              "note": "the machine's 2 cores are shared with other jobs"}
-    print(f"{n} grains: 1 rank {statistics.median(t1):.2f} s, 2 ranks {statistics.median(t2):.2f}"
-          f" s; speedup median {result['speedup_median']:.2f}")
+              "efficiency_median": statistics.median(speedups) / 2.0,
+              "drum": "mini at R = 40 d, W = 10 d: settled 12 tau, 2 tau of rotation, then timed",
+              "command": "python benchmarks/bench_mpi.py"}
+    print(f"{n} grains, {args.steps} steps: 1 rank {statistics.median(t1):.2f} s, 2 ranks "
+          f"{statistics.median(t2):.2f} s; speed-up median {result['speedup_median']:.2f} "
+          f"({', '.join(f'{s:.2f}' for s in speedups)})")
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "mpi.json").write_text(json.dumps(result, indent=2) + "\n")
 

@@ -29,8 +29,9 @@ from drumlmp.packing import build_configuration, data_file_text
 from drumlmp.scene import Scene
 
 COHESION_REACH = 3.0  # the Gaussian force is computed out to rc + 3 sigma (paper: 1.02 d)
-GUARD_EVERY = 100  # steps between the speed and escape checks
-OVERLAP_GUARD_EVERY = 1000  # the overlap check builds an occasional neighbour list
+GUARD_EVERY = 100  # steps between speed checks
+ESCAPE_GUARD_EVERY = 1000  # steps between escape checks
+OVERLAP_GUARD_EVERY = 10000  # the overlap check builds an occasional neighbour list
 MAX_OVERLAP = 0.1  # d: beyond this grains pass through each other
 DECK = "in.drum"
 RUN_FILES = ("scene.toml", DECK, "data.drum", "drum.json")
@@ -93,6 +94,7 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
     wall_cohesion = scene.wall_A > 0 and bool(wall_regions)
     cohesion = coh.A > 0 or (scene.wall_A > 0 and wall_particles)
     production_steps = _interval_steps(scene, "stages.production", scene.stages.production)
+    guard_speed = max(50.0, 5.0 * (2.0 * math.sqrt(d.radius) + d.omega * d.radius))
     ctx: dict[str, Any] = {
         "version": __version__,
         "name": scene.scene.name,
@@ -151,8 +153,10 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         "drum_frame": d.rotation == "gravity",
         # blow-up guards (fix halt): see templates/fragments/guards.j2 for why these bounds
         "guard_every": GUARD_EVERY,
+        "escape_every": ESCAPE_GUARD_EVERY,
         "overlap_every": OVERLAP_GUARD_EVERY,
-        "guard_speed": max(50.0, 5.0 * (2.0 * math.sqrt(d.radius) + d.omega * d.radius)),
+        "guard_speed": guard_speed,
+        "guard_ke": 0.5 * (1.0 + scene.grains.polydispersity) ** 3 * guard_speed**2,
         "guard_overlap": MAX_OVERLAP,
     }
     if ctx["average_steps"]:

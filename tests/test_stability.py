@@ -36,11 +36,13 @@ TINY = {"scene.name": "tiny", "drum.radius": 8.0, "drum.width": 3.0, "fill.settl
 
 CHECKS = """
 # --- stage: checks ---
+variable        chk_speed atom sqrt(vx*vx+vy*vy+vz*vz)
+compute         chk_vmax grains reduce max v_chk_speed
 compute         chk_contacts all pair/local dist cutoff radius
 compute         chk_dmin all reduce min c_chk_contacts inputs local
-thermo_style    custom step ke c_guard_vmax c_guard_rmax c_chk_dmin
+thermo_style    custom step ke c_chk_vmax c_guard_rmax c_chk_dmin
 run             0
-print           "CHECK ke $(ke:%.10g) vmax $(c_guard_vmax:%.10g) rmax $(c_guard_rmax:%.10g) dmin $(c_chk_dmin:%.10g) atoms $(atoms)"
+print           "CHECK ke $(ke:%.10g) vmax $(c_chk_vmax:%.10g) rmax $(c_guard_rmax:%.10g) dmin $(c_chk_dmin:%.10g) atoms $(atoms)"
 """
 
 COHESION_CHECK = """
@@ -151,7 +153,7 @@ def test_escape_guard_reads_the_outermost_grain(tmp_path):
     run_dir = edited(tmp_path, "v_guard_rmax > $(bound(wall,xmax))", "v_guard_rmax > 7.0")
     with pytest.raises(LammpsRunError) as err:
         run(str(run_dir), progress=False)
-    match = re.search(r"halt_escape met on step 100 with value ([0-9.eE+-]+)", str(err.value))
+    match = re.search(r"halt_escape met on step \d+ with value ([0-9.eE+-]+)", str(err.value))
     assert match and 7.0 < float(match.group(1)) < 8.0 - 0.15
 
 
