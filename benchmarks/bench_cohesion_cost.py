@@ -70,7 +70,7 @@ def pair_lines(kind: str, gran_args: str, a: float) -> str:
                 f"pair_coeff 2 2 0.0 {SIGMA}")  # fmt: skip
     return (f"pair_style hybrid/overlay gran/hooke/history {gran_args} gauss/cohesion 3\n"
             "pair_coeff * * gran/hooke/history\n"
-            f"pair_coeff 1 1 gauss/cohesion {a} {SIGMA}\npair_coeff 1 2 gauss/cohesion {a} {SIGMA}\n"
+            f"pair_coeff 1 1 gauss/cohesion {a} {SIGMA}\npair_coeff 1 2 gauss/cohesion {a} {SIGMA}\n"  # noqa: E501
             f"pair_coeff 2 2 gauss/cohesion 0.0 {SIGMA}")  # fmt: skip
 
 
@@ -105,7 +105,7 @@ def main() -> None:
     parser.add_argument("--tilt", type=float, default=2.0,
                         help="rotation before the bed is saved (tau)")  # fmt: skip
     parser.add_argument("--plugin", default=None,
-                        help="plugin .so to `plugin load` (default: the auto-loaded one)")  # fmt: skip
+                        help="plugin .so to `plugin load` (default: the auto-loaded one)")  # fmt: skip  # noqa: E501
     args = parser.parse_args()
 
     scene = load_scene("mini", {"fill.settle_time": args.settle, "stages.equilibrate": 0.0,

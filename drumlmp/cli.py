@@ -90,12 +90,13 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    from drumlmp import physics
+    from drumlmp import accuracy, physics
 
     scene = _load(args)
     nums = physics.scene_numbers(scene)
     if args.json:
-        print(json.dumps({"scene": scene.to_dict(), **nums.as_dict()}, indent=2))
+        print(json.dumps({"scene": scene.to_dict(), **nums.as_dict(),
+                          "accuracy": accuracy.scene_accuracy(scene)}, indent=2))
         return 0
     d = scene.drum
     rows = [
@@ -117,6 +118,7 @@ def cmd_info(args: argparse.Namespace) -> int:
         ("cost", f"{nums.atom_steps:.3g} atom-steps = {nums.core_hours:.3g} core-hours at "
                  f"{physics.DEFAULT_ATOM_STEPS_PER_CORE_SECOND:.2g} atom-steps/s/core"),
     ]
+    rows += accuracy.info_rows(scene)
     width = max(len(k) for k, _ in rows)
     for key, value in rows:
         print(f"{key:>{width}}  {value}")

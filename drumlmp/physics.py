@@ -14,7 +14,7 @@ if TYPE_CHECKING:
     from drumlmp.scene import Scene
 
 GRAIN_DENSITY = 6.0 / math.pi  # a grain of diameter 1 has mass 1
-DEFAULT_ATOM_STEPS_PER_CORE_SECOND = 5.0e6  # measured order of magnitude, see README
+DEFAULT_ATOM_STEPS_PER_CORE_SECOND = 1.0e7  # the mini drum here: 1.06e7 per CPU second (README)
 FROUDE_WARNING = 1e-2
 CORIOLIS_WARNING = 0.1
 

@@ -1,0 +1,326 @@
+"""Shared machinery of the accuracy-versus-cost studies (benchmarks/study_*.py).
+
+* :func:`run_case` renders a scene into ``runs/studies/<name>`` and runs it in a child process
+  (``python -m drumlmp.cli run DIR -q``), one at a time, and records its cost as CPU time:
+  the child's user + system time (``resource.getrusage(RUSAGE_CHILDREN)``) and, per LAMMPS
+  run stage, the loop time x "% CPU use" / 100 from log.lammps. A finished case with the same
+  resolved scene is reused, not rerun.
+* :func:`load_frames` reads a run's dumps once, one FieldBlocks block per frame, so that any
+  window of frames can be analysed afterwards (:func:`window_summary`) with the package's own
+  observables and jackknife errors (``drumlmp.analysis.observables.measure_blocks``), and
+  per-frame series (surface angles) can be taken (:func:`frame_series`).
+* :func:`thermo_series` parses the rotation-stage thermo rows (time, ke) of log.lammps.
+
+Units: d, tau = sqrt(d/g), sqrt(gd), degrees; CPU in seconds.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import resource
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RUNS = ROOT / "runs" / "studies"
+RESULTS = ROOT / "runs" / "results"
+KEYS = ("theta_top", "delta_theta", "delta_over_R", "flowing_layer_thickness",
+        "overall_angle", "theta_bottom", "mass_flux_imbalance")
+MAIN_KEYS = ("theta_top", "delta_theta", "delta_over_R", "flowing_layer_thickness")
+KN0, GAMMA0, DT0 = 2e5, 50.0, 1e-4  # the paper's contact and time step
+
+
+def soft_contact(kn: float, steps_per_tau_out: float = 0.5) -> dict:
+    """Overrides for a softened contact at the paper's steps per collision and e_n:
+    gamma_n = 50 sqrt(kn / 2e5) keeps gamma_n t_c (so e_n = 0.883) and dt = 1e-4 sqrt(2e5 / kn)
+    keeps t_c/dt = 49.7; dt is then nudged so that ``steps_per_tau_out`` tau (the dump and
+    thermo interval) is a whole number of steps."""
+    scale = math.sqrt(KN0 / kn)
+    dt = DT0 * scale
+    dt = steps_per_tau_out / round(steps_per_tau_out / dt)
+    return {"contact.kn": kn, "contact.gamma_n": GAMMA0 / scale, "numerics.dt": dt}
+
+
+def _log_stages(log: Path) -> list[dict]:
+    """Per LAMMPS run: steps, loop time [s], %CPU, CPU = loop x %CPU/100 [s]."""
+    text = log.read_text(errors="replace")
+    stages = []
+    for m in re.finditer(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps[^\n]*\n"
+                         r"(?:[^\n]*\n){0,4}?([0-9.]+)% CPU use", text, re.M):
+        loop, nsteps, pct = float(m.group(1)), int(m.group(2)), float(m.group(3))
+        stages.append({"steps": nsteps, "loop_s": loop, "cpu_pct": pct,
+                       "cpu_s": loop * pct / 100.0})
+    return stages
+
+
+def _log_cost(run_dir: Path, dt: float) -> dict:
+    """CPU per tau of the rotating stages (loop x %CPU), from log.lammps."""
+    stages = _log_stages(run_dir / "log.lammps")
+    rot = stages[1:]  # stage 0 is the settling
+    rot_steps = sum(s["steps"] for s in rot)
+    rot_cpu = sum(s["cpu_s"] for s in rot)
+    out = {"stages": stages, "dt": dt, "rotation_tau": rot_steps * dt,
+           "cpu_s_per_tau": rot_cpu / (rot_steps * dt) if rot_steps else math.nan,
+           "settle_cpu_s": stages[0]["cpu_s"] if stages else math.nan,
+           "lammps_cpu_s": sum(s["cpu_s"] for s in stages), "n_atoms": None}
+    m = re.search(r"for \d+ steps with (\d+) atoms", (run_dir / "log.lammps").read_text())
+    if m:
+        out["n_atoms"] = int(m.group(1))
+    return out
+
+
+def same_scene(stored: dict, new: dict) -> bool:
+    """The stored scene equals the new one on every field it has (the schema may have grown
+    since, e.g. a [liggghts] section that a LAMMPS deck does not use)."""
+    try:
+        return bool(stored) and all(new[sec][k] == v for sec, vals in stored.items()
+                                    for k, v in vals.items())
+    except KeyError:
+        return False
+
+
+def run_case(name: str, overrides: dict, base: str = "mini", force: bool = False) -> dict:
+    """Render and run one case serially; return its cost record (also RUNDIR/cost.json)."""
+    from drumlmp.render import render
+    from drumlmp.scene import load_scene
+
+    scene = load_scene(base, overrides)
+    run_dir = RUNS / name
+    cost_path = run_dir / "cost.json"
+    if not force and cost_path.exists():
+        cost = json.loads(cost_path.read_text())
+        if same_scene(cost.get("scene") or {}, scene.to_dict()):
+            cost.update(_log_cost(run_dir, scene.numerics.dt))
+            return cost
+    RUNS.mkdir(parents=True, exist_ok=True)
+    render(scene, run_dir, overwrite=True)
+    pair = next(ln for ln in (run_dir / "in.drum").read_text().splitlines()
+                if ln.startswith("pair_style"))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
+                   check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    child_cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    cost = {"name": name, "overrides": overrides, "scene": scene.to_dict(), "pair_style": pair,
+            "child_cpu_s": child_cpu, "wall_s": wall, **_log_cost(run_dir, scene.numerics.dt)}
+    cost_path.write_text(json.dumps(cost, indent=1) + "\n")
+    print(f"[{name}] {child_cpu:.1f} s CPU (child), {cost['cpu_s_per_tau']:.3f} s CPU/tau "
+          f"rotating, {pair}", flush=True)
+    return cost
+
+
+# ----------------------------------------------------------------------------- analysis
+
+
+@dataclass
+class Frames:
+    """A run's dump frames, one FieldBlocks block per frame (fields and surface profile)."""
+
+    info: object
+    fields: object
+    profile: object
+    window: int
+    times: np.ndarray  # [tau] since the start of rotation
+
+
+def load_frames(run_dir: Path) -> Frames:
+    from drumlmp.analysis.readers import check_dump, load_run_info, read_dumps
+
+    info = load_run_info(Path(run_dir))
+    n = check_dump(info.dump_path, info).n_frames
+    ds = read_dumps(info, nblocks=n)
+    used = ds.fields.used_blocks()
+    if len(used) != n:
+        raise RuntimeError(f"{run_dir}: {len(used)} of {n} frames used")
+    t = np.linspace(ds.t_span[0], ds.t_span[1], n)
+    return Frames(info, ds.fields, ds.profile, ds.profile_window, t)
+
+
+def _regroup(fb, i0: int, i1: int, nblocks: int):
+    """FieldBlocks of frames [i0, i1) summed into ``nblocks`` consecutive blocks."""
+    from drumlmp.analysis.geometry import FieldBlocks
+
+    n = i1 - i0
+    nb = max(1, min(nblocks, n))
+    out = FieldBlocks(fb.grid, nb)
+    which = (np.arange(n) * nb) // n
+    for name in ("samples", "count", "volume", "px", "py"):
+        src = getattr(fb, name)[i0:i1]
+        dst = getattr(out, name)
+        np.add.at(dst, which, src)
+    return out
+
+
+def window_summary(fr: Frames, t0: float, t1: float, nblocks: int = 10) -> dict:
+    """Observables and jackknife errors from the frames with t0 <= t <= t1 (+ 1e-9)."""
+    from drumlmp.analysis.observables import measure_blocks
+
+    sel = np.flatnonzero((fr.times >= t0 - 1e-9) & (fr.times <= t1 + 1e-9))
+    i0, i1 = int(sel[0]), int(sel[-1]) + 1
+    f = _regroup(fr.fields, i0, i1, nblocks)
+    p = _regroup(fr.profile, i0, i1, nblocks)
+    info = fr.info
+    bm = measure_blocks(f, info.radius, info.omega, info.cohesion_A, info.cohesion_sigma,
+                        p, fr.window)
+    out = {"t0": float(fr.times[i0]), "t1": float(fr.times[i1 - 1]), "frames": i1 - i0}
+    for k in KEYS:
+        out[k] = bm.full.values[k]
+        out[k + "_err"] = bm.errors[k]
+    return out
+
+
+def frame_series(fr: Frames, keys=("overall_angle", "theta_top")) -> dict[str, np.ndarray]:
+    """Per-frame values of ``keys`` (each frame measured alone: noisy but unbiased in time)."""
+    from drumlmp.analysis.observables import measure
+
+    info = fr.info
+    out = {k: np.full(fr.times.size, np.nan) for k in keys}
+    for i in range(fr.times.size):
+        m = measure(fr.fields.mean(only=i), info.radius, info.omega, info.cohesion_A,
+                    info.cohesion_sigma, fr.profile.mean(only=i), fr.window)
+        for k in keys:
+            out[k][i] = m.values[k]
+    return out
+
+
+def thermo_series(run_dir: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(time [tau] since the start of rotation, kinetic energy [mgd]) of the rotation stages."""
+    lines = (Path(run_dir) / "log.lammps").read_text(errors="replace").splitlines()
+    blocks, cur, cols = [], None, None
+    for ln in lines:
+        parts = ln.split()
+        if parts[:2] == ["Step", "Time"]:
+            cols, cur = parts, []
+            continue
+        if cur is not None:
+            if ln.startswith("Loop time"):
+                blocks.append((cols, cur))
+                cur = None
+                continue
+            try:
+                cur.append([float(p) for p in parts])
+            except ValueError:
+                pass
+    t, ke, seen = [], [], set()
+    for cols, rows in blocks[1:]:  # the first block is the settling
+        it, ik = cols.index("Time"), cols.index("KinEng")
+        for r in rows:
+            if len(r) == len(cols) and r[it] not in seen:
+                seen.add(r[it])
+                t.append(r[it])
+                ke.append(r[ik])
+    return np.array(t), np.array(ke)
+
+
+def deviation(value: float, ref: float, err: float, ref_err: float) -> float:
+    """|value - ref| in units of the combined standard error."""
+    s = math.hypot(err if np.isfinite(err) else 0.0, ref_err if np.isfinite(ref_err) else 0.0)
+    return abs(value - ref) / s if s > 0 else math.nan
+
+
+def jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+# ----------------------------------------------------------------------------- the cases
+
+LONG = {"stages.equilibrate": 0.0, "stages.production": 80.0, "output.dump_interval": 0.5,
+        "output.thermo_interval": 0.5, "output.average_interval": 0.0}
+SIZE = {**LONG, "stages.production": 60.0}
+FR_MINI = 16.0 * 0.02**2  # 6.4e-3
+
+
+def stiffness_cases() -> dict[str, dict]:
+    return {
+        "kn2e4": {**LONG, **soft_contact(2e4)},
+        "kn2e3": {**LONG, **soft_contact(2e3)},
+        "kn2e5": dict(LONG),  # the reference: paper contact, dt = 1e-4 (49.7 steps/collision)
+        "kn2e5_n20": {**LONG, "numerics.dt": 2.5e-4},
+        "kn2e5_n10": {**LONG, "numerics.dt": 5e-4, "numerics.min_steps_per_collision": 5.0},
+    }
+
+
+def size_cases(kn: float) -> dict[str, dict]:
+    """R = 10, 16, 24 d (W = 5 d) at Omega = 0.02, 0.01 and at the mini's two Froude numbers
+    (Fr = 6.4e-3 and 1.6e-3, i.e. Omega = 0.02 and 0.01 at R = 16)."""
+    soft = soft_contact(kn) if kn != KN0 else {}
+    tag = f"kn{kn:.0e}".replace("+0", "").replace("+", "")
+    out = {}
+    for R in (10.0, 16.0, 24.0):
+        omegas = {0.02, 0.01, round(math.sqrt(FR_MINI / R), 5),
+                  round(math.sqrt(FR_MINI / 4 / R), 5)}
+        for om in sorted(omegas):
+            if R == 16.0 and om == 0.02 and f"kn{kn:.0e}" in ("kn2e+04", "kn2e+03", "kn2e+05"):
+                name = {2e4: "kn2e4", 2e3: "kn2e3", 2e5: "kn2e5"}[kn]
+                out[name] = stiffness_cases()[name]  # the stiffness run (80 tau) serves
+                continue
+            out[f"size_R{R:g}_om{om:g}_{tag}"] = {**SIZE, **soft, "drum.radius": R,
+                                                  "drum.omega": om}
+    return out
+
+
+def width_cases(kn: float) -> dict[str, dict]:
+    soft = soft_contact(kn) if kn != KN0 else {}
+    tag = f"kn{kn:.0e}".replace("+0", "").replace("+", "")
+    return {f"size_R10_W10_om0.02_{tag}": {**SIZE, **soft, "drum.radius": 10.0,
+                                            "drum.width": 10.0}}
+
+
+# ----------------------------------------------------------------------------- per run
+
+
+def steady_of_run(run_dir: Path, fr: Frames | None = None) -> dict:
+    """The steady-state detector on a run: per-frame overall surface angle and flowing-layer
+    thickness (dumps) and the kinetic energy (thermo). Returns detect_steady's dict plus the
+    series themselves."""
+    from drumlmp.analysis import steady
+
+    fr = fr or load_frames(run_dir)
+    per = frame_series(fr, ("overall_angle", "flowing_layer_thickness"))
+    ang, layer = per["overall_angle"], per["flowing_layer_thickness"]
+    tk, ke = thermo_series(run_dir)
+    res = steady.detect_steady({"overall_angle": (fr.times, ang),
+                                "flowing_layer_thickness": (fr.times, layer),
+                                "kinetic_energy": (tk, ke)})
+    res["series_data"] = {"t_frames": fr.times.tolist(), "overall_angle": ang.tolist(),
+                          "flowing_layer_thickness": layer.tolist(),
+                          "t_thermo": tk.tolist(), "kinetic_energy": ke.tolist()}
+    return res
+
+
+def strip_scan(res: dict) -> dict:
+    """detect_steady's dict without the per-window details (for the committed JSON)."""
+    out = {k: v for k, v in res.items() if k not in ("series", "series_data")}
+    out["series"] = {}
+    for name, s in res["series"].items():
+        s = dict(s)
+        scan = s.pop("scan")
+        s["inefficiency"] = scan["inefficiency"]
+        s["window_samples"] = scan["window_samples"]
+        s["reference_drift_z"] = scan["reference_drift_z"]
+        out["series"][name] = s
+    return out
+
+
+def replica_cases() -> dict[str, dict]:
+    """Same state points from another random packing (fill.seed): the seed-to-seed spread
+    against the jackknife errors."""
+    return {"kn2e5_seed2": {**LONG, "fill.seed": 4242},
+            "kn2e4_seed2": {**LONG, **soft_contact(2e4), "fill.seed": 4242}}

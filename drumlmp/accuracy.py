@@ -1,0 +1,186 @@
+"""What the committed accuracy studies say about a scene, for ``drumlmp info``.
+
+Reads small result files in ``runs/results/`` (written by ``benchmarks/``; nothing here runs a
+simulation):
+
+* ``contact_resolution.csv`` (benchmarks/bench_contact_resolution.py): e_n of one head-on
+  collision against steps per collision N = t_c/dt. :func:`expected_en_error` interpolates
+  its relative error e_n/e_exact - 1 piecewise linearly in log N between the measured N
+  (5 ... 200); above the largest N it falls off as 1/N (the measured trend); below the
+  smallest N it is unknown (NaN: untested, close to the stability limit).
+* ``accuracy_menu.json`` (benchmarks/study_menu.py): the measured CPU cost of the drum runs
+  (atom-steps per CPU second) and, for each tested setting (kn, dt, R, averaging time), the
+  deviation of the observables from the most expensive setting in units of its error.
+
+Units: tau = sqrt(d/g), CPU seconds. Every function degrades gracefully (NaN / None) when the
+result files are missing (e.g. an installed wheel without the repository's runs/).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from functools import lru_cache
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from drumlmp.scene import Scene
+
+RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
+CONTACT_CSV = "contact_resolution.csv"
+MENU_JSON = "accuracy_menu.json"
+
+
+@lru_cache(maxsize=4)
+def contact_table(results: Path = RESULTS) -> tuple[tuple[float, float], ...]:
+    """((steps per collision, relative e_n error), ...) from contact_resolution.csv, sorted."""
+    path = Path(results) / CONTACT_CSV
+    try:
+        with open(path, newline="") as fh:
+            rows = [(float(r["steps_per_collision"]), float(r["e_n_rel_error"]))
+                    for r in csv.DictReader(fh)]
+    except (OSError, KeyError, ValueError):
+        return ()
+    return tuple(sorted(rows))
+
+
+def expected_en_error(steps_per_collision: float, results: Path = RESULTS) -> float:
+    """Relative error of e_n (e_n/e_exact - 1) expected at ``steps_per_collision``."""
+    table = contact_table(Path(results))
+    n = float(steps_per_collision)
+    if not table or not (n > 0 and math.isfinite(n)):
+        return math.nan
+    ns = [r[0] for r in table]
+    es = [r[1] for r in table]
+    if n > ns[-1]:
+        return es[-1] * ns[-1] / n
+    if n < ns[0]:
+        return math.nan
+    for i in range(len(ns) - 1):
+        if ns[i] <= n <= ns[i + 1]:
+            if ns[i + 1] == ns[i]:
+                return es[i]
+            w = (math.log(n) - math.log(ns[i])) / (math.log(ns[i + 1]) - math.log(ns[i]))
+            return es[i] + w * (es[i + 1] - es[i])
+    return es[-1]
+
+
+@lru_cache(maxsize=4)
+def menu(results: Path = RESULTS) -> dict | None:
+    """accuracy_menu.json as a dict, or None when it is missing or unreadable."""
+    try:
+        return json.loads((Path(results) / MENU_JSON).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def atom_steps_per_cpu_second(results: Path = RESULTS) -> float:
+    """Measured throughput of the drum runs (median of the menu's runs), else the package's
+    order-of-magnitude default."""
+    from drumlmp import physics
+
+    m = menu(Path(results))
+    rate = (m or {}).get("atom_steps_per_cpu_second")
+    return float(rate) if rate else physics.DEFAULT_ATOM_STEPS_PER_CORE_SECOND
+
+
+def cpu_per_tau(scene: Scene, results: Path = RESULTS) -> float:
+    """Expected CPU seconds per tau of rotation: (grains + wall grains) / dt / throughput."""
+    from drumlmp import physics
+
+    atoms = physics.grain_count(scene) + physics.wall_particle_count(scene)
+    return atoms / scene.numerics.dt / atom_steps_per_cpu_second(Path(results))
+
+
+def nearest_menu_entry(scene: Scene, results: Path = RESULTS) -> dict | None:
+    """The tested setting closest to the scene in (log kn, log steps per collision, log R),
+    with its measured deviation; None without a menu."""
+    from drumlmp import physics
+
+    m = menu(Path(results))
+    if not m or not m.get("entries"):
+        return None
+    n_c = physics.collision_time(scene.contact.kn, scene.contact.gamma_n) / scene.numerics.dt
+
+    def distance(e: dict) -> float:
+        s = e.get("setting", {})
+        try:
+            return (math.log(scene.contact.kn / s["kn"]) ** 2
+                    + math.log(n_c / s["steps_per_collision"]) ** 2
+                    + math.log(scene.drum.radius / s["radius"]) ** 2)
+        except (KeyError, TypeError, ValueError, ZeroDivisionError):
+            return math.inf
+
+    entries = [e for e in m["entries"] if e.get("study") in ("stiffness", "timestep", "size")]
+    best = min(entries, key=distance, default=None)
+    if best is None or not math.isfinite(distance(best)):
+        return None
+    return {**best, "distance": distance(best)}
+
+
+def scene_accuracy(scene: Scene, results: Path = RESULTS) -> dict:
+    """Steps per collision, e_n, its expected error, the expected cost and the nearest tested
+    setting of ``scene`` (JSON-ready: unknown values are None, not NaN)."""
+    from drumlmp import physics
+
+    c = scene.contact
+    n_c = physics.collision_time(c.kn, c.gamma_n) / scene.numerics.dt
+    per_tau = cpu_per_tau(scene, Path(results))
+    rotating = scene.stages.equilibrate + scene.stages.production
+    near = nearest_menu_entry(scene, Path(results))
+    out = {
+        "steps_per_collision": n_c,
+        "e_n": physics.restitution(c.kn, c.gamma_n),
+        "e_n_rel_error_expected": expected_en_error(n_c, Path(results)),
+        "cpu_s_per_tau": per_tau,
+        "cpu_s_total": per_tau * (rotating + scene.fill.settle_time),
+        "atom_steps_per_cpu_second": atom_steps_per_cpu_second(Path(results)),
+        "nearest_tested": None,
+    }
+    if near is not None:
+        out["nearest_tested"] = {k: near.get(k) for k in ("label", "study", "setting",
+                                                          "max_dev_sigma", "cost_ratio",
+                                                          "distance")}
+    m = menu(Path(results)) or {}
+    if m.get("steady_time_tau") is not None:
+        out["mini_steady_time_tau"] = m["steady_time_tau"]
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+            for k, v in out.items()}
+
+
+def _fmt_err(x: float | None) -> str:
+    if x is None or not math.isfinite(x):
+        return "untested (below the smallest measured N, or no contact_resolution.csv)"
+    return f"{x:+.2%}"
+
+
+def info_rows(scene: Scene, results: Path = RESULTS) -> list[tuple[str, str]]:
+    """Rows for ``drumlmp info``: (label, text)."""
+    a = scene_accuracy(scene, Path(results))
+    rows = [
+        ("e_n error", f"{_fmt_err(a['e_n_rel_error_expected'])} expected at "
+                      f"{a['steps_per_collision']:.1f} steps per collision "
+                      "(runs/results/contact_resolution.csv)"),
+        ("CPU cost", f"{a['cpu_s_per_tau']:.3g} CPU s per tau, {a['cpu_s_total']:.3g} CPU s "
+                     f"in all (measured {a['atom_steps_per_cpu_second']:.3g} atom-steps/s)"),
+    ]
+    near = a.get("nearest_tested")
+    if near:
+        dev = near.get("max_dev_sigma")
+        if not isinstance(dev, (int, float)):
+            text = "deviation not measured"
+        elif dev == 0:
+            text = "the reference setting of its study"
+        else:
+            text = f"observables within {dev:.1f} sigma of the study's reference"
+        if near.get("distance", 0.0) > math.log(1.3) ** 2:
+            text += "; but this scene's kn, steps per collision or R differ from it by > 30 %"
+        rows.append(("nearest tested", f"{near['label']} ({near['study']} study): {text} "
+                                       "(runs/results/accuracy_menu.json)"))
+    return rows
+
+
+__all__ = ["contact_table", "expected_en_error", "menu", "atom_steps_per_cpu_second",
+           "cpu_per_tau", "nearest_menu_entry", "scene_accuracy", "info_rows"]
