@@ -1,4 +1,4 @@
-"""Study 3 (issue 5): equilibration and averaging time, and the steady-state detector.
+"""equilibration and averaging time, and the steady-state detector.
 
 One long run of the mini drum at the paper's contact (kn = 2e5, dt = 1e-4; case "kn2e5" of
 study_stiffness: equilibrate 0, 80 tau of production with dumps every 0.5 tau from the start of
@@ -79,7 +79,7 @@ def main() -> None:
     steady_rows = [r for r in rows if r["start"] == "detector t_s"]
     scaling = {k: [r[k + "_err"] * math.sqrt(r["span"]) for r in steady_rows]
                for k in sc.MAIN_KEYS}
-    out = {"study": "equilibration and sampling (issue 5, item 3)", "case": CASE,
+    out = {"study": "equilibration and sampling", "case": CASE,
            "cpu_s_per_tau": cost["cpu_s_per_tau"], "t_steady": t_s, "t_end": t_end,
            "steady": sc.strip_scan(st), "checks": checks, "reference": ref, "rows": rows,
            "err_sqrt_T": scaling,

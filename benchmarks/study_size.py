@@ -1,4 +1,4 @@
-"""Study 4 (issue 5): drum size R/d = 10, 16, 24 (W = 5 d; one W = 10 d check) against the
+"""drum size R/d = 10, 16, 24 (W = 5 d; one W = 10 d check) against the
 observables and the cost, and whether a small drum still shows the paper's trend (theta_top
 rising with Omega).
 
@@ -111,7 +111,7 @@ def main() -> None:
         rows.append(analyse(name, over, cost))
     deviations(rows)
     tr = trends(rows)
-    out = {"study": "drum size (issue 5, item 4)", "kn": args.kn, "observables": list(OBS),
+    out = {"study": "drum size", "kn": args.kn, "observables": list(OBS),
            "reference": "R = 24 d (W = 5 d) at the same Omega or the same Froude number",
            "rows": rows, "trends": tr}
     (sc.RESULTS / "study_size.json").write_text(json.dumps(sc.jsonable(out), indent=1) + "\n")

@@ -1,4 +1,4 @@
-"""Study 2 (issue 5): contact stiffness kn and time step against the drum's observables and cost.
+"""contact stiffness kn and time step against the drum's observables and cost.
 
 The mini drum (1782 grains, R = 16 d, W = 5 d, Omega = 0.02/tau, A = 0) from the same settled
 start, 80 tau of rotation with dumps every 0.5 tau, at
@@ -102,7 +102,7 @@ def seed_check(rows) -> list[dict]:
 
 
 def write(rows, steady, t_w, t_end, seeds) -> None:
-    out = {"study": "stiffness and time step (issue 5, item 2)", "reference": REF,
+    out = {"study": "stiffness and time step", "reference": REF,
            "window": [t_w, t_end], "nblocks": NBLOCKS,
            "observables": list(sc.MAIN_KEYS),
            "deviation_unit": "|x - x_ref| / sqrt(err^2 + err_ref^2), jackknife errors",
