@@ -1,4 +1,4 @@
-"""the user's menu, accuracy against cost for all the studies at once.
+"""The user's menu, accuracy against cost for all the studies at once.
 
 Reads runs/results/study_{stiffness,sampling,size}.json and contact_resolution.csv (no
 simulations) and writes runs/results/accuracy_menu.{json,png}:
