@@ -1,4 +1,4 @@
-"""equilibration and averaging time, and the steady-state detector.
+"""Equilibration and averaging time, and the steady-state detector.
 
 One long run of the mini drum at the paper's contact (kn = 2e5, dt = 1e-4; case "kn2e5" of
 study_stiffness: equilibrate 0, 80 tau of production with dumps every 0.5 tau from the start of

@@ -1,4 +1,4 @@
-"""drum size R/d = 10, 16, 24 (W = 5 d; one W = 10 d check) against the
+"""Drum size R/d = 10, 16, 24 (W = 5 d; one W = 10 d check) against the
 observables and the cost, and whether a small drum still shows the paper's trend (theta_top
 rising with Omega).
 

@@ -1,4 +1,4 @@
-"""contact stiffness kn and time step against the drum's observables and cost.
+"""Contact stiffness kn and time step against the drum's observables and cost.
 
 The mini drum (1782 grains, R = 16 d, W = 5 d, Omega = 0.02/tau, A = 0) from the same settled
 start, 80 tau of rotation with dumps every 0.5 tau, at
