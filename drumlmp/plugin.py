@@ -43,6 +43,7 @@ SOURCES = (
     "fix_wall_gauss_cohesion.h",
     "fix_wall_gauss_cohesion.cpp",
     "fix_neigh_history_abi.h",
+    "gauss_well_tables.h",
     "pair_gran_hooke_history_gauss.h",
     "pair_gran_hooke_history_gauss.cpp",
 )

@@ -24,6 +24,7 @@
 ------------------------------------------------------------------------- */
 
 #include "pair_gran_hooke_history_gauss.h"
+#include "gauss_well_tables.h"
 
 #include "fix_neigh_history_abi.h"
 
@@ -760,15 +761,7 @@ double PairGranHookeHistoryGauss::init_one(int i, int j)
 void PairGranHookeHistoryGauss::write_restart(FILE *fp)
 {
   write_restart_settings(fp);
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++) {
-      fwrite(&setflag[i][j], sizeof(int), 1, fp);
-      if (setflag[i][j]) {
-        fwrite(&a[i][j], sizeof(double), 1, fp);
-        fwrite(&sigma[i][j], sizeof(double), 1, fp);
-        fwrite(&cut_extra[i][j], sizeof(double), 1, fp);
-      }
-    }
+  GaussWellTables::write_restart(fp, atom->ntypes, setflag, a, sigma, cut_extra);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -777,23 +770,8 @@ void PairGranHookeHistoryGauss::read_restart(FILE *fp)
 {
   read_restart_settings(fp);
   allocate();
-
-  const int me = comm->me;
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++) {
-      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
-      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
-      if (setflag[i][j]) {
-        if (me == 0) {
-          utils::sfread(FLERR, &a[i][j], sizeof(double), 1, fp, nullptr, error);
-          utils::sfread(FLERR, &sigma[i][j], sizeof(double), 1, fp, nullptr, error);
-          utils::sfread(FLERR, &cut_extra[i][j], sizeof(double), 1, fp, nullptr, error);
-        }
-        MPI_Bcast(&a[i][j], 1, MPI_DOUBLE, 0, world);
-        MPI_Bcast(&sigma[i][j], 1, MPI_DOUBLE, 0, world);
-        MPI_Bcast(&cut_extra[i][j], 1, MPI_DOUBLE, 0, world);
-      }
-    }
+  GaussWellTables::read_restart(fp, atom->ntypes, comm->me, world, error, setflag, a, sigma,
+                                cut_extra);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -844,17 +822,14 @@ void PairGranHookeHistoryGauss::read_restart_settings(FILE *fp)
 
 void PairGranHookeHistoryGauss::write_data(FILE *fp)
 {
-  for (int i = 1; i <= atom->ntypes; i++)
-    fprintf(fp, "%d %.15g %.15g %.15g\n", i, a[i][i], sigma[i][i], cut_extra[i][i]);
+  GaussWellTables::write_data(fp, atom->ntypes, a, sigma, cut_extra);
 }
 
 /* ---------------------------------------------------------------------- */
 
 void PairGranHookeHistoryGauss::write_data_all(FILE *fp)
 {
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = i; j <= atom->ntypes; j++)
-      fprintf(fp, "%d %d %.15g %.15g %.15g\n", i, j, a[i][j], sigma[i][j], cut_extra[i][j]);
+  GaussWellTables::write_data_all(fp, atom->ntypes, a, sigma, cut_extra);
 }
 
 /* ---------------------------------------------------------------------- */
