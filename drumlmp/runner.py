@@ -74,6 +74,26 @@ def parse_deck(text: str) -> list[DeckCommand]:
     return commands
 
 
+def progress_bar(total: int):
+    """The tqdm bar of a run: stage, percentage, steps, elapsed < ETA, simulated time."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="step", unit_scale=True, dynamic_ncols=True,
+                file=sys.stderr, smoothing=0.1,
+                bar_format="{desc} {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} "
+                           "steps [{elapsed}<{remaining}, {rate_fmt}]{postfix}")
+
+
+def show_progress(bar, stage: str, done: int, dt: float) -> None:
+    """Move ``bar`` to ``done`` steps of ``stage`` (simulated time = done * dt)."""
+    if bar is None:
+        return
+    bar.n = min(done, bar.total)
+    bar.set_description_str(f"{stage:>11}", refresh=False)
+    bar.set_postfix_str(f"t = {done * dt:.2f} tau", refresh=False)
+    bar.refresh()
+
+
 class Progress:
     """A tqdm bar fed from a polling thread that reads LAMMPS's current step."""
 
@@ -89,12 +109,7 @@ class Progress:
 
     def __enter__(self) -> Progress:
         if self.enabled:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=self.total, unit="step", unit_scale=True, dynamic_ncols=True,
-                            file=sys.stderr, smoothing=0.1,
-                            bar_format="{desc} {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} "
-                                       "steps [{elapsed}<{remaining}, {rate_fmt}]{postfix}")
+            self.bar = progress_bar(self.total)
             self._thread = threading.Thread(target=self._poll, daemon=True)
             self._thread.start()
         return self
@@ -111,12 +126,7 @@ class Progress:
         return int(self.lmp.extract_global("ntimestep"))
 
     def _update(self, done: int) -> None:
-        if self.bar is None:
-            return
-        self.bar.n = min(done, self.total)
-        self.bar.set_description_str(f"{self.stage:>11}", refresh=False)
-        self.bar.set_postfix_str(f"t = {done * self.dt:.2f} tau", refresh=False)
-        self.bar.refresh()
+        show_progress(self.bar, self.stage, done, self.dt)
 
     def _poll(self) -> None:
         while not self._stop.wait(0.5):

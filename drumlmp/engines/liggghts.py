@@ -322,20 +322,14 @@ class _Watcher:
         self.tail: deque[str] = deque(maxlen=40)
         self.bar = None
         if progress and total > 0:
-            from tqdm import tqdm
+            from drumlmp.runner import progress_bar
 
-            self.bar = tqdm(total=total, unit="step", unit_scale=True, dynamic_ncols=True,
-                            file=sys.stderr, smoothing=0.1,
-                            bar_format="{desc} {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} "
-                                       "steps [{elapsed}<{remaining}, {rate_fmt}]{postfix}")
+            self.bar = progress_bar(total)
 
     def _show(self, done: int) -> None:
-        if self.bar is None:
-            return
-        self.bar.n = min(done, self.total)
-        self.bar.set_description_str(f"{self.stage:>11}", refresh=False)
-        self.bar.set_postfix_str(f"t = {done * self.dt:.2f} tau", refresh=False)
-        self.bar.refresh()
+        from drumlmp.runner import show_progress
+
+        show_progress(self.bar, self.stage, done, self.dt)
 
     def feed(self, line: str) -> None:
         text = line.strip()
