@@ -11,7 +11,11 @@ setup() {
     fi
     .venv/bin/python -m pip install -q --upgrade pip >/dev/null
     .venv/bin/python -m pip install -q -e '.[test]'
-    .venv/bin/drumlmp build-plugin
+    .venv/bin/drumlmp build-plugin || {
+        echo "warning: the cohesion plugin could not be built (see above); cohesionless scenes" \
+             "still run" >&2
+        [ "${1:-}" != strict ]
+    }
 }
 
 case "${1:-}" in
@@ -20,7 +24,7 @@ case "${1:-}" in
         .venv/bin/drumlmp demo -o runs/demo-mini
         ;;
     test)
-        setup
+        setup strict
         shift
         .venv/bin/python -m pytest -q "$@"
         ;;
