@@ -5,8 +5,9 @@ stacked along z (periodic: W / floor(W / 1.05 d) apart; packing 0.45-0.5), with 
 jitter, in the lowest sites below a plane inclined by ``fill.tilt`` degrees (upper end on the
 left), the whole lattice lowered until it touches the wall. The loose start compacts into a
 random bed within about 7 tau of settling (under gravity tilted by ``fill.tilt``, see the
-deck); denser, close-packed starts stay crystalline and do not flow. The wall grains sit on rings of radius R + d_w/2, so the wall's inner surface is at R,
-alternate rings shifted by half a spacing so that no grain fits through.
+deck); denser, close-packed starts stay crystalline and do not flow. The wall grains sit on
+rings of radius R + d_w/2, so the wall's inner surface is at R, alternate rings shifted by half
+a spacing so that no grain fits through.
 """
 
 from __future__ import annotations
