@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from drumlmp.lammps_env import open_lammps
@@ -28,3 +29,13 @@ def small_drum(**overrides) -> dict:
         section, field = key.split("__")
         overrides_by_section.setdefault(section, {})[field] = value
     return overrides_by_section
+
+
+def read_dump(path):
+    """Frames of a text dump as (step, array with columns id type x y z vx vy vz radius)."""
+    frames = []
+    for block in path.read_text().split("ITEM: TIMESTEP\n")[1:]:
+        lines = block.splitlines()
+        n = int(lines[2])
+        frames.append((int(lines[0]), np.array([ln.split() for ln in lines[8:8 + n]], float)))
+    return frames

@@ -14,6 +14,7 @@ from drumlmp.analysis.pipeline import analyze_dataset, load_dataset
 from drumlmp.analysis.readers import load_run_info
 from drumlmp.analysis.surface import classify_shape, surface_angles
 from drumlmp.analysis.synthetic import kinked_surface, make_run, tilted_surface
+from tests.conftest import read_dump
 
 OMEGA = 0.01
 R = 16.0
@@ -46,22 +47,13 @@ def test_drum_to_lab_is_the_drum_rotation():
         np.testing.assert_allclose(a, b, atol=1e-12)
 
 
-def _parse_dump(path):
-    frames = []
-    for block in path.read_text().split("ITEM: TIMESTEP\n")[1:]:
-        lines = block.splitlines()
-        n = int(lines[2])
-        frames.append((int(lines[0]), np.array([ln.split() for ln in lines[8:8 + n]], float)))
-    return frames
-
-
 def test_solid_body_rotation_through_the_dump_reader(tmp_path):
     """A bed at rest in the drum frame (dump velocities exactly 0): the lab field from
     MDAnalysis must be Omega x r, cell by cell (checked against an independent transform of
     the dump text), and v_theta = -Omega r along the radial line."""
     run = make_run(tmp_path / "solid", tilted_surface(25.0), None, velocity_frame="drum",
                    omega=OMEGA, n_frames=6, frames_per_block=3)
-    frames = _parse_dump(run / "dump.grains.lammpstrj")
+    frames = read_dump(run / "dump.grains.lammpstrj")
     assert max(np.abs(f[:, 5:7]).max() for _, f in frames) < 1e-12  # at rest in the drum
     result = analyse(run)
     field = result.blocks.full.field

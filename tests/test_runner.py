@@ -13,17 +13,7 @@ from drumlmp.lammps_env import child_env, lmp_path
 from drumlmp.render import render
 from drumlmp.runner import parse_deck, run
 from drumlmp.scene import load_scene
-from tests.conftest import small_drum
-
-
-def read_dump(path):
-    """Frames of a text dump as (step, array with columns id type x y z vx vy vz radius)."""
-    frames = []
-    for block in path.read_text().split("ITEM: TIMESTEP\n")[1:]:
-        lines = block.splitlines()
-        n = int(lines[2])
-        frames.append((int(lines[0]), np.array([ln.split() for ln in lines[8:8 + n]], float)))
-    return frames
+from tests.conftest import read_dump, small_drum
 
 
 def lab_frame(frame, step, omega, dt):
