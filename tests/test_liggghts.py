@@ -207,11 +207,8 @@ def test_missing_liggghts_is_one_line(tmp_path, monkeypatch):
 
 # ------------------------------------------------------------------ LIGGGHTS itself
 
-def _collision_deck(scene, v: float, offset: float = 0.0, spin: float = 0.0) -> str:
-    """Two grains approaching along x at +-v (impact parameter ``offset``), the drum's
-    contact lines, no gravity; prints the velocities after the collision."""
-    ctx = lg.liggghts_context(scene)
-    contact = _environment().get_template("liggghts/contact.j2").render(**ctx)
+def _two_grain_setup(scene, contact: str) -> str:
+    """LIGGGHTS set-up of the two-grain tests: box, data.two, the drum's contact lines."""
     return f"""units lj
 atom_style sphere
 atom_modify map array
@@ -223,7 +220,15 @@ read_data data.two
 neighbor 0.1 bin
 neigh_modify delay 0
 timestep {scene.numerics.dt}
-fix integ all nve/sphere
+"""
+
+
+def _collision_deck(scene, v: float, offset: float = 0.0, spin: float = 0.0) -> str:
+    """Two grains approaching along x at +-v (impact parameter ``offset``), the drum's
+    contact lines, no gravity; prints the velocities after the collision."""
+    ctx = lg.liggghts_context(scene)
+    contact = _environment().get_template("liggghts/contact.j2").render(**ctx)
+    return _two_grain_setup(scene, contact) + f"""fix integ all nve/sphere
 set atom 1 vx {v} omegaz {spin}
 set atom 2 vx {-v}
 variable vx1 equal vx[1]
@@ -298,18 +303,7 @@ def _pair_deck(scene, tmp_path, overlap: float, press: float, pull: float) -> st
         f"2 1 1.0 {rho:.10g} {x} 0.0 0.0\n")
     contact = _environment().get_template("liggghts/contact.j2").render(
         **lg.liggghts_context(scene))
-    return f"""units lj
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-communicate single vel yes
-read_data data.two
-{contact}
-neighbor 0.1 bin
-neigh_modify delay 0
-timestep {scene.numerics.dt}
-group one id 1
+    return _two_grain_setup(scene, contact) + f"""group one id 1
 group two id 2
 fix integ all nve/sphere
 variable gap equal x[2]-x[1]

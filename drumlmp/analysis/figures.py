@@ -39,6 +39,17 @@ def _drum(ax, radius: float, **kw) -> None:
             lw=kw.pop("lw", 1.0), **kw)
 
 
+def _bed_axes(ax, radius: float) -> None:
+    """The drum's circle and equal axes framing the bed (lower part of the drum), in d."""
+    _drum(ax, radius)
+    lim = radius + 1.0
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim * 0.6)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [d]")
+    ax.set_ylabel("y [d]")
+
+
 def _fmt(v: float, e: float | None = None, digits: int = 1) -> str:
     if v is None or not np.isfinite(v):
         return "n/a"
@@ -181,13 +192,7 @@ def fig4_velocity_field(result: RunAnalysis, path: Path) -> None:
     ax.plot([0], [0], "kx", ms=10, mew=2, label="drum axis")
     if m.core.found:
         ax.plot([m.core.x], [m.core.y], "o", color="red", ms=8, label="vortex core")
-    _drum(ax, info.radius)
-    lim = info.radius + 1.0
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim * 0.6)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [d]")
-    ax.set_ylabel("y [d]")
+    _bed_axes(ax, info.radius)
     ax.legend(fontsize=8, loc="upper right")
     ax.set_title("Fig. 4: lab-frame velocity field (z and time averaged)\n" + _title(result),
                  fontsize=9)
@@ -225,13 +230,7 @@ def fig5_vortex_depth(result: RunAnalysis, path: Path) -> None:
         ax.plot([0, info.radius * r.ux], [0, info.radius * r.uy], "k:", lw=1,
                 label="line axis-core")
         ax.legend(fontsize=8, loc="upper right")
-    _drum(ax, info.radius)
-    lim = info.radius + 1.0
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim * 0.6)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [d]")
-    ax.set_ylabel("y [d]")
+    _bed_axes(ax, info.radius)
     ax.set_title(f"Fig. 5a: delta/R = {_fmt(s['delta_over_R'], s['delta_over_R_err'], 3)}",
                  fontsize=9)
     r = m.radial
