@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 from drumlmp.render import render
 from drumlmp.resume import _truncate_averages, _truncate_dump
@@ -39,15 +40,30 @@ def test_truncation_helpers(tmp_path):
     assert _truncate_averages(av, 25) == 2 and average_steps(av) == [10, 20]
 
 
+def last_thermo_step(log: Path) -> int:
+    """The step of the last thermo row of the rotation stages written so far (-1: none)."""
+    if not log.exists():
+        return -1
+    lines = log.read_text().splitlines()
+    resets = [i for i, ln in enumerate(lines) if ln.startswith("reset_timestep")]
+    if not resets:
+        return -1
+    rows = [int(ln.split()[0]) for ln in lines[resets[-1]:]
+            if len(ln.split()) == 6 and ln.split()[0].isdigit()]
+    return rows[-1] if rows else -1
+
+
 def test_kill_and_resume(tmp_path):
     scene = load_scene("mini", SCENE)
     run_dir = render(scene, tmp_path / "run")
     proc = subprocess.Popen([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 60
-    while not (run_dir / "checkpoint.a.restart").exists() and time.time() < deadline:
-        time.sleep(0.02)
-    time.sleep(random.uniform(0.1, 1.5))
+    # kill at a random step between the first checkpoint (10000) and shortly before the end,
+    # read from the thermo rows (flushed every 1000 steps), so a fast machine cannot finish first
+    target = random.randrange(11000, 60000, 1000)
+    deadline = time.time() + 120
+    while last_thermo_step(run_dir / "log.lammps") < target and time.time() < deadline:
+        time.sleep(0.01)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert json.loads((run_dir / "run.json").read_text())["status"] == "running", \
