@@ -3,9 +3,10 @@
 ``prepare(run_dir)`` (one process, before any MPI launch) finds the checkpoint
 (``checkpoint.a.restart`` / ``checkpoint.b.restart``, the one with the larger step that LAMMPS
 can read), truncates the outputs to what was written before that step (dump frames with
-step < S, average blocks with step <= S, thermo rows of the rotation stages with step < S),
-and renders ``in.resume``: ``read_restart``, the same settings, fixes and pair coefficients,
-dumps/averages appended, and runs of exactly the remaining steps of each stage.
+step < S, average blocks with step <= S, thermo rows of the rotation stages with step < S and
+the equilibrate stage's closing row when S is where it ends), and renders ``in.resume``:
+``read_restart``, the same settings, fixes and pair coefficients, dumps/averages appended, and
+runs of exactly the remaining steps of each stage.
 """
 
 from __future__ import annotations
@@ -109,8 +110,13 @@ def _truncate_averages(path: Path, step: int) -> int:
 THERMO_ROW = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]+\s")
 
 
-def _truncate_log(path: Path, step: int) -> None:
-    """Cut log.lammps after the last thermo row of the rotation stages with step < step."""
+def _truncate_log(path: Path, step: int, stage_end: bool = False) -> None:
+    """Cut log.lammps after the last thermo row of the rotation stages with step < step.
+
+    With ``stage_end`` (the checkpoint was written by the last step of the equilibrate stage)
+    that stage's closing row at ``step`` is kept too: the resumed production run prints its
+    own first row at the same step, as an uninterrupted run does.
+    """
     if not path.exists():
         return
     lines = path.read_text(errors="replace").splitlines(keepends=True)
@@ -119,10 +125,16 @@ def _truncate_log(path: Path, step: int) -> None:
     if reset is None:
         return
     cut = None
-    for i in range(len(lines) - 1, reset, -1):
+    for i in range(reset + 1, len(lines)):
         m = THERMO_ROW.match(lines[i])
-        if m and int(m.group(1)) < step:
+        if not m:
+            continue
+        row_step = int(m.group(1))
+        if row_step < step:
             cut = i + 1
+        else:
+            if stage_end and row_step == step:
+                cut = i + 1
             break
     if cut is not None:
         path.write_text("".join(lines[:cut]))
@@ -169,9 +181,9 @@ def prepare(run_dir: Path | str) -> str:
     ctx = deck_context(scene)
     frames = _truncate_dump(run_dir / "dump.grains.lammpstrj", step)
     blocks = _truncate_averages(run_dir / "averages.chunks.txt", step)
-    _truncate_log(run_dir / "log.lammps", step)
     # the steps left of each stage after the checkpoint's step
     eq, prod = ctx["equilibrate_steps"], ctx["production_steps"]
+    _truncate_log(run_dir / "log.lammps", step, stage_end=step == eq)
     ctx.update(resume=True, resume_step=step, restart_file=name,
                equilibrate_run=max(0, eq - step), production_run=eq + prod - max(step, eq))
     deck = _environment().get_template("in.drum.j2").render(**ctx)

@@ -10,8 +10,10 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from drumlmp.render import render
-from drumlmp.resume import _truncate_averages, _truncate_dump
+from drumlmp.resume import _truncate_averages, _truncate_dump, _truncate_log
 from drumlmp.scene import load_scene
 
 SCENE = {"drum.radius": 8.0, "drum.width": 3.0, "fill.settle_time": 0.5,
@@ -53,14 +55,40 @@ def last_thermo_step(log: Path) -> int:
     return rows[-1] if rows else -1
 
 
-def test_kill_and_resume(tmp_path):
+def test_truncate_log_at_stage_end(tmp_path):
+    """A checkpoint at the last step of equilibrate keeps that stage's closing row only."""
+    log = tmp_path / "log.lammps"
+    rows = [0, 1000, 2000, 2000, 3000]  # equilibrate ends at 2000; production starts there
+    text = "settle\n   500 1.0 2 3 4 5\nreset_timestep 0\n"
+    for i, step in enumerate(rows):
+        if i == 3:
+            text += "Loop time of 1 on 1 procs for 2000 steps\n   Step  KinEng\n"
+        text += f"  {step} 0.5 1 2 3 4\n"
+    log.write_text(text)
+    _truncate_log(log, 2000, stage_end=True)
+    kept = log.read_text().splitlines()
+    assert kept[-1].split()[0] == "2000" and sum(ln.startswith("  2000") for ln in kept) == 1
+    _truncate_log(log, 2000)
+    assert log.read_text().splitlines()[-1].split()[0] == "1000"
+
+
+# where the kill lands: during equilibrate, in the first checkpoint window of production (the
+# newest checkpoint is then the one equilibrate's last step wrote), and later in production
+KILL_WINDOWS = {"equilibrate": (11000, 19000), "stage-end": (21000, 23000),
+                "production": (26000, 60000)}
+
+
+@pytest.mark.parametrize("window", KILL_WINDOWS)
+def test_kill_and_resume(tmp_path, window):
     scene = load_scene("mini", SCENE)
     run_dir = render(scene, tmp_path / "run")
     proc = subprocess.Popen([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    # kill at a random step between the first checkpoint (10000) and shortly before the end,
-    # read from the thermo rows (flushed every 1000 steps), so a fast machine cannot finish first
-    target = random.randrange(11000, 60000, 1000)
+    # kill at a random step of the window (checkpoints every 5000 steps; equilibrate ends at
+    # 20000), read from the thermo rows (flushed every 1000 steps), so a fast machine cannot
+    # finish first
+    low, high = KILL_WINDOWS[window]
+    target = random.randrange(low, high + 1, 1000)
     deadline = time.time() + 120
     while last_thermo_step(run_dir / "log.lammps") < target and time.time() < deadline:
         time.sleep(0.01)
