@@ -151,6 +151,7 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         "average_steps": _interval_steps(scene, "output.average_interval",
                                          out.average_interval),
         "drum_frame": d.rotation == "gravity",
+        "stop_when_steady": scene.stages.stop_when_steady,
         # blow-up guards (fix halt): see templates/fragments/guards.j2 for why these bounds
         "guard_every": GUARD_EVERY,
         "escape_every": ESCAPE_GUARD_EVERY,
@@ -159,6 +160,11 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         "guard_ke": 0.5 * (1.0 + scene.grains.polydispersity) ** 3 * guard_speed**2,
         "guard_overlap": MAX_OVERLAP,
     }
+    if scene.stages.stop_when_steady:
+        check = _interval_steps(scene, "stages.steady_check", scene.stages.steady_check)
+        # equilibration may end only where production's dumps and averages start on their grid
+        align = math.lcm(check, *(n for n in (ctx["dump_steps"], ctx["average_steps"]) if n))
+        ctx.update(steady_check_steps=check, steady_align_steps=align)
     if ctx["average_steps"]:
         every = _interval_steps(scene, "output.average_every", out.average_every)
         if ctx["average_steps"] % every:
@@ -216,6 +222,10 @@ def drum_info(scene: Scene, ctx: dict[str, Any], n_grains: int, n_wall: int,
         "dump_interval_steps": ctx["dump_steps"] or None,
         "averages_file": "averages.chunks.txt" if ctx["average_steps"] else None,
     }
+    if ctx["stop_when_steady"]:
+        info["equilibrate"] = {"stop_when_steady": True, "max_steps": ctx["equilibrate_steps"],
+                               "check_steps": ctx["steady_check_steps"],
+                               "align_steps": ctx["steady_align_steps"]}
     if ctx["average_steps"]:
         info["averages_grid"] = {
             "nx": ctx["average_nx"], "ny": ctx["average_nx"], "bin": ctx["average_bin"],

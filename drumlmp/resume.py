@@ -181,7 +181,13 @@ def prepare(run_dir: Path | str) -> str:
     ctx = deck_context(scene)
     frames = _truncate_dump(run_dir / "dump.grains.lammpstrj", step)
     blocks = _truncate_averages(run_dir / "averages.chunks.txt", step)
-    # the steps left of each stage after the checkpoint's step
+    # the steps left of each stage after the checkpoint's step; equilibrate is as long as the
+    # steady-state detector made it when it has decided (else it goes on deciding)
+    from drumlmp.equilibration import load_stop
+
+    stop = load_stop(run_dir) if ctx["stop_when_steady"] else None
+    if stop is not None:
+        ctx.update(equilibrate_steps=int(stop["step"]), stop_when_steady=False)
     eq, prod = ctx["equilibrate_steps"], ctx["production_steps"]
     _truncate_log(run_dir / "log.lammps", step, stage_end=step == eq)
     ctx.update(resume=True, resume_step=step, restart_file=name,

@@ -22,6 +22,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from drumlmp import __version__
+from drumlmp.equilibration import CHUNKED_RUN, run_chunks
 from drumlmp.errors import DrumlmpError, LammpsRunError
 from drumlmp.lammps_env import child_env, import_lammps, mpirun_path
 from drumlmp.render import DECK, RUN_FILES, render
@@ -211,18 +212,28 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
             meta.update(lammps_version=lmp.version(), mpi_ranks=nprocs)
             if rank == 0:
                 _write_json_atomic(run_dir / METADATA, meta)
+            steps_run = 0  # fewer than total_steps when equilibration stopped when steady
             with Progress(lmp, total_steps, dt or scene.numerics.dt,
                           progress and rank == 0) as bar:
                 for cmd in commands:
                     if cmd.run_steps:
                         bar.start_run(cmd.stage, cmd.run_steps)
-                    try:
-                        lmp.command(cmd.text)
-                    except Exception as exc:  # the lammps module raises plain Exception
-                        message = " ".join(str(exc).split())
-                        raise LammpsRunError(
-                            f"LAMMPS error in stage '{cmd.stage}' at {deck} line {cmd.line} "
-                            f"({cmd.text.split()[0]}): {message}") from None
+
+                    def execute(text: str, cmd: DeckCommand = cmd) -> None:
+                        try:
+                            lmp.command(text)
+                        except Exception as exc:  # the lammps module raises plain Exception
+                            message = " ".join(str(exc).split())
+                            raise LammpsRunError(
+                                f"LAMMPS error in stage '{cmd.stage}' at {deck} line "
+                                f"{cmd.line} ({cmd.text.split()[0]}): {message}") from None
+
+                    if (scene.stages.stop_when_steady and cmd.stage == "equilibrate"
+                            and CHUNKED_RUN.match(cmd.text)):
+                        steps_run += run_chunks(lmp, cmd.text, run_dir, rank == 0, execute)
+                    else:
+                        execute(cmd.text)
+                        steps_run += cmd.run_steps
                     if cmd.run_steps:
                         bar.end_run(cmd.run_steps)
         except LammpsRunError as exc:
@@ -232,14 +243,14 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
             raise
         finally:
             lmp.close()
-    meta.update(status="done", **_times(started))
+    meta.update(status="done", total_steps=steps_run, **_times(started))
     if rank == 0 and resuming:
         from drumlmp.resume import finish
 
         finish(run_dir)
     if rank == 0:
         _write_json_atomic(run_dir / METADATA, meta)
-    return RunResult(run_dir, meta["wall_time"], total_steps, meta)
+    return RunResult(run_dir, meta["wall_time"], steps_run, meta)
 
 
 def _times(started: float) -> dict:

@@ -108,8 +108,13 @@ SCHEMA: dict[str, dict[str, Field]] = {
                          lo=0.0, hi=1e5),
     },
     "stages": {
-        "equilibrate": F(2000.0, float, "rotation before data are taken", "tau",
-                         lo=0.0, hi=1e6),
+        "equilibrate": F(2000.0, float, "rotation before data are taken (with "
+                         "stop_when_steady: at most)", "tau", lo=0.0, hi=1e6),
+        "stop_when_steady": F(False, bool, "end equilibration once the steady-state detector "
+                              "finds the surface angle, flowing layer and kinetic energy "
+                              "steady (drumlmp run only; see drumlmp/equilibration.py)"),
+        "steady_check": F(0.5, float, "interval of the steady-state checks", "tau",
+                          lo=0.0, lo_open=True, hi=1e5),
         "production": F(200.0, float, "rotation while data are taken", "tau",
                         lo=0.0, lo_open=True, hi=1e6),
     },
@@ -305,6 +310,20 @@ def _check_consistency(scene: Scene) -> None:
         if interval > 0 and interval < scene.numerics.dt * (1 - 1e-9):
             raise SceneError(f"scene field {name} = {interval!r} is shorter than one time step "
                              f"(numerics.dt = {scene.numerics.dt!r})")
+    st = scene.stages
+    if st.stop_when_steady:
+        from drumlmp.equilibration import MIN_SAMPLES
+
+        if st.equilibrate < MIN_SAMPLES * st.steady_check * (1 - 1e-9):
+            raise SceneError(
+                f"scene field stages.equilibrate = {st.equilibrate!r} is too short for "
+                f"stages.stop_when_steady: the detector needs {MIN_SAMPLES} checks "
+                f"(allowed: >= {MIN_SAMPLES * st.steady_check:g} tau with stages.steady_check "
+                f"= {st.steady_check!r})")
+        if st.steady_check < scene.numerics.dt * (1 - 1e-9):
+            raise SceneError(f"scene field stages.steady_check = {st.steady_check!r} is "
+                             f"shorter than one time step (numerics.dt = "
+                             f"{scene.numerics.dt!r})")
     if d.radius < 4 * d.wall_particle_diameter:
         raise SceneError(f"scene field drum.radius = {d.radius!r} is too small for wall "
                          f"particles of diameter {d.wall_particle_diameter!r} "

@@ -1,0 +1,272 @@
+"""End equilibration when the drum is steady (scene field ``stages.stop_when_steady``).
+
+``stages.equilibrate`` is then a cap, not a length. The deck's equilibrate stage reads
+``run N pre no every M NULL``: N steps at most, as chunks of M steps (``stages.steady_check``)
+with nothing done between them. ``drumlmp run`` executes those chunks one by one; after each
+it measures the bed (overall surface angle and flowing-layer thickness of that instant, in the
+lab frame, and the grains' kinetic energy) and appends them to ``equilibrate.steady.csv``.
+Once :func:`drumlmp.analysis.steady.detect_steady` finds all three series steady (the same
+detector and the same series as the post-hoc study in benchmarks/study_sampling.py), and the
+step is a multiple of the output intervals (so production frames and averages start on their
+grid), the stage ends there: ``equilibrate.steady.json`` records the decision, in.drum's line
+becomes ``run S pre no every M NULL`` and drum.json's production steps move to S.
+
+Why chunks in the deck too: every ``run`` boundary re-initialises LAMMPS's output and timing,
+which changes the trajectory at the last bit and the chaotic flow grows that to O(d). A
+chunked ``run ... pre no every M NULL`` is exactly the sequence the runner executes (LAMMPS's
+run.cpp: full set-up before the first chunk, none after), so plain ``lmp -in in.drum`` of the
+rewritten deck reproduces the run bit for bit (tests/test_equilibration.py).
+
+The detector needs ``MIN_SAMPLES`` samples before it may stop (its reference is the second
+half of the series, in windows of at least 8 samples), so the earliest stop is at
+MIN_SAMPLES * steady_check; a series that stays unsteady runs to the cap. Under MPI every
+rank gathers the same global arrays and takes the same decision; rank 0 writes the files.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+SERIES_FILE = "equilibrate.steady.csv"
+STOP_FILE = "equilibrate.steady.json"
+SERIES = ("overall_angle", "flowing_layer_thickness", "kinetic_energy")
+COLUMNS = ("step", "time", *SERIES)
+MIN_SAMPLES = 32
+# "every" takes the rest of the line as commands between chunks, so it comes last
+CHUNKED_RUN = re.compile(r"^run\s+(\d+)\s+pre\s+no\s+every\s+(\d+)\s+NULL\s*$")
+
+
+# --- the science: pure functions on arrays ----------------------------------------------------
+
+def bed_observables(x: np.ndarray, y: np.ndarray, vx: np.ndarray, vy: np.ndarray,
+                    d: np.ndarray, t: float, *, radius: float, width: float, omega: float,
+                    drum_frame: bool, A: float = 0.0, sigma: float = 0.01) -> dict[str, float]:
+    """Overall surface angle [deg] and flowing-layer thickness [d] of one instant.
+
+    Positions [d] and velocities [sqrt(gd)] of the mobile grains, in the drum frame when
+    ``drum_frame`` (rotating gravity; lab = R(-omega t) applied, plus the solid-body
+    velocity), else lab values. Binned on the analysis's 1 d grid exactly as one dump frame.
+    """
+    from drumlmp.analysis.geometry import FieldBlocks, Grid, drum_to_lab
+    from drumlmp.analysis.observables import measure
+    from drumlmp.analysis.readers import PROFILE_REFINE
+
+    if drum_frame:
+        x, y, vx, vy = drum_to_lab(x, y, vx, vy, t, omega)
+    grid = Grid.for_drum(radius, width, 1.0)
+    d3 = np.asarray(d, float) ** 3
+    fields = FieldBlocks(grid, 1)
+    profile = FieldBlocks(grid.refined_y(PROFILE_REFINE), 1)
+    fields.add_frame(0, x, y, vx, vy, d3)
+    profile.add_frame(0, x, y, None, None, d3)
+    m = measure(fields.mean(), radius, omega, A, sigma, profile.mean(), PROFILE_REFINE)
+    return {k: m.values[k] for k in ("overall_angle", "flowing_layer_thickness")}
+
+
+def kinetic_energy(vx: np.ndarray, vy: np.ndarray, vz: np.ndarray, mass: np.ndarray) -> float:
+    """Translational kinetic energy [mgd] (the thermo column ``ke`` of the grains)."""
+    return float(0.5 * np.sum(mass * (vx * vx + vy * vy + vz * vz)))
+
+
+def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict | None:
+    """detect_steady's verdict on the series so far, or None while they are too short or
+    not all steady."""
+    from drumlmp.analysis.steady import detect_steady
+
+    if min(len(t) for t, _ in series.values()) < MIN_SAMPLES:
+        return None
+    res = detect_steady(series)
+    return res if res["steady"] else None
+
+
+# --- the run-time side ------------------------------------------------------------------------
+
+@dataclass
+class SteadyWatch:
+    """Measures the bed between equilibrate chunks and decides when to stop.
+
+    ``plan``: drum.json's ``equilibrate`` entry (check_steps, align_steps, max_steps).
+    """
+
+    run_dir: Path
+    info: dict  # drum.json
+    writer: bool  # rank 0
+    rows: list[dict] = field(default_factory=list)
+
+    @classmethod
+    def open(cls, run_dir: Path, info: dict, writer: bool, step: int) -> SteadyWatch:
+        """Start or continue (after a resume from ``step``) the series of ``run_dir``."""
+        watch = cls(Path(run_dir), info, writer)
+        path = watch.run_dir / SERIES_FILE
+        if path.exists():
+            with open(path, newline="") as fh:
+                for row in csv.DictReader(fh):
+                    try:
+                        values = {k: float(row[k]) for k in COLUMNS}
+                    except (KeyError, TypeError, ValueError):
+                        break  # a row cut by a kill
+                    if values["step"] <= step:
+                        watch.rows.append(values)
+        if writer:
+            watch._write_all()
+        return watch
+
+    @property
+    def plan(self) -> dict:
+        return self.info["equilibrate"]
+
+    def series(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        t = np.array([r["time"] for r in self.rows])
+        return {k: (t, np.array([r[k] for r in self.rows])) for k in SERIES}
+
+    def sample(self, lmp) -> dict:
+        """Measure the bed now (collective under MPI: every rank gathers every grain)."""
+        step = int(lmp.extract_global("ntimestep"))
+        types = np.array(lmp.gather_atoms("type", 0, 1))
+        x = np.array(lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
+        v = np.array(lmp.gather_atoms("v", 1, 3)).reshape(-1, 3)
+        radius = np.array(lmp.gather_atoms("radius", 1, 1))
+        mass = np.array(lmp.gather_atoms("rmass", 1, 1))
+        grains = types == 1
+        info = self.info
+        t = step * float(info["dt"])
+        obs = bed_observables(x[grains, 0], x[grains, 1], v[grains, 0], v[grains, 1],
+                              2.0 * radius[grains], t, radius=float(info["radius"]),
+                              width=float(info["width"]), omega=float(info["omega"]),
+                              drum_frame=info["frame"] == "drum",
+                              A=float(info.get("cohesion_A", 0.0)),
+                              sigma=float(info.get("cohesion_sigma", 0.01)))
+        row = {"step": float(step), "time": t, **obs,
+               "kinetic_energy": kinetic_energy(v[grains, 0], v[grains, 1], v[grains, 2],
+                                                mass[grains])}
+        self.rows = [r for r in self.rows if r["step"] < step] + [row]
+        if self.writer:
+            self._append(row)
+        return row
+
+    def decide(self, step: int) -> dict | None:
+        """The detector's verdict when the run may stop at ``step`` (on the output grid)."""
+        if step % int(self.plan["align_steps"]):
+            return None
+        return steady_decision(self.series())
+
+    def _write_all(self) -> None:
+        path = self.run_dir / SERIES_FILE
+        tmp = path.with_name(path.name + ".tmp")
+        with open(tmp, "w", newline="") as fh:
+            out = csv.DictWriter(fh, COLUMNS)
+            out.writeheader()
+            for r in self.rows:
+                out.writerow(_csv_row(r))
+        os.replace(tmp, path)
+
+    def _append(self, row: dict) -> None:
+        with open(self.run_dir / SERIES_FILE, "a", newline="") as fh:
+            csv.DictWriter(fh, COLUMNS).writerow(_csv_row(row))
+
+
+def _csv_row(r: dict) -> dict:
+    return {k: (int(r[k]) if k == "step" else repr(float(r[k]))) for k in COLUMNS}
+
+
+def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None) -> dict:
+    """Write the decision, rewrite in.drum's chunked run line and drum.json's production
+    steps (rank 0, before production starts). ``verdict`` None: ran to the cap."""
+    from drumlmp.render import DECK
+
+    run_dir = Path(run_dir)
+    plan = info["equilibrate"]
+    dt = float(info["dt"])
+    stop = {
+        "stopped_by": "steady-state detector" if verdict else "cap (stages.equilibrate)",
+        "step": step, "time": step * dt,
+        "max_steps": int(plan["max_steps"]), "max_time": int(plan["max_steps"]) * dt,
+        "check_steps": int(plan["check_steps"]), "align_steps": int(plan["align_steps"]),
+        "min_samples": MIN_SAMPLES,
+    }
+    if verdict:
+        stop.update(t_steady=verdict["t_steady"], limiting=verdict["limiting"],
+                    series={name: {"t_steady": s["t_steady"], "mean": s["mean_window"],
+                                   "standard_error": s["se_window"], "drift_z": s["drift_z"]}
+                            for name, s in verdict["series"].items()})
+    _write_json(run_dir / STOP_FILE, _finite(stop))
+    # in.drum: the chunked line with the steps actually run, and why
+    deck = run_dir / DECK
+    lines = deck.read_text(encoding="ascii").splitlines(keepends=True)
+    for i, ln in enumerate(lines):
+        m = CHUNKED_RUN.match(ln.strip())
+        if m:
+            why = (f"steady after t = {verdict['t_steady']:g} tau ({verdict['limiting']} last)"
+                   if verdict else "not steady")
+            lines[i] = (f"# drumlmp run stopped equilibration at step {step} "
+                        f"(t = {step * dt:g} tau): {why}; see {STOP_FILE}\n"
+                        f"run             {step} pre no every {m.group(2)} NULL\n")
+            break
+    tmp = deck.with_name(deck.name + ".tmp")
+    tmp.write_text("".join(lines), encoding="ascii")
+    os.replace(tmp, deck)
+    production = int(info["production_end_step"]) - int(info["production_start_step"])
+    info.update(production_start_step=step, production_end_step=step + production)
+    info["equilibrate"] = {**plan, "stopped_at_step": step}
+    _write_json(run_dir / "drum.json", info)
+    return stop
+
+
+def load_stop(run_dir: Path) -> dict | None:
+    """The recorded decision of a run, or None when equilibration has not ended yet."""
+    path = Path(run_dir) / STOP_FILE
+    if not path.exists():
+        return None
+    return json.loads(path.read_text())
+
+
+def _finite(obj):
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    return obj
+
+
+def _write_json(path: Path, data: dict) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2) + "\n")
+    os.replace(tmp, path)
+
+
+def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None) -> int:
+    """Execute ``run N pre no every M NULL`` (the equilibrate stage) chunk by chunk with the
+    steady-state watch. Returns the steps run. Chunk ends lie on multiples of M (also after a
+    resume from a step that is not one). ``command``: how to issue a LAMMPS command (default
+    ``lmp.command``; the runner's adds the deck line to errors)."""
+    command = command or lmp.command
+    m = CHUNKED_RUN.match(text.strip())
+    if m is None:
+        raise ValueError(f"not a chunked run command: {text!r}")
+    total, every = int(m.group(1)), int(m.group(2))
+    info = json.loads((Path(run_dir) / "drum.json").read_text())
+    start = int(lmp.extract_global("ntimestep"))
+    end = start + total
+    watch = SteadyWatch.open(run_dir, info, writer, start)
+    step, first, verdict = start, True, None
+    while step < end:
+        n = min(every - step % every, end - step)
+        command(f"run {n} post no" if first else f"run {n} pre no post no")
+        first = False
+        step += n
+        if step % every == 0:
+            watch.sample(lmp)
+            verdict = watch.decide(step)
+            if verdict:
+                break
+    if writer:
+        record_stop(run_dir, info, step, verdict)
+    return step - start
