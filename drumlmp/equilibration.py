@@ -257,7 +257,12 @@ def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None) -> int
     end = start + total
     watch = SteadyWatch.open(run_dir, info, writer, start)
     step, first, verdict = start, True, None
-    while step < end:
+    if start > 0 and start % every == 0 and not any(r["step"] == start for r in watch.rows):
+        # resumed from a checkpoint written by a chunk's last step before its check was
+        # recorded (killed in between): the restart holds that very state, so check it now
+        watch.sample(lmp)
+        verdict = watch.decide(start)
+    while step < end and not verdict:
         n = min(every - step % every, end - step)
         command(f"run {n} post no" if first else f"run {n} pre no post no")
         first = False

@@ -108,6 +108,8 @@ def scene_cost(scene: Scene, rate: float, np: int = 1) -> dict[str, Any]:
         "wall_hours": nums.core_hours / np,
         "disk_bytes": sum(disk.values()),
         "disk": disk,
+        # stages.stop_when_steady: equilibration may end early, so these are upper bounds
+        "upper_bound": scene.stages.stop_when_steady,
     }
 
 
@@ -164,7 +166,8 @@ def cmd_estimate(args) -> int:
     for row in result["runs"]:
         print(f"{row['label']:>28}: {row['atoms']} atoms x {row['steps']} steps = "
               f"{row['atom_steps']:.3g} atom-steps at {row['atom_steps_per_core_second']:.3g}/s "
-              f"-> {row['core_hours']:.3g} core-hours, {_human_bytes(row['disk_bytes'])}")
+              f"-> {'at most ' if row.get('upper_bound') else ''}{row['core_hours']:.3g} "
+              f"core-hours, {_human_bytes(row['disk_bytes'])}")
     total = result["total"]
     print(f"{'total':>28}: {total['core_hours']:.3g} core-hours ({total['wall_hours']:.3g} h on "
           f"{result['np']} rank(s) each), {_human_bytes(total['disk_bytes'])} on disk")

@@ -172,6 +172,10 @@ def check_scene(scene: Scene) -> None:
                     f"scene field liggghts.cohesion_energy_density = {kc!r} is too strong for "
                     f"contact.kn = {kn!r}: the SJKR pull would hold {what} at an overlap above "
                     f"{SJKR_MAX_OVERLAP:g} d (allowed: <= {limit:.6g} mg/d^2)")
+    if scene.stages.stop_when_steady:
+        raise DrumlmpError("scene field stages.stop_when_steady = true is not available on "
+                           "LIGGGHTS (drumlmp measures the bed between chunks of a LAMMPS run "
+                           "in-process): set it to false, or use --engine lammps")
     d = scene.drum
     if d.rotation == "wall" and d.omega > 0 and d.wall == "smooth":
         raise DrumlmpError("drum.rotation = 'wall' with drum.wall = 'smooth' is not available "

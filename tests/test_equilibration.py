@@ -1,0 +1,211 @@
+"""Ending equilibration when steady: the detector's inputs, its decision, the deck's record."""
+
+from __future__ import annotations
+
+import csv
+import filecmp
+import json
+import math
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from drumlmp import equilibration as eq
+from drumlmp.analysis.geometry import lab_to_drum
+from drumlmp.analysis.synthetic import bed_positions, tilted_surface
+from drumlmp.errors import SceneError
+from drumlmp.lammps_env import child_env, lmp_path
+from drumlmp.render import deck_context, render, render_deck
+from drumlmp.resume import newest_checkpoint
+from drumlmp.scene import load_scene
+
+# a small drum that is steady after ~13 tau; checks every 0.25 tau, at most 40 tau
+ADAPTIVE = {"drum.radius": 8.0, "drum.width": 3.0, "fill.settle_time": 0.5,
+            "stages.stop_when_steady": True, "stages.steady_check": 0.25,
+            "stages.equilibrate": 40.0, "stages.production": 2.0,
+            "output.dump_interval": 0.25, "output.average_interval": 0.5,
+            "output.restart_interval": 0.5, "output.thermo_interval": 0.25}
+
+
+def test_bed_observables_known_angle_in_the_drum_frame():
+    """A bed below a 25 deg surface (lab), at rest in the drum, seen at Omega t = 30 deg."""
+    rng = np.random.default_rng(3)
+    radius, width, omega = 16.0, 4.0, 0.02
+    x, y, _ = bed_positions(rng, radius, width, tilted_surface(25.0))
+    t = math.radians(30.0) / omega
+    xd, yd, vxd, vyd = lab_to_drum(x, y, omega * y, -omega * x, t, omega)
+    assert np.abs(vxd).max() < 1e-12  # solid-body rotation: at rest in the drum frame
+    d = np.ones_like(xd)
+    obs = eq.bed_observables(xd, yd, vxd, vyd, d, t, radius=radius, width=width, omega=omega,
+                             drum_frame=True)
+    assert obs["overall_angle"] == pytest.approx(25.0, abs=1.0)
+    wrong = eq.bed_observables(xd, yd, vxd, vyd, d, t, radius=radius, width=width,
+                               omega=omega, drum_frame=False)
+    assert abs(wrong["overall_angle"] - 25.0) > 10.0  # the frame transform matters
+
+
+def test_kinetic_energy():
+    m = np.array([1.0, 2.0])
+    assert eq.kinetic_energy(np.array([1.0, 0.0]), np.array([0.0, 1.0]), np.zeros(2), m) == 1.5
+
+
+def relaxing(n: int, tau: float, rng) -> dict:
+    t = np.arange(1, n + 1) * 0.5
+    return {"a": (t, 30 + 6 * np.exp(-t / tau) + rng.normal(0, 0.5, n)),
+            "b": (t, 7 - 5 * np.exp(-t / (2 * tau)) + rng.normal(0, 0.3, n))}
+
+
+def test_decision_waits_for_enough_samples_and_for_every_series():
+    rng = np.random.default_rng(1)
+    steady_noise = {"a": (np.arange(40) * 0.5, rng.normal(0, 1, 40))}
+    assert eq.steady_decision({k: (t[:eq.MIN_SAMPLES - 1], y[:eq.MIN_SAMPLES - 1])
+                               for k, (t, y) in steady_noise.items()}) is None
+    assert eq.steady_decision(steady_noise)["steady"]
+    # a series still drifting keeps the stage going, however steady the others are
+    t = np.arange(80) * 0.5
+    ramp = {"a": (t, rng.normal(0, 1, 80)), "b": (t, 0.2 * t + rng.normal(0, 0.3, 80))}
+    assert eq.steady_decision(ramp) is None
+    # a relaxation (tau = 3) is steady once the series is long enough, not at its start
+    series = relaxing(200, 3.0, rng)
+    first = next(n for n in range(eq.MIN_SAMPLES, 201)
+                 if eq.steady_decision({k: (t[:n], y[:n]) for k, (t, y) in series.items()}))
+    assert 15.0 < series["a"][0][first - 1] < 60.0
+
+
+def test_scene_checks():
+    with pytest.raises(SceneError, match="stages.equilibrate = 10.0 is too short"):
+        load_scene("mini", {"stages.stop_when_steady": True, "stages.equilibrate": 10.0})
+    with pytest.raises(SceneError, match="stages.steady_check = 5e-05 is shorter"):
+        load_scene("mini", {"stages.stop_when_steady": True, "stages.steady_check": 5e-5})
+
+
+def test_deck_renders_the_chunked_run_only_when_asked():
+    plain = render_deck(load_scene("mini"))
+    assert " every " not in plain.split("stage: equilibrate")[1].split("stage: production")[0]
+    scene = load_scene("mini", {"stages.stop_when_steady": True, "stages.equilibrate": 100.0})
+    deck = render_deck(scene)
+    chunked = [ln for ln in deck.splitlines() if eq.CHUNKED_RUN.match(ln)]
+    assert chunked == ["run             1000000 pre no every 5000 NULL"]
+    ctx = deck_context(scene)
+    # mini: dumps every 0.5 tau, averages every 5 tau -> production may start every 5 tau
+    assert ctx["steady_align_steps"] == math.lcm(5000, ctx["dump_steps"], ctx["average_steps"])
+
+
+def series_rows(run_dir) -> list[dict]:
+    with open(run_dir / eq.SERIES_FILE, newline="") as fh:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def dump_steps(path) -> list[int]:
+    return [int(p.split("\n", 1)[0]) for p in path.read_text().split("ITEM: TIMESTEP\n")[1:]]
+
+
+def test_stops_when_steady_and_the_deck_reproduces_the_run(tmp_path):
+    scene = load_scene("mini", ADAPTIVE)
+    run_dir = render(scene, tmp_path / "run")
+    done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    stop = json.loads((run_dir / eq.STOP_FILE).read_text())
+    info = json.loads((run_dir / "drum.json").read_text())
+    step = stop["step"]
+    assert stop["stopped_by"] == "steady-state detector" and step < stop["max_steps"]
+    assert step % stop["align_steps"] == 0
+    assert info["production_start_step"] == step
+    assert info["production_end_step"] == step + 20000
+    assert dump_steps(run_dir / "dump.grains.lammpstrj") == list(range(step, step + 20001, 2500))
+    # the series has one row per check, and the decision is the detector's on it: the first
+    # aligned check where all three series are steady
+    rows = series_rows(run_dir)
+    assert [r["step"] for r in rows] == list(range(2500, step + 1, 2500))
+    series_at = {}
+    for n in range(1, len(rows) + 1):
+        t = np.array([r["time"] for r in rows[:n]])
+        series_at[n] = {k: (t, np.array([r[k] for r in rows[:n]])) for k in eq.SERIES}
+    aligned = [n for n in series_at if int(rows[n - 1]["step"]) % stop["align_steps"] == 0]
+    first = next(n for n in aligned if eq.steady_decision(series_at[n]))
+    assert rows[first - 1]["step"] == step
+    # in.drum now says what ran: plain lmp -in reproduces dumps and averages bit for bit
+    assert f"run             {step} pre no every 2500 NULL" in (run_dir / "in.drum").read_text()
+    replay = tmp_path / "replay"
+    replay.mkdir()
+    for name in ("in.drum", "data.drum"):
+        shutil.copy(run_dir / name, replay / name)
+    subprocess.run([str(lmp_path()), "-in", "in.drum", "-screen", "none"], cwd=replay,
+                   env=child_env(), check=True, timeout=300)
+    for name in ("dump.grains.lammpstrj", "averages.chunks.txt"):
+        assert filecmp.cmp(run_dir / name, replay / name, shallow=False), name
+
+
+def last_thermo_step(log) -> int:
+    if not log.exists():
+        return -1
+    lines = log.read_text().splitlines()
+    resets = [i for i, ln in enumerate(lines) if ln.startswith("reset_timestep")]
+    rows = [int(ln.split()[0]) for ln in lines[resets[-1]:]
+            if len(ln.split()) == 6 and ln.split()[0].isdigit()] if resets else []
+    return rows[-1] if rows else -1
+
+
+@pytest.mark.parametrize("when", ["deciding", "decided"])
+def test_kill_and_resume(tmp_path, when):
+    """Killed while the detector is still deciding (it goes on from its recorded series) or
+    after it decided (production continues from the recorded stop)."""
+    scene = load_scene("mini", {**ADAPTIVE, "stages.production": 6.0})
+    run_dir = render(scene, tmp_path / "run")
+    proc = subprocess.Popen([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if when == "deciding" and last_thermo_step(run_dir / "log.lammps") >= 60000:
+            break
+        if when == "decided" and (run_dir / eq.STOP_FILE).exists():
+            stop = json.loads((run_dir / eq.STOP_FILE).read_text())
+            if last_thermo_step(run_dir / "log.lammps") >= stop["step"] + 12000:
+                break
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "running"
+    assert (run_dir / eq.STOP_FILE).exists() == (when == "decided")
+    first_stop = json.loads((run_dir / eq.STOP_FILE).read_text()) if when == "decided" else None
+    if when == "deciding":
+        # the worst moment: the newest checkpoint is written, its check is not recorded yet
+        _, checkpoint = newest_checkpoint(run_dir)
+        rows = [r for r in series_rows(run_dir) if r["step"] < checkpoint]
+        with open(run_dir / eq.SERIES_FILE, "w", newline="") as fh:
+            out = csv.DictWriter(fh, eq.COLUMNS)
+            out.writeheader()
+            out.writerows({**r, "step": int(r["step"])} for r in rows)
+    done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
+                           "--resume"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    stop = json.loads((run_dir / eq.STOP_FILE).read_text())
+    if first_stop is not None:
+        assert stop == first_stop
+    step = stop["step"]
+    info = json.loads((run_dir / "drum.json").read_text())
+    assert (info["production_start_step"], info["production_end_step"]) == (step, step + 60000)
+    assert dump_steps(run_dir / "dump.grains.lammpstrj") == list(range(step, step + 60001, 2500))
+    assert [r["step"] for r in series_rows(run_dir)] == list(range(2500, step + 1, 2500))
+
+
+def test_two_ranks_take_the_same_decision(tmp_path):
+    """Under MPI each rank gathers the same arrays and decides alike (else a rank would wait
+    in a run the others never start)."""
+    scene = load_scene("mini", {**ADAPTIVE, "output.restart_interval": 0.0})
+    run_dir = render(scene, tmp_path / "run")
+    done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
+                           "--np", "2"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    stop = json.loads((run_dir / eq.STOP_FILE).read_text())
+    assert stop["stopped_by"] == "steady-state detector"
+    assert json.loads((run_dir / "run.json").read_text())["mpi_ranks"] == 2
+    step = stop["step"]
+    assert dump_steps(run_dir / "dump.grains.lammpstrj") == list(range(step, step + 20001, 2500))
+    assert [r["step"] for r in series_rows(run_dir)] == list(range(2500, step + 1, 2500))
