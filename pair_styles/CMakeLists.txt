@@ -30,7 +30,9 @@ endif()
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O3")
+# no errno from sqrt(): its argument is a distance squared, never negative, and the errno
+# check puts a compare and branch behind every sqrt of the pair loops
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -fno-math-errno")
 
 # MODULE: a dlopen()-only object; PREFIX "" gives gausscohesionplugin.so, the
 # "*plugin.so" name LAMMPS auto-loads from LAMMPS_PLUGIN_PATH

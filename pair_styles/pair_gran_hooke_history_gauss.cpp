@@ -130,33 +130,41 @@ PairGranHookeHistoryGauss::~PairGranHookeHistoryGauss()
    Pair 1.36 s with libm's exp(), 1.15 s with this one (A = 0: 0.55 s; most
    of the remaining gap is the cohesive bed's doubled contact count).
    This is the textbook scheme of libm:
-     x = (k + j/32) ln2 + r,  |r| <= ln2/64,
-     exp(x) = 2^k * 2^(j/32) * p(r),  p = Taylor polynomial of degree 6
-   (truncation < 4e-18 relative), 2^(j/32) from a 32-entry table rounded
-   from long double, Cody-Waite reduction with a 28-bit ln2/32.  Measured on
-   2e7 points of [-40, 0] against expl() (x87 long double): max relative
-   error 3.0e-16 (under 3 ulp); against glibc exp(): max relative
-   difference 4.0e-16.  single() keeps libm's exp().
+     x = (k + j/256) ln2 + r,  |r| <= ln2/512,
+     exp(x) = 2^k * 2^(j/256) * p(r),  p = Taylor polynomial of degree 4
+   (truncation < 4e-17 relative), 2^(j/256) from a 256-entry table (2 KB, in
+   L1) rounded from long double, Cody-Waite reduction with a 28-bit ln2/256.
+   The short polynomial, split in two chains, shortens the latency of the
+   near-contact branch, where the exponential sits between sqrt and the
+   force: with it and the division moved off that chain, the settled mini bed
+   at A = 1e-12 (every Gaussian evaluated) ran 20000 steps in 4.00 s instead
+   of 4.29 s (median of 3; A = 0: 2.65 s).  Measured on 2e7 points of
+   [-40, 0] against expl() (x87 long double): max relative error 4.3e-16
+   (under 2 ulp); against glibc exp(): max relative difference 4.5e-16.
+   single() keeps libm's exp().
 ------------------------------------------------------------------------- */
 
 namespace {
 
-double exp2_tab[32];
+constexpr int EXP2_BITS = 8;    // table of 2^(j/256)
+constexpr int EXP2_N = 1 << EXP2_BITS;
+double exp2_tab[EXP2_N];
 bool exp2_tab_ready = false;
 
 void init_exp2_tab()
 {
   if (exp2_tab_ready) return;
-  for (int j = 0; j < 32; j++) exp2_tab[j] = (double) exp2l((long double) j / 32.0L);
+  for (int j = 0; j < EXP2_N; j++)
+    exp2_tab[j] = (double) exp2l((long double) j / (long double) EXP2_N);
   exp2_tab_ready = true;
 }
 
 inline double exp_nonpos(double x)
 {
   if (x < -708.0) return 0.0;    // below: 2^k would be subnormal; the Gaussian is 0 anyway
-  const double inv_ln2_n = 0x1.71547652b82fep+5;    // 32 / ln2
-  const double ln2_n_hi = 0x1.62e42ff000000p-6;     // ln2 / 32, 28 significant bits
-  const double ln2_n_lo = -0x1.718432a1b0e26p-40;   // ln2 / 32 - ln2_n_hi
+  const double inv_ln2_n = 0x1.71547652b82fep+8;    // 256 / ln2
+  const double ln2_n_hi = 0x1.62e42ff000000p-9;     // ln2 / 256, 28 significant bits
+  const double ln2_n_lo = -0x1.718432a1b0e26p-43;   // ln2 / 256 - ln2_n_hi
   const double shift = 0x1.8p52;                    // round to nearest integer by addition
 
   const double kd_shifted = x * inv_ln2_n + shift;
@@ -165,9 +173,9 @@ inline double exp_nonpos(double x)
   const double kd = kd_shifted - shift;
   const double r = (x - kd * ln2_n_hi) - kd * ln2_n_lo;
 
-  const int64_t n = (int64_t) ki;    // low bits hold the integer k*32 + j (two's complement)
-  const int j = (int) (n & 31);
-  const int64_t k = (n - j) / 32;     // exact: n - j is a multiple of 32
+  const int64_t n = (int64_t) ki;    // low bits hold the integer k*256 + j (two's complement)
+  const int j = (int) (n & (EXP2_N - 1));
+  const int64_t k = (n - j) / EXP2_N;    // exact: n - j is a multiple of 256
 
   double scale;
   uint64_t sbits;
@@ -175,10 +183,9 @@ inline double exp_nonpos(double x)
   sbits += (uint64_t) k << 52;
   memcpy(&scale, &sbits, sizeof(scale));
 
-  const double p = 1.0 +
-      r * (1.0 +
-           r * (0.5 +
-                r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0))))));
+  // degree 4, evaluated as (1 + r) + r^2 (1/2 + r/6 + r^2/24): two short dependency chains
+  const double r2 = r * r;
+  const double p = (1.0 + r) + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * (1.0 / 24.0));
   return scale * p;
 }
 
@@ -276,8 +283,10 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
 
         r = sqrt(rsq);
         const double dr = r - (radsum - cp.sigma);    // r - rc
+        // the division runs alongside the exponential, not after it
+        const double pull = -cp.coef_f * dr / r;
         const double g = exp_nonpos(-dr * dr * cp.inv_sig2);
-        fcoh = -cp.coef_f * dr * g / r;    // force on i = del * fcoh
+        fcoh = pull * g;    // force on i = del * fcoh
 
         fx = delx * fcoh;
         fy = dely * fcoh;
@@ -407,7 +416,7 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
           if (rsq < cut * cut) {
             const double dr = r - (radsum - cp.sigma);    // r - rc
             const double g = exp_nonpos(-dr * dr * cp.inv_sig2);
-            ccel += -cp.coef_f * dr * g * rinv;
+            ccel += (-cp.coef_f * dr * rinv) * g;
             if (eflag) evdwl = -cp.a * g - cp.offset;
           } else if (eflag)
             evdwl = 0.0;
