@@ -79,7 +79,9 @@ def main() -> None:
         stop = json.loads((run_dir / "equilibrate.steady.json").read_text())
         fr = sc.load_frames(run_dir)
         w = sc.window_summary(fr, fr.times[0], fr.times[-1])
+        cost = json.loads((run_dir / "cost.json").read_text())
         row = {"case": name, "t_stop": stop["time"], "t_steady": stop.get("t_steady"),
+               "cpu_s_per_tau": cost["cpu_s_per_tau"],
                "limiting": stop.get("limiting"), "stopped_by": stop["stopped_by"],
                "production": w["t1"] - w["t0"],
                "saving_vs_paper": (PAPER_EQUILIBRATE + 40.0) / (stop["time"] + 40.0)}

@@ -1,6 +1,6 @@
 """The user's menu, accuracy against cost for all the studies at once.
 
-Reads runs/results/study_{stiffness,sampling,size}.json and contact_resolution.csv (no
+Reads runs/results/study_{stiffness,sampling,adaptive,size}.json and contact_resolution.csv (no
 simulations) and writes runs/results/accuracy_menu.{json,png}:
 
 * accuracy of a setting = the largest deviation of its observables (theta_top, delta_theta,
@@ -65,6 +65,18 @@ def main() -> None:
                 "cpu_s": r["cpu_s"] + 8.0 * sa["cpu_s_per_tau"],  # + the 8 tau of settling
                 "cost_ratio": r["cpu_s"] / ref_cost, "max_dev_sigma": r["max_dev"],
                 "dev_sigma": {k: r[k + "_dev"] for k in sc.MAIN_KEYS}})
+    ad = load("study_adaptive.json")
+    if ad:
+        for r in ad["rows"]:
+            entries.append({
+                "label": f"stop when steady ({r['t_stop']:g} tau), average {r['production']:g} tau",
+                "study": "stop when steady", "case": r["case"],
+                "setting": {"kn": 2e5, "steps_per_collision": 49.7, "radius": 16.0,
+                            "t_start": r["t_stop"], "span": r["production"]},
+                "cpu_s_per_tau": r["cpu_s_per_tau"],
+                "cpu_s": r["cpu_s_per_tau"] * (r["t_stop"] + r["production"] + 8.0),
+                "max_dev_sigma": max(r[k + "_dev_sigma"] for k in sc.MAIN_KEYS),
+                "dev_sigma": {k: r[k + "_dev_sigma"] for k in sc.MAIN_KEYS}})
     sz = load("study_size.json")
     if sz:
         ref = max(r["cpu_s_per_tau"] for r in sz["rows"])
@@ -110,7 +122,8 @@ def plot(entries, contact) -> None:
     import matplotlib.pyplot as plt
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 5.2), gridspec_kw={"width_ratios": [2, 1]})
-    marks = {"stiffness": "o", "timestep": "^", "sampling": "s", "size": "D", "replica": "x"}
+    marks = {"stiffness": "o", "timestep": "^", "sampling": "s", "size": "D", "replica": "x",
+             "stop when steady": "*"}
     for i, study in enumerate(marks):
         es = [e for e in entries if e["study"] == study and e["max_dev_sigma"] is not None]
         if not es:
@@ -136,7 +149,7 @@ def plot(entries, contact) -> None:
                                                       abs(c["e_n_rel_error"])), fontsize=7)
     bx.set_xlabel("CPU s per tau, mini drum (contact_resolution.csv)")
     bx.set_ylabel("|e_n / e_exact - 1| of one collision")
-    bx.set_title("item 1: steps per collision (labels)", fontsize=9)
+    bx.set_title("contact resolution: steps per collision (labels)", fontsize=9)
     fig.tight_layout()
     fig.savefig(sc.RESULTS / "accuracy_menu.png", dpi=100)
 
