@@ -30,6 +30,7 @@ import json
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -77,13 +78,21 @@ def kinetic_energy(vx: np.ndarray, vy: np.ndarray, vz: np.ndarray, mass: np.ndar
 
 
 def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict | None:
-    """detect_steady's verdict on the series so far, or None while they are too short or
-    not all steady."""
+    """detect_steady's verdict on the series so far, or None while any has fewer than
+    MIN_SAMPLES finite values or any is not steady (a constant series counts as not steady:
+    the run then goes on to the cap)."""
     from drumlmp.analysis.steady import detect_steady
 
-    if min(len(t) for t, _ in series.values()) < MIN_SAMPLES:
-        return None
-    res = detect_steady(series)
+    finite = {}
+    for name, (t, y) in series.items():
+        t, y = np.asarray(t, float), np.asarray(y, float)
+        ok = np.isfinite(t) & np.isfinite(y)  # an instant without a surface measures NaN
+        if ok.sum() < MIN_SAMPLES:
+            return None
+        finite[name] = (t[ok], y[ok])
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)  # a constant series: 0/0, not steady
+        res = detect_steady(finite)
     return res if res["steady"] else None
 
 
@@ -242,11 +251,12 @@ def _write_json(path: Path, data: dict) -> None:
     os.replace(tmp, path)
 
 
-def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None) -> int:
+def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None, report=None) -> int:
     """Execute ``run N pre no every M NULL`` (the equilibrate stage) chunk by chunk with the
     steady-state watch. Returns the steps run. Chunk ends lie on multiples of M (also after a
     resume from a step that is not one). ``command``: how to issue a LAMMPS command (default
-    ``lmp.command``; the runner's adds the deck line to errors)."""
+    ``lmp.command``; the runner's adds the deck line to errors); ``report``: called with one
+    line saying where and why the stage ended."""
     command = command or lmp.command
     m = CHUNKED_RUN.match(text.strip())
     if m is None:
@@ -273,5 +283,10 @@ def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None) -> int
             if verdict:
                 break
     if writer:
-        record_stop(run_dir, info, step, verdict)
+        stop = record_stop(run_dir, info, step, verdict)
+        if report is not None:
+            why = (f"steady since t = {stop['t_steady']:g} tau, {stop['limiting']} last"
+                   if verdict else "not steady by the cap")
+            report(f"equilibrate: ended at t = {stop['time']:g} tau of at most "
+                   f"{stop['max_time']:g} ({why}); see {STOP_FILE}")
     return step - start

@@ -123,6 +123,13 @@ class Progress:
         self.done_before += steps
         self._update(self.done_before)
 
+    def write(self, line: str) -> None:
+        """Print one line above the bar (or alone when there is none)."""
+        if self.bar is not None:
+            self.bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=sys.stderr)
+
     def _step(self) -> int:
         return int(self.lmp.extract_global("ntimestep"))
 
@@ -230,7 +237,8 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
 
                     if (scene.stages.stop_when_steady and cmd.stage == "equilibrate"
                             and CHUNKED_RUN.match(cmd.text)):
-                        steps_run += run_chunks(lmp, cmd.text, run_dir, rank == 0, execute)
+                        steps_run += run_chunks(lmp, cmd.text, run_dir, rank == 0, execute,
+                                                bar.write if progress and rank == 0 else None)
                     else:
                         execute(cmd.text)
                         steps_run += cmd.run_steps

@@ -70,6 +70,11 @@ def test_decision_waits_for_enough_samples_and_for_every_series():
     t = np.arange(80) * 0.5
     ramp = {"a": (t, rng.normal(0, 1, 80)), "b": (t, 0.2 * t + rng.normal(0, 0.3, 80))}
     assert eq.steady_decision(ramp) is None
+    # instants without a surface (NaN) do not count; a series without any never stops the run
+    holes = {"a": (t, np.where(np.arange(80) % 2 == 0, np.nan, rng.normal(0, 1, 80)))}
+    assert eq.steady_decision({"a": (t[:60], holes["a"][1][:60])}) is None  # 30 finite
+    assert eq.steady_decision(holes)["steady"]  # 40 finite
+    assert eq.steady_decision({"a": (t, np.full(80, np.nan))}) is None
     # a relaxation (tau = 3) is steady once the series is long enough, not at its start
     series = relaxing(200, 3.0, rng)
     first = next(n for n in range(eq.MIN_SAMPLES, 201)
