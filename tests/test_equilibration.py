@@ -24,10 +24,11 @@ from drumlmp.render import deck_context, render, render_deck
 from drumlmp.resume import newest_checkpoint
 from drumlmp.scene import load_scene
 
-# a small drum that is steady after ~13 tau; checks every 0.25 tau, at most 40 tau
+# a small drum, checked every 0.25 tau: over 8 packings (fill.seed 1-8) it stopped at 25-29 tau
+# (steady since 12.5-14 tau); the cap of 60 tau leaves room for other machines' trajectories
 ADAPTIVE = {"drum.radius": 8.0, "drum.width": 3.0, "fill.settle_time": 0.5,
             "stages.stop_when_steady": True, "stages.steady_check": 0.25,
-            "stages.equilibrate": 40.0, "stages.production": 2.0,
+            "stages.equilibrate": 60.0, "stages.production": 2.0,
             "output.dump_interval": 0.25, "output.average_interval": 0.5,
             "output.restart_interval": 0.5, "output.thermo_interval": 0.25}
 
