@@ -9,9 +9,9 @@ save, and are the results those of a long, fixed equilibration?
 * Their production observables against the reference of the sampling study (the 80 tau run
   kn2e5, window [t_s, 80] after its post-hoc steady time t_s), in units of the combined error.
 * The compute: equilibration actually run against the paper's fixed 2000 tau.
-* The online decision replayed on the 80 tau series of the accuracy studies (where their run
-  directories exist): the step where a run with stop_when_steady would have stopped, against
-  the post-hoc steady time.
+* The online decision replayed on the 60-80 tau series of the stiffness and size studies
+  (where their run directories exist): where a run with stop_when_steady would have stopped,
+  against the post-hoc steady time of the whole series (inf: still drifting at its end).
 
 Writes runs/results/study_adaptive.{json,csv} and study_adaptive_series.png.
 """
@@ -35,7 +35,13 @@ ADAPTIVE = {"stages.stop_when_steady": True, "stages.equilibrate": 200.0,
             "stages.production": 40.0, "output.dump_interval": 0.5,
             "output.average_interval": 0.0}
 CASES = {"adaptive": dict(ADAPTIVE), "adaptive_seed2": {**ADAPTIVE, "fill.seed": 4242}}
-REPLAY = ("kn2e5", "kn2e5_seed2", "kn2e4", "kn2e4_seed2", "kn2e3")
+REPLAY = ("kn2e5", "kn2e5_seed2", "kn2e4", "kn2e4_seed2", "kn2e3",
+          *(f"size_R{r}_om{om}_kn2e5" for r, om in (("10", "0.01"), ("10", "0.01265"),
+                                                    ("10", "0.02"), ("10", "0.0253"),
+                                                    ("16", "0.01"), ("24", "0.00816"),
+                                                    ("24", "0.01"), ("24", "0.01633"),
+                                                    ("24", "0.02"))),
+          "size_R10_W10_om0.02_kn2e5")
 PAPER_EQUILIBRATE = 2000.0
 
 
@@ -110,9 +116,8 @@ def main() -> None:
               f"since {r['t_steady']} tau, {r['limiting']} last); {devs}; "
               f"{r['saving_vs_paper']:.1f}x less compute than 2000 tau + production")
     for name, r in replay.items():
-        print(f"replayed on {name} (80 tau from the start of rotation): would stop at "
-              f"t = {r['t_stop']} tau (post-hoc steady time over all 80 tau: "
-              f"{r['posthoc_t_steady']} tau)")
+        print(f"replayed on {name}: would stop at t = {r['t_stop']} tau (post-hoc steady "
+              f"time of the whole series: {r['posthoc_t_steady']} tau)")
 
 
 def figure(rows: list[dict]) -> None:

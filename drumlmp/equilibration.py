@@ -17,10 +17,15 @@ chunked ``run ... pre no every M NULL`` is exactly the sequence the runner execu
 run.cpp: full set-up before the first chunk, none after), so plain ``lmp -in in.drum`` of the
 rewritten deck reproduces the run bit for bit (tests/test_equilibration.py).
 
-The detector needs ``MIN_SAMPLES`` samples before it may stop (its reference is the second
-half of the series, in windows of at least 8 samples), so the earliest stop is at
-MIN_SAMPLES * steady_check; a series that stays unsteady runs to the cap. Under MPI every
-rank gathers the same global arrays and takes the same decision; rank 0 writes the files.
+The detector needs ``MIN_SAMPLES`` samples before it may stop, so the earliest stop is at
+MIN_SAMPLES * steady_check (32 tau by default); a series that stays unsteady runs to the cap.
+Why 64: the detector's reference is the second half of the series, and with 32 samples
+(its own minimum: windows of 8) the online rule replayed on the 15 long runs of the accuracy
+studies stopped the R = 10 d, Omega = 0.01 drum at 16.5 tau, which its full 60 tau series
+shows still drifting (delta_theta of the next 20 tau 3.3 sigma off the [30, 60] tau mean);
+64 samples move only the stops that came before 32 tau (benchmarks/study_adaptive.py).
+Under MPI every rank gathers the same global arrays and takes the same decision; rank 0
+writes the files.
 """
 
 from __future__ import annotations
@@ -40,7 +45,7 @@ SERIES_FILE = "equilibrate.steady.csv"
 STOP_FILE = "equilibrate.steady.json"
 SERIES = ("overall_angle", "flowing_layer_thickness", "kinetic_energy")
 COLUMNS = ("step", "time", *SERIES)
-MIN_SAMPLES = 32
+MIN_SAMPLES = 64
 # "every" takes the rest of the line as commands between chunks, so it comes last
 CHUNKED_RUN = re.compile(r"^run\s+(\d+)\s+pre\s+no\s+every\s+(\d+)\s+NULL\s*$")
 

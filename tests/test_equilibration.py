@@ -63,7 +63,7 @@ def relaxing(n: int, tau: float, rng) -> dict:
 
 def test_decision_waits_for_enough_samples_and_for_every_series():
     rng = np.random.default_rng(1)
-    steady_noise = {"a": (np.arange(40) * 0.5, rng.normal(0, 1, 40))}
+    steady_noise = {"a": (np.arange(80) * 0.5, rng.normal(0, 1, 80))}
     assert eq.steady_decision({k: (t[:eq.MIN_SAMPLES - 1], y[:eq.MIN_SAMPLES - 1])
                                for k, (t, y) in steady_noise.items()}) is None
     assert eq.steady_decision(steady_noise)["steady"]
@@ -72,10 +72,11 @@ def test_decision_waits_for_enough_samples_and_for_every_series():
     ramp = {"a": (t, rng.normal(0, 1, 80)), "b": (t, 0.2 * t + rng.normal(0, 0.3, 80))}
     assert eq.steady_decision(ramp) is None
     # instants without a surface (NaN) do not count; a series without any never stops the run
-    holes = {"a": (t, np.where(np.arange(80) % 2 == 0, np.nan, rng.normal(0, 1, 80)))}
-    assert eq.steady_decision({"a": (t[:60], holes["a"][1][:60])}) is None  # 30 finite
-    assert eq.steady_decision(holes)["steady"]  # 40 finite
-    assert eq.steady_decision({"a": (t, np.full(80, np.nan))}) is None
+    t2 = np.arange(160) * 0.5
+    holes = {"a": (t2, np.where(np.arange(160) % 2 == 0, np.nan, rng.normal(0, 1, 160)))}
+    assert eq.steady_decision({"a": (t2[:120], holes["a"][1][:120])}) is None  # 60 finite
+    assert eq.steady_decision(holes)["steady"]  # 80 finite
+    assert eq.steady_decision({"a": (t2, np.full(160, np.nan))}) is None
     # a relaxation (tau = 3) is steady once the series is long enough, not at its start
     series = relaxing(200, 3.0, rng)
     first = next(n for n in range(eq.MIN_SAMPLES, 201)
@@ -84,8 +85,8 @@ def test_decision_waits_for_enough_samples_and_for_every_series():
 
 
 def test_scene_checks():
-    with pytest.raises(SceneError, match="stages.equilibrate = 10.0 is too short"):
-        load_scene("mini", {"stages.stop_when_steady": True, "stages.equilibrate": 10.0})
+    with pytest.raises(SceneError, match=r"stages.equilibrate = 20.0 is too short.*>= 32 tau"):
+        load_scene("mini", {"stages.stop_when_steady": True, "stages.equilibrate": 20.0})
     with pytest.raises(SceneError, match="stages.steady_check = 5e-05 is shorter"):
         load_scene("mini", {"stages.stop_when_steady": True, "stages.steady_check": 5e-5})
 
