@@ -21,6 +21,11 @@ def test_scene_cost_arithmetic():
     assert 300 < cost["core_hours"] < 1500  # "hundreds of core-hours" per state point
     frames = int(200 / 10) + 1  # production 200 tau, a dump every 10 tau
     assert cost["disk"]["dumps"] == frames * nums.grains * est.DUMP_BYTES_PER_GRAIN
+    assert not cost["upper_bound"]
+    # equilibration that ends when steady: the same arithmetic, flagged as an upper bound
+    adaptive = est.scene_cost(load_scene("paper-periodic", {"stages.stop_when_steady": True}),
+                              rate=5e6, np=64)
+    assert adaptive["upper_bound"] and adaptive["core_hours"] == cost["core_hours"]
 
 
 def test_calibration_is_measured_once_and_reused(tmp_path, monkeypatch):
