@@ -178,7 +178,7 @@ def test_turning_end_walls_and_turning_smooth_walls_are_refused():
 
 def test_stop_when_steady_is_refused():
     with pytest.raises(DrumlmpError, match="stop_when_steady = true is not available on LIGGGHTS"):
-        lg.render_deck(tiny(**{"stages.stop_when_steady": True, "stages.equilibrate": 20.0}))
+        lg.render_deck(tiny(**{"stages.stop_when_steady": True, "stages.equilibrate": 40.0}))
 
 
 def test_run_directory_matches_the_lammps_one(tmp_path):
