@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import re
 import socket
@@ -95,22 +96,49 @@ def show_progress(bar, stage: str, done: int, dt: float) -> None:
     bar.refresh()
 
 
-class Progress:
-    """A tqdm bar fed from a polling thread that reads LAMMPS's current step."""
+def progress_line(stage: str, done: int, total: int, dt: float, elapsed: float) -> str:
+    """One line of progress for logs that are not a terminal (Slurm job files, nohup)."""
+    frac = done / total if total else 1.0
+    eta = elapsed * (1.0 - frac) / frac if frac > 0 else float("nan")
 
-    def __init__(self, lmp, total_steps: int, dt: float, enabled: bool):
+    def hms(seconds: float) -> str:
+        if not math.isfinite(seconds):
+            return "?"
+        s = int(round(seconds))
+        return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+    return (f"drumlmp: {stage:>11} {100 * frac:5.1f}%  step {done}/{total}  "
+            f"t = {done * dt:.2f} tau  elapsed {hms(elapsed)}  ETA {hms(eta)}")
+
+
+PROGRESS_LINE_SECONDS = 60.0  # DRUMLMP_PROGRESS_SECONDS overrides (tests)
+
+
+class Progress:
+    """Progress of a run fed from a polling thread that reads LAMMPS's current step.
+
+    ``mode`` "bar": a tqdm bar (a terminal); "lines": a plain line every
+    PROGRESS_LINE_SECONDS and at each stage (a log file); None: silent.
+    """
+
+    def __init__(self, lmp, total_steps: int, dt: float, mode: str | None):
         self.lmp, self.total, self.dt = lmp, total_steps, dt
-        self.enabled = enabled and total_steps > 0
+        self.mode = mode if total_steps > 0 else None
+        self.enabled = self.mode is not None
         self.done_before = 0  # steps of finished runs
         self.run_start_step = 0
         self.stage = ""
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.bar = None
+        self.started = time.time()
+        self.every = float(os.environ.get("DRUMLMP_PROGRESS_SECONDS", PROGRESS_LINE_SECONDS))
 
     def __enter__(self) -> Progress:
         if self.enabled:
-            self.bar = progress_bar(self.total)
+            if self.mode == "bar":
+                self.bar = progress_bar(self.total)
+            self.started = time.time()
             self._thread = threading.Thread(target=self._poll, daemon=True)
             self._thread.start()
         return self
@@ -118,6 +146,8 @@ class Progress:
     def start_run(self, stage: str, steps: int) -> None:
         self.stage = stage
         self.run_start_step = self._step()
+        if self.mode == "lines":
+            self._line(self.done_before)
 
     def end_run(self, steps: int) -> None:
         self.done_before += steps
@@ -128,19 +158,28 @@ class Progress:
         if self.bar is not None:
             self.bar.write(line, file=sys.stderr)
         else:
-            print(line, file=sys.stderr)
+            print(line, file=sys.stderr, flush=True)
 
     def _step(self) -> int:
         return int(self.lmp.extract_global("ntimestep"))
+
+    def _line(self, done: int) -> None:
+        print(progress_line(self.stage, min(done, self.total), self.total, self.dt,
+                            time.time() - self.started), file=sys.stderr, flush=True)
 
     def _update(self, done: int) -> None:
         show_progress(self.bar, self.stage, done, self.dt)
 
     def _poll(self) -> None:
-        while not self._stop.wait(0.5):
+        interval = 0.5 if self.mode == "bar" else max(self.every, 0.05)
+        while not self._stop.wait(interval):
             try:
-                self._update(self.done_before + max(0, self._step() - self.run_start_step))
-            except Exception:  # the instance may be closing; the bar is cosmetic
+                done = self.done_before + max(0, self._step() - self.run_start_step)
+                if self.mode == "bar":
+                    self._update(done)
+                else:
+                    self._line(done)
+            except Exception:  # the instance may be closing; progress is cosmetic
                 return
 
     def __exit__(self, *exc) -> None:
@@ -149,6 +188,18 @@ class Progress:
             self._thread.join(timeout=2)
         if self.bar is not None:
             self.bar.close()
+        elif self.mode == "lines" and exc[0] is None:
+            self.stage = "done"
+            self._line(self.total)
+
+
+def progress_mode(progress: bool | str) -> str | None:
+    """True: a bar on a terminal, plain lines otherwise; or "bar"/"lines" as asked."""
+    if progress in ("bar", "lines"):
+        return progress
+    if not progress:
+        return None
+    return "bar" if sys.stderr.isatty() else "lines"
 
 
 @contextlib.contextmanager
@@ -175,9 +226,11 @@ def _plugin_version_or_none(scene: Scene) -> str | None:
     return plugin_version()
 
 
-def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = None,
+def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None = None,
                  deck: str = DECK) -> RunResult:
     """Run ``run_dir/in.drum`` in this process (one MPI rank, or one of many under mpirun).
+
+    ``progress``: see :func:`progress_mode` (rank 0 only).
 
     ``deck="in.resume"`` continues a killed run (see drumlmp.resume); it logs by itself
     (``log log.lammps append``).
@@ -221,7 +274,7 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
                 _write_json_atomic(run_dir / METADATA, meta)
             steps_run = 0  # fewer than total_steps when equilibration stopped when steady
             with Progress(lmp, total_steps, dt or scene.numerics.dt,
-                          progress and rank == 0) as bar:
+                          progress_mode(progress) if rank == 0 else None) as bar:
                 for cmd in commands:
                     if cmd.run_steps:
                         bar.start_run(cmd.stage, cmd.run_steps)
@@ -238,7 +291,7 @@ def execute_deck(run_dir: Path, *, progress: bool = True, dt: float | None = Non
                     if (scene.stages.stop_when_steady and cmd.stage == "equilibrate"
                             and CHUNKED_RUN.match(cmd.text)):
                         steps_run += run_chunks(lmp, cmd.text, run_dir, rank == 0, execute,
-                                                bar.write if progress and rank == 0 else None)
+                                                bar.write if bar.enabled else None)
                     else:
                         execute(cmd.text)
                         steps_run += cmd.run_steps
@@ -291,6 +344,8 @@ def run_mpi(run_dir: Path, np: int, *, progress: bool = True, deck: str = DECK) 
            str(run_dir), "--deck", deck]
     if not progress:
         cmd.append("--no-progress")
+    elif not sys.stderr.isatty():  # the workers' stderr is our pipe: say what we are
+        cmd.append("--progress-lines")
     proc = subprocess.Popen(cmd, env=child_env(), stderr=subprocess.PIPE)
     tail = _relay(proc.stderr, sys.stderr if progress else None)
     if proc.wait() != 0:
@@ -348,11 +403,14 @@ def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int
 
 
 def _worker(argv: list[str]) -> int:
-    """Entry point of each MPI rank: ``python -m drumlmp.runner RUNDIR [--no-progress]``."""
+    """Entry point of each MPI rank: ``python -m drumlmp.runner RUNDIR [--deck DECK]
+    [--no-progress | --progress-lines]`` (default: a bar, relayed to the parent's terminal)."""
     run_dir = Path(argv[0])
     deck = argv[argv.index("--deck") + 1] if "--deck" in argv else DECK
+    progress: bool | str = ("lines" if "--progress-lines" in argv
+                            else "--no-progress" not in argv and "bar")
     try:
-        execute_deck(run_dir, progress="--no-progress" not in argv, deck=deck)
+        execute_deck(run_dir, progress=progress, deck=deck)
     except DrumlmpError as exc:
         # every rank raises the same LAMMPS error: one of them says it (PMI_RANK: MPICH)
         if os.environ.get("PMI_RANK", "0") == "0":

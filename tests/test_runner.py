@@ -185,3 +185,30 @@ def test_mpi_run_errors_carry_the_lammps_message(tmp_path):
     with pytest.raises(LammpsRunError, match="mpirun -np 2 failed: LAMMPS error in stage "
                                              "'setup'.*Unrecognized fix style 'nve/spheer'"):
         run(out, np=2, progress=False)
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_progress_in_a_log_is_plain_lines(tmp_path, ranks):
+    """Where stderr is a file (Slurm, nohup), progress is a line per stage and per interval:
+    stage, steps done of all, simulated time, ETA; steps only grow; no carriage returns."""
+    import os
+    import re
+    import sys
+
+    run_dir = render(load_scene(small_drum()), tmp_path / "run")
+    env = {**os.environ, "DRUMLMP_PROGRESS_SECONDS": "0.2"}
+    done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "--np",
+                           str(ranks)], capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "\r" not in done.stderr
+    pattern = re.compile(r"^drumlmp: +(\w+) +[\d.]+%  step (\d+)/(\d+)  t = ([\d.]+) tau  "
+                         r"elapsed \d+:\d\d:\d\d  ETA (\?|\d+:\d\d:\d\d)$")
+    rows = [m.groups() for m in map(pattern.match, done.stderr.splitlines()) if m]
+    stages = [r[0] for r in rows]
+    assert stages[0] == "settle" and stages[-1] == "done"
+    assert {"equilibrate", "production"} <= set(stages)
+    steps = [int(r[1]) for r in rows]
+    total = int(rows[0][2])
+    assert steps == sorted(steps) and steps[-1] == total
+    dt = load_scene(run_dir / "scene.toml").numerics.dt
+    assert all(abs(float(r[3]) - int(r[1]) * dt) < 0.006 for r in rows)
