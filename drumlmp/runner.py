@@ -153,6 +153,12 @@ class Progress:
         self.done_before += steps
         self._update(self.done_before)
 
+    def drop(self, steps: int) -> None:
+        """Take ``steps`` that will not run off the total (an equilibration ended early)."""
+        self.total -= steps
+        if self.bar is not None:
+            self.bar.total = self.total
+
     def write(self, line: str) -> None:
         """Print one line above the bar (or alone when there is none)."""
         if self.bar is not None:
@@ -288,15 +294,17 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
                                 f"LAMMPS error in stage '{cmd.stage}' at {deck} line "
                                 f"{cmd.line} ({cmd.text.split()[0]}): {message}") from None
 
+                    ran = cmd.run_steps
                     if (scene.stages.stop_when_steady and cmd.stage == "equilibrate"
                             and CHUNKED_RUN.match(cmd.text)):
-                        steps_run += run_chunks(lmp, cmd.text, run_dir, rank == 0, execute,
-                                                bar.write if bar.enabled else None)
+                        ran = run_chunks(lmp, cmd.text, run_dir, rank == 0, execute,
+                                         bar.write if bar.enabled else None)
+                        bar.drop(cmd.run_steps - ran)  # the steps equilibration did not need
                     else:
                         execute(cmd.text)
-                        steps_run += cmd.run_steps
-                    if cmd.run_steps:
-                        bar.end_run(cmd.run_steps)
+                    steps_run += ran
+                    if ran:
+                        bar.end_run(ran)
         except LammpsRunError as exc:
             if rank == 0:
                 meta.update(status="failed", error=str(exc), **_times(started))

@@ -115,12 +115,17 @@ def dump_steps(path) -> list[int]:
 def test_stops_when_steady_and_the_deck_reproduces_the_run(tmp_path):
     scene = load_scene("mini", ADAPTIVE)
     run_dir = render(scene, tmp_path / "run")
-    done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
+    done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir)],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     stop = json.loads((run_dir / eq.STOP_FILE).read_text())
     info = json.loads((run_dir / "drum.json").read_text())
     step = stop["step"]
+    # progress counts the steps that ran: settle + equilibrate until the stop + production
+    assert f"equilibrate: ended at t = {step * 1e-4:g} tau of at most 60" in done.stderr
+    ran = 5000 + step + 20000
+    last = [ln for ln in done.stderr.splitlines() if ln.startswith("drumlmp:")][-1]
+    assert " done " in last and f"step {ran}/{ran}" in last
     assert stop["stopped_by"] == "steady-state detector" and step < stop["max_steps"]
     assert step % stop["align_steps"] == 0
     assert info["production_start_step"] == step
