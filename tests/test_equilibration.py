@@ -142,6 +142,13 @@ def test_stops_when_steady_and_the_deck_reproduces_the_run(tmp_path):
     aligned = [n for n in series_at if int(rows[n - 1]["step"]) % stop["align_steps"] == 0]
     first = next(n for n in aligned if eq.steady_decision(series_at[n]))
     assert rows[first - 1]["step"] == step
+    # the analysis (and so drumlmp collect) reports where and why equilibration ended
+    from drumlmp.analysis import analyze_run
+
+    summary = analyze_run(run_dir, figures=False)
+    assert summary["equilibration_time"] == pytest.approx(step * 1e-4)
+    assert summary["equilibration_stopped_by"] == "steady-state detector"
+    assert summary["time_span"][0] == pytest.approx(step * 1e-4)
     # in.drum now says what ran: plain lmp -in reproduces dumps and averages bit for bit
     assert f"run             {step} pre no every 2500 NULL" in (run_dir / "in.drum").read_text()
     replay = tmp_path / "replay"

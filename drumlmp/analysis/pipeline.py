@@ -158,9 +158,24 @@ def analyze_dataset(ds: DataSet, shape_threshold: float = SHAPE_THRESHOLD_DEG) -
                   "angle": "deg", "mass_flux": "d sqrt(gd) (solid volume / time / axial "
                   "length)", "shear_rate": "1/tau"},
     })
+    stop = info.raw.get("equilibrate", {})
+    if "stopped_at_step" in stop:  # stages.stop_when_steady: where and why equilibration ended
+        summary.update(equilibration_time=stop["stopped_at_step"] * info.dt,
+                       equilibration_max_time=stop["max_steps"] * info.dt,
+                       equilibration_stopped_by=_stop_reason(info.run_dir))
     tables = _tables(m, bm, info)
     snapshot = ds.last_frame if ds.last_frame is not None else snapshot_from_dump(info)
     return RunAnalysis(info, ds, bm, summary, tables, snapshot)
+
+
+def _stop_reason(run_dir: Path) -> str | None:
+    from drumlmp.equilibration import load_stop
+
+    try:
+        stop = load_stop(run_dir)
+    except (OSError, ValueError):
+        return None
+    return stop.get("stopped_by") if stop else None
 
 
 def _tables(m, bm: BlockMeasurement, info: RunInfo) -> dict[str, pd.DataFrame]:
