@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from drumlmp.jsonfiles import json_safe as jsonable  # noqa: F401  (the study scripts: sc.jsonable)
+
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "runs" / "studies"
 RESULTS = ROOT / "runs" / "results"
@@ -225,18 +227,6 @@ def deviation(value: float, ref: float, err: float, ref_err: float) -> float:
     """|value - ref| in units of the combined standard error."""
     s = math.hypot(err if np.isfinite(err) else 0.0, ref_err if np.isfinite(ref_err) else 0.0)
     return abs(value - ref) / s if s > 0 else math.nan
-
-
-def jsonable(obj):
-    if isinstance(obj, dict):
-        return {k: jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    return obj
 
 
 # ----------------------------------------------------------------------------- the cases

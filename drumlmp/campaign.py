@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from drumlmp.errors import DrumlmpError, SceneError
+from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.scene import NAME_PATTERN, PRESETS, SCHEMA, Scene, load_scene
 
 INDEX = "campaign.json"
@@ -214,12 +215,6 @@ def state_points(campaign: Campaign) -> list[StatePoint]:
     return points
 
 
-def _write_json_atomic(path: Path, data: Any) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=str) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
-
-
 def read_index(campaign: Campaign) -> dict:
     path = campaign.dir / INDEX
     if path.exists():
@@ -243,7 +238,7 @@ def write_index(campaign: Campaign, points: list[StatePoint], extra: dict | None
     index.update(extra or {})
     campaign.dir.mkdir(parents=True, exist_ok=True)
     path = campaign.dir / INDEX
-    _write_json_atomic(path, index)
+    write_json_atomic(path, index)
     return path
 
 

@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import os
 import re
 import warnings
@@ -40,6 +39,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from drumlmp.jsonfiles import json_safe, write_json_atomic
 
 SERIES_FILE = "equilibrate.steady.csv"
 STOP_FILE = "equilibrate.steady.json"
@@ -211,7 +212,7 @@ def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None) -> d
                     series={name: {"t_steady": s["t_steady"], "mean": s["mean_window"],
                                    "standard_error": s["se_window"], "drift_z": s["drift_z"]}
                             for name, s in verdict["series"].items()})
-    _write_json(run_dir / STOP_FILE, _finite(stop))
+    write_json_atomic(run_dir / STOP_FILE, json_safe(stop))
     # in.drum: the chunked line with the steps actually run, and why
     deck = run_dir / DECK
     lines = deck.read_text(encoding="ascii").splitlines(keepends=True)
@@ -230,7 +231,7 @@ def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None) -> d
     production = int(info["production_end_step"]) - int(info["production_start_step"])
     info.update(production_start_step=step, production_end_step=step + production)
     info["equilibrate"] = {**plan, "stopped_at_step": step}
-    _write_json(run_dir / "drum.json", info)
+    write_json_atomic(run_dir / "drum.json", info)
     return stop
 
 
@@ -240,20 +241,6 @@ def load_stop(run_dir: Path) -> dict | None:
     if not path.exists():
         return None
     return json.loads(path.read_text())
-
-
-def _finite(obj):
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    return obj
-
-
-def _write_json(path: Path, data: dict) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n")
-    os.replace(tmp, path)
 
 
 def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None, report=None) -> int:

@@ -21,6 +21,7 @@ from typing import Any
 
 from drumlmp import physics
 from drumlmp.errors import DrumlmpError
+from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.scene import Scene, load_scene
 
 # Bytes on disk, measured on mini-drum outputs of this version: a text dump line of 9 columns
@@ -76,9 +77,7 @@ def calibrate(cohesive: bool, *, force: bool = False, progress: bool = False) ->
              overrides.get("cohesion.A", 0.0), "measured_tau": CALIBRATION_TAU}
     stored[key] = entry
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp_path = path.with_suffix(".json.tmp")
-    tmp_path.write_text(json.dumps(stored, indent=2) + "\n")
-    os.replace(tmp_path, path)
+    write_json_atomic(path, stored)
     return entry
 
 

@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 from drumlmp.errors import DrumlmpError
+from drumlmp.jsonfiles import write_json_atomic
 
 CHECKPOINTS = ("checkpoint.a.restart", "checkpoint.b.restart")
 RESUME_DECK = "in.resume"
@@ -200,7 +201,7 @@ def prepare(run_dir: Path | str) -> str:
     if (run_dir / RESUME_INFO).exists():
         old = json.loads((run_dir / RESUME_INFO).read_text())
     info["resumes"] = int(old.get("resumes", 0)) + 1
-    (run_dir / RESUME_INFO).write_text(json.dumps(info, indent=2) + "\n")
+    write_json_atomic(run_dir / RESUME_INFO, info)
     return RESUME_DECK
 
 

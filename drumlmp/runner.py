@@ -25,6 +25,7 @@ from pathlib import Path
 from drumlmp import __version__
 from drumlmp.equilibration import CHUNKED_RUN, run_chunks
 from drumlmp.errors import DrumlmpError, LammpsRunError
+from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.lammps_env import child_env, import_lammps, mpirun_path
 from drumlmp.render import DECK, RUN_FILES, render
 from drumlmp.scene import Scene, load_scene
@@ -218,12 +219,6 @@ def working_directory(path: Path):
         os.chdir(old)
 
 
-def _write_json_atomic(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
-
-
 def _plugin_version_or_none(scene: Scene) -> str | None:
     if not scene.cohesive:
         return None
@@ -277,7 +272,7 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
             nprocs = int(lmp.extract_setting("world_size"))
             meta.update(lammps_version=lmp.version(), mpi_ranks=nprocs)
             if rank == 0:
-                _write_json_atomic(run_dir / METADATA, meta)
+                write_json_atomic(run_dir / METADATA, meta)
             steps_run = 0  # fewer than total_steps when equilibration stopped when steady
             with Progress(lmp, total_steps, dt or scene.numerics.dt,
                           progress_mode(progress) if rank == 0 else None) as bar:
@@ -308,7 +303,7 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
         except LammpsRunError as exc:
             if rank == 0:
                 meta.update(status="failed", error=str(exc), **_times(started))
-                _write_json_atomic(run_dir / METADATA, meta)
+                write_json_atomic(run_dir / METADATA, meta)
             raise
         finally:
             lmp.close()
@@ -318,7 +313,7 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
 
         finish(run_dir)
     if rank == 0:
-        _write_json_atomic(run_dir / METADATA, meta)
+        write_json_atomic(run_dir / METADATA, meta)
     return RunResult(run_dir, meta["wall_time"], steps_run, meta)
 
 

@@ -35,6 +35,7 @@ from drumlmp.analysis.readers import (
 )
 from drumlmp.analysis.surface import SHAPE_THRESHOLD_DEG
 from drumlmp.errors import DrumlmpError
+from drumlmp.jsonfiles import json_safe
 
 SOURCES = ("auto", "dumps", "averages")
 DEFINITIONS = {
@@ -212,20 +213,6 @@ def _tables(m, bm: BlockMeasurement, info: RunInfo) -> dict[str, pd.DataFrame]:
             "vtheta_profile.csv": vtheta}
 
 
-def _json_safe(obj):
-    if isinstance(obj, dict):
-        return {k: _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
-
-
 def _replace_dir(tmp: Path, target: Path) -> None:
     """Move ``tmp`` to ``target``, replacing an existing directory only at the very end."""
     old = None
@@ -270,7 +257,7 @@ def write_outputs(result: RunAnalysis, out_dir: Path, figures: bool = True,
             figs.run_figures(result, tmp)
         if started is not None:
             result.summary["analysis_seconds"] = time.perf_counter() - started
-        (tmp / "summary.json").write_text(json.dumps(_json_safe(result.summary), indent=2)
+        (tmp / "summary.json").write_text(json.dumps(json_safe(result.summary), indent=2)
                                           + "\n", encoding="utf-8")
         _replace_dir(tmp, out_dir)
     except BaseException:
@@ -299,7 +286,7 @@ def analyze_run(run_dir: Path, *, source: str = "auto", out_dir: Path | None = N
     result = analyze_dataset(ds)
     result.summary["run_dir"] = str(run_dir)
     write_outputs(result, target, figures, started)
-    return _json_safe(result.summary)
+    return json_safe(result.summary)
 
 
 # --------------------------------------------------------------------------- compare

@@ -63,6 +63,7 @@ from typing import Any
 
 from drumlmp import __version__
 from drumlmp.errors import DrumlmpError, LammpsRunError
+from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.packing import build_configuration, data_file_text
 from drumlmp.render import (
     DECK,
@@ -276,12 +277,6 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
 
 # ----------------------------------------------------------------------------------- run
 
-def _write_json_atomic(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
-
-
 def command(run_dir: Path, np: int = 1) -> list[str]:
     """The command line that runs ``run_dir/in.drum`` (run it inside ``run_dir``)."""
     exe = str(liggghts_path())
@@ -438,7 +433,7 @@ def execute(run_dir: Path | str, *, np: int = 1, progress: bool = True):
         "mpi_ranks": np,
         "total_steps": total,
     }
-    _write_json_atomic(run_dir / METADATA, meta)
+    write_json_atomic(run_dir / METADATA, meta)
     watcher = _Watcher(total, scene.numerics.dt, _guard_bounds(run_dir), progress,
                        _thermo_columns(run_dir))
     try:
@@ -471,10 +466,10 @@ def execute(run_dir: Path | str, *, np: int = 1, progress: bool = True):
                 .isoformat(timespec="seconds"), wall_time=round(time.time() - started, 3))
     if problem:
         meta.update(status="failed", error=problem)
-        _write_json_atomic(run_dir / METADATA, meta)
+        write_json_atomic(run_dir / METADATA, meta)
         raise LammpsRunError(problem)
     meta.update(status="done")
-    _write_json_atomic(run_dir / METADATA, meta)
+    write_json_atomic(run_dir / METADATA, meta)
     return RunResult(run_dir, meta["wall_time"], total, meta)
 
 
