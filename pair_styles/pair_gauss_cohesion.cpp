@@ -225,39 +225,9 @@ void PairGaussCohesion::settings(int narg, char **arg)
 
 void PairGaussCohesion::coeff(int narg, char **arg)
 {
-  if (narg < 4 || narg > 5)
-    error->all(FLERR,
-               "Pair coeff gauss/cohesion needs: pair_coeff I J A sigma [cutoff_extra] "
-               "(got {} arguments)",
-               narg);
   if (!allocated) allocate();
-
-  int ilo, ihi, jlo, jhi;
-  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
-  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
-
-  const double a_one = utils::numeric(FLERR, arg[2], false, lmp);
-  const double sigma_one = utils::numeric(FLERR, arg[3], false, lmp);
-  double cut_one = cut_extra_global;
-  if (narg == 5) cut_one = utils::numeric(FLERR, arg[4], false, lmp);
-
-  if (a_one < 0.0) error->all(FLERR, "Pair coeff gauss/cohesion: A must be >= 0, got {}", a_one);
-  if (sigma_one <= 0.0)
-    error->all(FLERR, "Pair coeff gauss/cohesion: sigma must be > 0, got {}", sigma_one);
-  if (cut_one <= 0.0)
-    error->all(FLERR, "Pair coeff gauss/cohesion: cutoff_extra must be > 0, got {}", cut_one);
-
-  int count = 0;
-  for (int i = ilo; i <= ihi; i++) {
-    for (int j = MAX(jlo, i); j <= jhi; j++) {
-      a[i][j] = a_one;
-      sigma[i][j] = sigma_one;
-      cut_extra[i][j] = cut_one;
-      setflag[i][j] = 1;
-      count++;
-    }
-  }
-  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients (no type pair set)");
+  GaussWellTables::coeff(lmp, "gauss/cohesion", narg, arg, cut_extra_global, setflag, a, sigma,
+                         cut_extra);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -334,16 +304,8 @@ void PairGaussCohesion::check_radii()
 
 double PairGaussCohesion::init_one(int i, int j)
 {
-  if (setflag[i][j] == 0) {
-    a[i][j] = mix_energy(a[i][i], a[j][j], sigma[i][i], sigma[j][j]);
-    sigma[i][j] = mix_distance(sigma[i][i], sigma[j][j]);
-    cut_extra[i][j] = MAX(cut_extra[i][i], cut_extra[j][j]);
-  }
-
-  reach[i][j] = (cut_extra[i][j] - 1.0) * sigma[i][j];
-  coef_f[i][j] = 2.0 * a[i][j] / (sigma[i][j] * sigma[i][j]);
-  inv_sig2[i][j] = 1.0 / (sigma[i][j] * sigma[i][j]);
-  offset[i][j] = offset_flag ? -a[i][j] * exp(-cut_extra[i][j] * cut_extra[i][j]) : 0.0;
+  GaussWellTables::mix_and_derive(this, offset_flag, i, j, setflag, a, sigma, cut_extra,
+                                  reach, coef_f, inv_sig2, offset);
 
   if (list_mode == LIST_SIZE && reach[i][j] >= neighbor->skin)
     error->all(FLERR,
@@ -361,15 +323,7 @@ double PairGaussCohesion::init_one(int i, int j)
   if (list_mode == LIST_SIZE) cut = MAX(radi + radj, cut_extra[i][j] * sigma[i][j]);
 
   // A = 0 (e.g. frozen wall-wall pairs): make compute() reject the pair before sqrt/exp
-  if (a[i][j] == 0.0) reach[i][j] = -std::numeric_limits<double>::max();
-
-  a[j][i] = a[i][j];
-  sigma[j][i] = sigma[i][j];
-  cut_extra[j][i] = cut_extra[i][j];
-  reach[j][i] = reach[i][j];
-  coef_f[j][i] = coef_f[i][j];
-  inv_sig2[j][i] = inv_sig2[i][j];
-  offset[j][i] = offset[i][j];
+  if (a[i][j] == 0.0) reach[i][j] = reach[j][i] = -std::numeric_limits<double>::max();
 
   return cut;
 }

@@ -564,38 +564,8 @@ void PairGranHookeHistoryGauss::settings(int narg, char **arg)
 
 void PairGranHookeHistoryGauss::coeff(int narg, char **arg)
 {
-  if (narg < 4 || narg > 5)
-    error->all(FLERR,
-               "Pair coeff {} needs: pair_coeff I J A sigma [cutoff_extra] (got {} arguments)",
-               STYLE, narg);
   if (!allocated) allocate();
-
-  int ilo, ihi, jlo, jhi;
-  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
-  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
-
-  const double a_one = utils::numeric(FLERR, arg[2], false, lmp);
-  const double sigma_one = utils::numeric(FLERR, arg[3], false, lmp);
-  double cut_one = cut_extra_global;
-  if (narg == 5) cut_one = utils::numeric(FLERR, arg[4], false, lmp);
-
-  if (a_one < 0.0) error->all(FLERR, "Pair coeff {}: A must be >= 0, got {}", STYLE, a_one);
-  if (sigma_one <= 0.0)
-    error->all(FLERR, "Pair coeff {}: sigma must be > 0, got {}", STYLE, sigma_one);
-  if (cut_one <= 0.0)
-    error->all(FLERR, "Pair coeff {}: cutoff_extra must be > 0, got {}", STYLE, cut_one);
-
-  int count = 0;
-  for (int i = ilo; i <= ihi; i++) {
-    for (int j = MAX(jlo, i); j <= jhi; j++) {
-      a[i][j] = a_one;
-      sigma[i][j] = sigma_one;
-      cut_extra[i][j] = cut_one;
-      setflag[i][j] = 1;
-      count++;
-    }
-  }
-  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients (no type pair set)");
+  GaussWellTables::coeff(lmp, STYLE, narg, arg, cut_extra_global, setflag, a, sigma, cut_extra);
 }
 
 /* ----------------------------------------------------------------------
@@ -720,26 +690,9 @@ double PairGranHookeHistoryGauss::init_one(int i, int j)
 {
   if (!allocated) allocate();
 
-  if (setflag[i][j] == 0) {
-    a[i][j] = mix_energy(a[i][i], a[j][j], sigma[i][i], sigma[j][j]);
-    sigma[i][j] = mix_distance(sigma[i][i], sigma[j][j]);
-    cut_extra[i][j] = MAX(cut_extra[i][i], cut_extra[j][j]);
-  }
-
-  cohesive[i][j] = (a[i][j] > 0.0) ? 1 : 0;
-  reach[i][j] = (cut_extra[i][j] - 1.0) * sigma[i][j];
-  coef_f[i][j] = 2.0 * a[i][j] / (sigma[i][j] * sigma[i][j]);
-  inv_sig2[i][j] = 1.0 / (sigma[i][j] * sigma[i][j]);
-  offset[i][j] = offset_flag ? -a[i][j] * exp(-cut_extra[i][j] * cut_extra[i][j]) : 0.0;
-
-  a[j][i] = a[i][j];
-  sigma[j][i] = sigma[i][j];
-  cut_extra[j][i] = cut_extra[i][j];
-  cohesive[j][i] = cohesive[i][j];
-  reach[j][i] = reach[i][j];
-  coef_f[j][i] = coef_f[i][j];
-  inv_sig2[j][i] = inv_sig2[i][j];
-  offset[j][i] = offset[i][j];
+  GaussWellTables::mix_and_derive(this, offset_flag, i, j, setflag, a, sigma, cut_extra,
+                                  reach, coef_f, inv_sig2, offset);
+  cohesive[i][j] = cohesive[j][i] = (a[i][j] > 0.0) ? 1 : 0;
 
   // flat copy for compute(); reach 0 where A = 0 so those pairs stop at contact
   CohParam cp;
