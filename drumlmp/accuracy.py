@@ -179,7 +179,24 @@ def info_rows(scene: Scene, results: Path = RESULTS) -> list[tuple[str, str]]:
             text += "; but this scene's kn, steps per collision or R differ from it by > 30 %"
         rows.append(("nearest tested", f"{near['label']} ({near['study']} study): {text} "
                                        "(runs/results/accuracy_menu.json)"))
+    if scene.stages.stop_when_steady:
+        rows.append(("equilibration", _steady_stop_text(scene, Path(results))))
     return rows
+
+
+def _steady_stop_text(scene: Scene, results: Path) -> str:
+    """When a stop_when_steady scene may end equilibration, and where the study's drums did."""
+    from drumlmp.equilibration import MIN_SAMPLES
+
+    check = scene.stages.steady_check
+    text = f"ends when steady (checked every {check:g} tau, not before {MIN_SAMPLES * check:g} tau)"
+    path = results / "study_adaptive.json"
+    if path.exists():
+        stops = [r["t_stop"] for r in json.loads(path.read_text()).get("rows", [])]
+        if stops:
+            text += (f"; the mini drum stopped at {min(stops):g}-{max(stops):g} tau "
+                     "(runs/results/study_adaptive.json)")
+    return text
 
 
 __all__ = ["contact_table", "expected_en_error", "menu", "atom_steps_per_cpu_second",

@@ -120,14 +120,6 @@ def cmd_info(args: argparse.Namespace) -> int:
                  f"{nums.atom_steps:.3g} atom-steps = {nums.core_hours:.3g} core-hours at "
                  f"{physics.DEFAULT_ATOM_STEPS_PER_CORE_SECOND:.2g} atom-steps/s/core"),
     ]
-    if scene.stages.stop_when_steady:
-        from drumlmp.equilibration import MIN_SAMPLES
-
-        first = MIN_SAMPLES * scene.stages.steady_check
-        rows.append(("equilibration", f"ends when steady (checked every "
-                                      f"{scene.stages.steady_check:g} tau, not before "
-                                      f"{first:g} tau); the mini drum "
-                                      "stopped at 46-50 tau (runs/results/study_adaptive.json)"))
     rows += accuracy.info_rows(scene)
     width = max(len(k) for k, _ in rows)
     for key, value in rows:

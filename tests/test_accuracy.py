@@ -128,3 +128,19 @@ def test_missing_results_degrade_gracefully(tmp_path):
     a = accuracy.scene_accuracy(scene, tmp_path)
     assert a["nearest_tested"] is None and a["cpu_s_per_tau"] > 0
     assert len(accuracy.info_rows(scene, tmp_path)) >= 2
+
+
+def test_info_says_when_a_steady_stop_may_come(tmp_path):
+    import json
+
+    from drumlmp.accuracy import _steady_stop_text, info_rows
+    from drumlmp.scene import load_scene
+
+    scene = load_scene("mini", {"stages.stop_when_steady": True, "stages.equilibrate": 100.0})
+    assert "not before 32 tau" in _steady_stop_text(scene, tmp_path)
+    assert "stopped at" not in _steady_stop_text(scene, tmp_path)
+    (tmp_path / "study_adaptive.json").write_text(json.dumps({"rows": [{"t_stop": 44.0},
+                                                                       {"t_stop": 40.5}]}))
+    assert "stopped at 40.5-44 tau" in _steady_stop_text(scene, tmp_path)
+    assert any(k == "equilibration" for k, _ in info_rows(scene))
+    assert not any(k == "equilibration" for k, _ in info_rows(load_scene("mini")))
