@@ -73,6 +73,19 @@ def run_lmp(deck: str, workdir: Path, name: str, np_: int = 1, check: bool = Tru
     return res.returncode, out
 
 
+def empty_box(so: Path) -> str:
+    """The start of a deck: the plugin, a 4 d box of one atom type, no atoms yet."""
+    return textwrap.dedent(
+        f"""
+        plugin load {so}
+        units lj
+        atom_style sphere
+        region box block -2 2 -2 2 -2 2
+        create_box 1 box
+        """
+    )
+
+
 def load_dump(path: Path) -> np.ndarray:
     """id x y z vx vy vz wx wy wz, sorted by id."""
     data = np.loadtxt(path, skiprows=9)
@@ -254,28 +267,15 @@ def test_two_ranks_agree_with_one(fused_so, tmp_path, newton):
     ],
 )  # fmt: skip
 def test_bad_arguments(fused_so, tmp_path, pair, message):
-    deck = textwrap.dedent(
-        f"""
-        plugin load {fused_so}
-        units lj
-        atom_style sphere
-        region box block -2 2 -2 2 -2 2
-        create_box 1 box
-        """
-    ) + pair + "\n"
+    deck = empty_box(fused_so) + pair + "\n"
     rc, out = run_lmp(deck, tmp_path, "bad", check=False)
     assert rc != 0
     assert "ERROR" in out and message in out, out[-2000:]
 
 
 def test_needs_ghost_velocity(fused_so, tmp_path):
-    deck = textwrap.dedent(
+    deck = empty_box(fused_so) + textwrap.dedent(
         f"""
-        plugin load {fused_so}
-        units lj
-        atom_style sphere
-        region box block -2 2 -2 2 -2 2
-        create_box 1 box
         create_atoms 1 single 0 0 0
         pair_style gran/hooke/history/gauss {GRAN_ARGS}
         pair_coeff * * 0.1 0.01
