@@ -1,0 +1,482 @@
+"""The run directory: its file names, its state files, its status and its lock.
+
+A run directory is drumlmp's contract with the user, the analysis and the cluster. This module
+owns it:
+
+- every file name, defined once (``SCENE``, ``DECK``, ``INFO``, ``META``, ...);
+- typed records of the JSON state files (:class:`DrumInfo` for drum.json, :class:`RunMeta` for
+  run.json, :class:`ResumeInfo`, :class:`SlurmJob`, :class:`CampaignIndex`), whose ``load``
+  checks the shape and names the file on error (:class:`StateFileError`, one line, exit 2), and
+  whose ``save`` writes the file whole or not at all;
+- :func:`check_text`, the one check for text that reaches a deck or a job script (no control
+  characters);
+- :func:`is_ours`, the one check before drumlmp deletes or replaces a directory;
+- :func:`hold`, the lock that keeps one process per run directory (``fcntl.flock`` on
+  ``.drumlmp.lock``: the kernel drops it when its process dies, so a killed run never leaves a
+  stale lock behind).
+
+It imports nothing from drumlmp but errors and jsonfiles, so every layer may use it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import errno
+import fcntl
+import json
+import os
+import re
+import socket
+import sys
+import types
+import typing
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any, ClassVar
+
+from drumlmp.errors import DrumlmpError
+from drumlmp.jsonfiles import json_safe, write_json_atomic
+
+# --- file names ------------------------------------------------------------------------------
+
+SCENE = "scene.toml"  # the resolved scene
+DECK = "in.drum"  # the LAMMPS deck
+DATA = "data.drum"  # the initial configuration
+INFO = "drum.json"  # geometry, frame, output files: for the analysis (DrumInfo)
+META = "run.json"  # versions, host, times, status (RunMeta)
+LOG = "log.lammps"
+DUMP = "dump.grains.lammpstrj"
+AVERAGES = "averages.chunks.txt"
+CHECKPOINTS = ("checkpoint.a.restart", "checkpoint.b.restart")
+RESUME_DECK = "in.resume"
+RESUME_INFO = "resume.json"  # what the last --resume did (ResumeInfo)
+STEADY_SERIES = "equilibrate.steady.csv"
+STEADY_STOP = "equilibrate.steady.json"
+ANALYSIS = "analysis"  # folder of drumlmp analyze
+SUMMARY = f"{ANALYSIS}/summary.json"
+SLURM_JOB = "slurm.json"  # the Slurm task of this run (SlurmJob)
+LOCK = ".drumlmp.lock"
+CAMPAIGN_INDEX = "campaign.json"  # in runs/<campaign>/ (CampaignIndex)
+RUN_FILES = (SCENE, DECK, DATA, INFO)  # what render writes
+
+STATUSES = ("running", "done", "failed")  # run.json's status
+
+
+class StateFileError(DrumlmpError):
+    """A state file (run.json, drum.json, ...) is unreadable or not of the expected shape."""
+
+
+# --- text that reaches a deck or a job script ------------------------------------------------
+
+CONTROL = re.compile(r"[\x00-\x1f\x7f]")
+
+
+def check_text(value: str | os.PathLike, what: str) -> str:
+    """``value`` as a string, refused (DrumlmpError naming ``what``) if it holds a control
+    character: a newline in a path or name that reaches a deck or a job script would start a
+    line of its own there (shell quoting does not protect a ``#SBATCH`` comment)."""
+    text = os.fspath(value)
+    if not isinstance(text, str):
+        text = os.fsdecode(text)
+    if CONTROL.search(text):
+        raise DrumlmpError(f"{what} {text!r}: control characters (newline, tab, ...) are not "
+                           "allowed")
+    return text
+
+
+def one_line(message: str) -> str:
+    """``message`` on one line: control characters shown escaped, as repr shows them."""
+    return CONTROL.sub(lambda m: repr(m.group())[1:-1], str(message))
+
+
+# --- JSON state files ------------------------------------------------------------------------
+
+def read_json(path: Path) -> Any:
+    """The JSON value in ``path``; unreadable or invalid JSON is a StateFileError naming it."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise StateFileError(f"{path}: not UTF-8 text (a damaged state file? remove it, or "
+                             "render the run again)") from None
+    except OSError as exc:
+        raise StateFileError(f"{path}: cannot read it ({exc.strerror})") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise StateFileError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno}; a "
+                             "damaged state file? remove it, or render the run again)") from None
+
+
+def _type_ok(value: Any, hint: Any) -> bool:
+    """Whether ``value`` (parsed JSON) fits the annotation ``hint``."""
+    if hint is Any:
+        return True
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        return any(_type_ok(value, h) for h in typing.get_args(hint))
+    if hint is type(None):
+        return value is None
+    if hint is float:
+        return (isinstance(value, (int, float)) and not isinstance(value, bool))
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if origin is list or hint is list:
+        args = typing.get_args(hint)
+        return isinstance(value, list) and all(_type_ok(v, args[0]) for v in value) \
+            if args else isinstance(value, list)
+    if origin is dict or hint is dict:
+        args = typing.get_args(hint)
+        return isinstance(value, dict) and (not args or all(
+            isinstance(k, str) and _type_ok(v, args[1]) for k, v in value.items()))
+    return isinstance(value, hint)
+
+
+def _describe(hint: Any) -> str:
+    """An annotation as a reader says it: "float", "str | null", "list[float]"."""
+    text = getattr(hint, "__name__", None) if isinstance(hint, type) else None
+    text = text or str(hint)
+    return text.replace("typing.", "").replace("NoneType", "null")
+
+
+@dataclasses.dataclass
+class Record:
+    """A JSON state file of a run directory, one typed field per key drumlmp reads.
+
+    Keys the record does not declare are kept in ``extra`` (written by another engine or a
+    newer drumlmp) and written back by ``save``. Subclasses set ``FILE``.
+    """
+
+    FILE: ClassVar[str] = ""
+    extra: dict[str, Any] = dataclasses.field(default_factory=dict, kw_only=True)
+
+    @classmethod
+    def path_of(cls, where: Path | str) -> Path:
+        """``where`` itself when it names the file, else ``where/FILE``."""
+        where = Path(where)
+        return where if where.name == Path(cls.FILE).name and not where.is_dir() \
+            else where / cls.FILE
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str = "<dict>") -> typing.Self:
+        """The record of ``data``, or a StateFileError naming ``source`` and the bad key."""
+        if not isinstance(data, dict):
+            raise StateFileError(f"{source}: expected a JSON object, found "
+                                 f"{type(data).__name__}")
+        hints = typing.get_type_hints(cls)
+        known, extra = {}, {}
+        for f in dataclasses.fields(cls):
+            if f.name == "extra":
+                continue
+            required = (f.default is dataclasses.MISSING
+                        and f.default_factory is dataclasses.MISSING)
+            if f.name not in data:
+                if required:
+                    raise StateFileError(f"{source}: key {f.name!r} is missing")
+                continue
+            value = data[f.name]
+            if not _type_ok(value, hints[f.name]):
+                raise StateFileError(f"{source}: {f.name} = {one_line(repr(value))[:80]} is not "
+                                     f"{_describe(hints[f.name])}")
+            if hints[f.name] is float or hints[f.name] == float | None:
+                value = float(value) if value is not None else None
+            known[f.name] = value
+        for key, value in data.items():
+            if key not in known and key not in {f.name for f in dataclasses.fields(cls)}:
+                extra[key] = value
+        record = cls(**known, extra=extra)
+        record.check(source)
+        return record
+
+    def check(self, source: str) -> None:
+        """Cross-field rules of a subclass (raise StateFileError naming ``source``)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name != "extra"}
+        return {**data, **self.extra}
+
+    @classmethod
+    def load(cls, where: Path | str) -> typing.Self:
+        """Read and check the file (``where`` is the run directory or the file itself)."""
+        path = cls.path_of(where)
+        return cls.from_dict(read_json(path), str(path))
+
+    @classmethod
+    def load_if_exists(cls, where: Path | str) -> typing.Self | None:
+        path = cls.path_of(where)
+        return cls.load(path) if path.exists() else None
+
+    def save(self, where: Path | str) -> Path:
+        """Check the record's own shape, then write it whole (temporary file, rename)."""
+        path = self.path_of(where)
+        data = json_safe(self.to_dict())
+        type(self).from_dict(data, str(path))  # never write what load would refuse
+        write_json_atomic(path, data)
+        return path
+
+
+@dataclasses.dataclass
+class DrumInfo(Record):
+    """drum.json: what the analysis needs to know about a run (lengths d, times tau)."""
+
+    FILE: ClassVar[str] = INFO
+    drumlmp_version: str
+    radius: float
+    width: float
+    omega: float
+    dt: float
+    n_grains: int
+    production_start_step: int
+    production_end_step: int
+    scene_hash: str | None = None
+    axis: str | None = None
+    wall: str | None = None
+    frame: str = "lab"
+    rotation_sense: str | None = None
+    frame_note: str | None = None
+    drum_center: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
+    box: list[list[float]] | None = None
+    n_wall_particles: int = 0
+    cohesion_A: float = 0.0
+    cohesion_sigma: float | None = None
+    dump_file: str | None = None
+    dump_interval_steps: int | None = None
+    averages_file: str | None = None
+    averages_grid: dict[str, Any] | None = None
+    equilibrate: dict[str, Any] | None = None
+    engine: str = "lammps"
+
+    def check(self, source: str) -> None:
+        if not (self.radius > 0 and self.width > 0 and self.dt > 0):
+            raise StateFileError(f"{source}: radius, width and dt must be positive")
+        if self.frame not in ("lab", "drum"):
+            raise StateFileError(f"{source}: frame = {self.frame!r} is not lab or drum")
+        for name in ("dump_file", "averages_file"):
+            value = getattr(self, name)
+            if value is not None and (Path(value).name != value or value in ("", ".", "..")):
+                raise StateFileError(f"{source}: {name} = {value!r} is not a file name")
+
+
+@dataclasses.dataclass
+class RunMeta(Record):
+    """run.json: versions, command, host, times and status of a run (the last segment's
+    process; after a resume ``total_steps`` and ``wall_time`` cover the whole run)."""
+
+    FILE: ClassVar[str] = META
+    status: str
+    drumlmp_version: str | None = None
+    host: str | None = None
+    pid: int | None = None
+    slurm_job_id: str | None = None
+    start_time: str | None = None
+    end_time: str | None = None
+    total_steps: int = 0
+    wall_time: float | None = None
+    mpi_ranks: int | None = None
+    error: str | None = None
+    resumed: dict[str, Any] | None = None
+
+    def check(self, source: str) -> None:
+        if self.status not in STATUSES:
+            raise StateFileError(f"{source}: status = {self.status!r} is not one of "
+                                 f"{', '.join(STATUSES)}")
+
+
+@dataclasses.dataclass
+class ResumeInfo(Record):
+    """resume.json: what the last ``--resume`` did. ``checkpoint`` None: no checkpoint was
+    readable and the run started again from step 0 (``from_scratch`` says why)."""
+
+    FILE: ClassVar[str] = RESUME_INFO
+    checkpoint: str | None
+    step: int
+    dump_frames_kept: int = 0
+    average_blocks_kept: int = 0
+    resumes: int = 1
+    from_scratch: str | None = None
+    # wall time [s] of the earlier segments up to the checkpoint they wrote last
+    wall_time_before: float = 0.0
+
+
+@dataclasses.dataclass
+class SlurmJob(Record):
+    """slurm.json: the Slurm array task that runs this run directory."""
+
+    FILE: ClassVar[str] = SLURM_JOB
+    job_id: str
+    array_job: str | None = None
+    script: str | None = None
+
+
+@dataclasses.dataclass
+class RunEntry(Record):
+    label: str
+    hash: str
+    dir: str
+    values: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass
+class CampaignIndex(Record):
+    """runs/<campaign>/campaign.json: the campaign's file, axes and run directories."""
+
+    FILE: ClassVar[str] = CAMPAIGN_INDEX
+    name: str
+    campaign_file: str
+    runs: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    base: str | None = None
+    set: dict[str, Any] = dataclasses.field(default_factory=dict)
+    sweep: dict[str, Any] = dataclasses.field(default_factory=dict)
+    slurm_jobs: list[str] = dataclasses.field(default_factory=list)
+
+    def check(self, source: str) -> None:
+        for i, run in enumerate(self.runs):
+            RunEntry.from_dict(run, f"{source}: runs[{i}]")
+
+
+def read_summary(where: Path | str) -> dict[str, Any] | None:
+    """analysis/summary.json as a dict (None when the run is not analysed)."""
+    path = Path(where) / SUMMARY
+    if not path.exists():
+        return None
+    data = read_json(path)
+    if not isinstance(data, dict):
+        raise StateFileError(f"{path}: expected a JSON object, found {type(data).__name__}")
+    return data
+
+
+def read_deck(path: Path | str) -> str:
+    """A deck's text: plain ASCII, as LAMMPS reads it; anything else is named."""
+    path = Path(path)
+    try:
+        return path.read_text(encoding="ascii")
+    except UnicodeDecodeError as exc:
+        line = path.read_bytes()[:exc.start].count(b"\n") + 1
+        raise DrumlmpError(f"{path}: line {line} holds a non-ASCII byte (a deck is plain "
+                           "ASCII)") from None
+    except OSError as exc:
+        raise DrumlmpError(f"{path}: cannot read it ({exc.strerror})") from None
+
+
+# --- status ----------------------------------------------------------------------------------
+
+def status(run_dir: Path | str) -> str:
+    """rendered (no run.json), running, done or failed, from run.json; damaged: error."""
+    meta = RunMeta.load_if_exists(run_dir)
+    return "rendered" if meta is None else meta.status
+
+
+def is_run_dir(path: Path | str) -> bool:
+    """Whether ``path`` holds a deck (a directory ``drumlmp run`` can run)."""
+    path = Path(path)
+    return path.is_dir() and (path / DECK).is_file()
+
+
+# --- is this directory ours? -----------------------------------------------------------------
+
+def is_ours(path: Path | str) -> bool:
+    """Whether drumlmp made ``path``: a run directory (drum.json written by drumlmp) or an
+    analysis folder (summary.json), so that replacing it loses nothing of the user's."""
+    path = Path(path)
+    for marker in (INFO, "summary.json"):
+        try:
+            data = json.loads((path / marker).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(data, dict) and ("drumlmp_version" in data or marker == "summary.json"):
+            return True
+    return False
+
+
+def check_replaceable(path: Path | str, what: str = "directory") -> None:
+    """Refuse (one line) unless ``path`` may be replaced: missing, an empty directory, or a
+    directory drumlmp made whose run is not in progress."""
+    path = Path(path)
+    if path.is_symlink():
+        raise DrumlmpError(f"{what} {path}: is a symbolic link; drumlmp replaces only "
+                           "directories it made")
+    if not path.exists():
+        return
+    if not path.is_dir():
+        raise DrumlmpError(f"{what} {path}: exists and is not a directory")
+    try:
+        empty = not any(path.iterdir())
+    except OSError as exc:
+        raise DrumlmpError(f"{what} {path}: cannot list it ({exc.strerror})") from None
+    if empty:
+        return
+    if not is_ours(path):
+        raise DrumlmpError(f"{what} {path}: exists and is not a drumlmp run or analysis "
+                           "directory; drumlmp replaces only what it made (choose another -o)")
+    holder = lock_holder(path)
+    if holder is not None:
+        raise DrumlmpError(f"{what} {path}: its run is in progress ({holder}); not replaced")
+
+
+# --- the lock --------------------------------------------------------------------------------
+
+def _holder_text() -> str:
+    job = os.environ.get("SLURM_JOB_ID")
+    return (f"pid {os.getpid()} on {socket.gethostname()}" + (f", Slurm job {job}" if job else "")
+            + f": {' '.join(os.path.basename(a) if i == 0 else a for i, a in enumerate(sys.argv))}"
+            )[:300]
+
+
+def lock_holder(run_dir: Path | str) -> str | None:
+    """Who holds the lock of ``run_dir`` ("pid 123 on host: drumlmp run ..."), or None."""
+    path = Path(run_dir) / LOCK
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
+    except OSError:
+        return None
+    try:
+        holder = _try_flock(fd, fcntl.LOCK_SH)
+        if holder is None:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+        return holder
+    finally:
+        os.close(fd)
+
+
+def _try_flock(fd: int, kind: int) -> str | None:
+    """Take ``kind`` (LOCK_SH, LOCK_EX) on ``fd`` without waiting: None when taken, else the
+    holder's line from the lock file."""
+    try:
+        fcntl.flock(fd, kind | fcntl.LOCK_NB)
+    except OSError as exc:
+        if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            raise
+        return one_line(os.pread(fd, 400, 0).decode(errors="replace").strip()) or "unknown"
+    return None
+
+
+class RunDirBusy(DrumlmpError):
+    """Another process holds the run directory."""
+
+
+@contextlib.contextmanager
+def hold(run_dir: Path | str) -> Iterator[None]:
+    """Hold ``run_dir`` for this process (an exclusive ``fcntl.flock`` on ``.drumlmp.lock``,
+    which the kernel releases when the process ends, however it ends).
+
+    A second holder is refused with :class:`RunDirBusy` naming the first. Child processes
+    started inside (mpirun ranks) run under the parent's hold; they must not take it again.
+    """
+    path = Path(run_dir) / LOCK
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
+    except OSError as exc:
+        raise DrumlmpError(f"run directory {run_dir}: cannot open its lock ({exc.strerror})"
+                           ) from None
+    try:
+        holder = _try_flock(fd, fcntl.LOCK_EX)
+        if holder is not None:
+            raise RunDirBusy(f"run directory {run_dir}: held by another process ({holder}); "
+                             "one process per run directory")
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, (_holder_text() + "\n").encode(), 0)
+        yield
+    finally:
+        os.close(fd)  # closing the descriptor releases the lock
