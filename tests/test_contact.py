@@ -82,6 +82,79 @@ def test_cohesive_deck_keeps_restitution_of_separated_grains_unchanged():
     assert (v[1, 0] - v[0, 0]) / 2.0 == pytest.approx(physics.restitution(2e5, 50.0), rel=5e-3)
 
 
+def oblique_collision(scene, vn: float, vt: float, dt: float) -> tuple[float, float]:
+    """Two free grains meet with relative velocity (-2 vn, 2 vt) and no spin, their centres
+    level at the moment of contact. Returns (e_n, e_t): the normal relative velocity and the
+    tangential velocity of the contact points after / before (e_t = -1: tangential rebound)."""
+    lmp = open_lammps()
+    system(lmp, "-3 3 -3 3 -3 3", "f f f")
+    lmp.command(f"timestep {dt}")
+    lmp.commands_string(render_fragment("contact", scene))
+    t_touch = 0.1 / vn  # the 0.2 d gap closes at 2 vn
+    add_grain(lmp, 1, -0.6, vt * t_touch, 0.0)
+    add_grain(lmp, 1, 0.6, -vt * t_touch, 0.0)
+    lmp.commands_string(f"""
+        group left id 1
+        group right id 2
+        velocity left set {vn} {-vt} 0
+        velocity right set {-vn} {vt} 0
+        fix integrate all nve/sphere
+        run {round((t_touch + 0.01) / dt)}
+    """)
+    x = np.array(lmp.numpy.extract_atom("x")[:2], copy=True)
+    v = velocities(lmp)[:2]
+    omega = np.array(lmp.numpy.extract_atom("omega")[:2], copy=True)
+    lmp.close()
+    n = (x[1] - x[0]) / np.linalg.norm(x[1] - x[0])
+    t = np.array([-n[1], n[0], 0.0])
+    v_rel = v[1] - v[0]
+    v_contact = v_rel - np.cross(0.5 * (omega[0] + omega[1]), n)  # radius 1/2, spin about z
+    return float(v_rel @ n) / (2 * vn), float(v_contact @ t) / (2 * vt)
+
+
+def tangential_restitution(kn: float, kt: float, gamma_t: float) -> float:
+    """e_t of two unit grains (m = 1, I = m d^2/10) at gamma_n = 0 and no sliding.
+
+    The contact points' relative tangential displacement xi obeys
+    xi'' = -(1/m_eff + 2 (d/2)^2 / I) (kt xi + m_eff gamma_t xi') = -7 kt xi - 3.5 gamma_t xi'
+    from xi = 0, xi' = v0, for the contact time t_c = pi / sqrt(2 kn) of the undamped normal
+    spring: e_t = exp(-b t_c) (cos w t_c - (b / w) sin w t_c), b = 1.75 gamma_t,
+    w = sqrt(7 kt - b^2)."""
+    t_c = math.pi / math.sqrt(2 * kn)
+    b = 1.75 * gamma_t
+    w = math.sqrt(7 * kt - b * b)
+    return math.exp(-b * t_c) * (math.cos(w * t_c) - b / w * math.sin(w * t_c))
+
+
+@pytest.mark.parametrize("A", [0.0, 1e-12])  # gran/hooke/history, and the plugin's fused style
+def test_oblique_collision_damps_the_tangential_rebound_by_gamma_t(A):
+    """contact.gamma_t acts between grains (it needs dampflag 1 in the pair style).
+
+    gamma_n = 0 keeps the normal force positive until the grains part, so the Coulomb limit
+    (mu = 10) never cuts the tangential force and the closed form holds; with gamma_n > 0 the
+    normal force crosses zero before the end of the contact and wipes the shear history there.
+    """
+    if A > 0:
+        from drumlmp.plugin import ensure_plugin
+
+        ensure_plugin()
+    results = {}
+    for gamma_t in (0.0, 20.0):
+        scene = load_scene("mini", {"contact.gamma_t": gamma_t, "contact.gamma_n": 0.0,
+                                    "contact.mu": 10.0, "cohesion.A": A})
+        assert ("gauss" in render_fragment("contact", scene)) == (A > 0)
+        # dt = 1e-5: 500 steps per collision; measured there the discrete contact and the
+        # turning of the normal during the contact leave e_t within 9e-4 of the closed form
+        # (at dt = 1e-4, 5e-3); a lost gamma_t = 20 would be 19 % off
+        e_n, e_t = oblique_collision(scene, vn=0.1, vt=0.05, dt=1e-5)
+        expected = tangential_restitution(scene.contact.kn, scene.kt, gamma_t)
+        assert e_n == pytest.approx(1.0, abs=1e-4)  # elastic normal spring
+        assert e_t == pytest.approx(expected, rel=2e-3)
+        results[gamma_t] = e_t
+    assert tangential_restitution(2e5, 2e5 * 2 / 7, 20.0) == pytest.approx(-0.8406, abs=1e-4)
+    assert results[20.0] - results[0.0] > 0.15  # damping shortens the rebound
+
+
 def sliding_deceleration(lmp, axis: int, v0: float) -> float:
     """Rest the grain, launch it along ``axis`` with no spin, fit dv/dt while it slides."""
     lmp.command("run 3000")  # come to rest on the wall (the overlap settles at mg/kn)

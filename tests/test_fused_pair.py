@@ -139,16 +139,16 @@ def bed(so: Path, pair: str, steps: str, dump: str, restart_in: str | None = Non
     )
 
 
-def fused(a11: float, a12: float) -> str:
+def fused(a11: float, a12: float, args: str = GRAN_ARGS) -> str:
     return (
-        f"pair_style gran/hooke/history/gauss {GRAN_ARGS}\n"
+        f"pair_style gran/hooke/history/gauss {args}\n"
         f"pair_coeff 1 1 {a11} {SIG}\npair_coeff 1 2 {a12} {SIG}\npair_coeff 2 2 0.0 {SIG}"
     )
 
 
-def hybrid(a11: float, a12: float) -> str:
+def hybrid(a11: float, a12: float, args: str = GRAN_ARGS) -> str:
     return (
-        f"pair_style hybrid/overlay gran/hooke/history {GRAN_ARGS} gauss/cohesion 3\n"
+        f"pair_style hybrid/overlay gran/hooke/history {args} gauss/cohesion 3\n"
         "pair_coeff * * gran/hooke/history\n"
         f"pair_coeff 1 1 gauss/cohesion {a11} {SIG}\npair_coeff 1 2 gauss/cohesion {a12} {SIG}\n"
         f"pair_coeff 2 2 gauss/cohesion 0.0 {SIG}"
@@ -194,6 +194,34 @@ def test_cohesive_matches_hybrid_overlay(fused_so, tmp_path, newton):
     # cohesion did something: the cohesionless bed differs
     run_lmp(bed(fused_so, GRAN, "run 2000", "gran.dump", newton=newton), tmp_path, "gran")
     assert np.abs(load_dump(tmp_path / "gran.dump")[:, 1:4] - f[:, 1:4]).max() > 1e-4
+
+
+def test_dampflag_1_applies_gamma_t_as_gran_hooke_history_does(fused_so, tmp_path):
+    """dampflag 1 with gamma_t = 20: A = 0 is still gran/hooke/history bit for bit, A > 0 still
+    the hybrid overlay to 1e-9, and the tangential damping changed the bed (dampflag 0 zeroes
+    gamma_t in both styles)."""
+    damped = f"{KN} {KT} {GN} 20.0 {MU} 1"
+    ignored = f"{KN} {KT} {GN} 20.0 {MU} 0"  # gamma_t given, dampflag 0: gamma_t = 0
+    decks = {
+        "gran": f"pair_style gran/hooke/history {damped}\npair_coeff * *",
+        "fused0": fused(0.0, 0.0, damped),
+        "gran_ignored": f"pair_style gran/hooke/history {ignored}\npair_coeff * *",
+        "fused0_ignored": fused(0.0, 0.0, ignored),
+        "plain": GRAN,
+        "hyb": hybrid(A, A, damped),
+        "fusedA": fused(A, A, damped),
+    }
+    out = {}
+    for name, pair in decks.items():
+        run_lmp(bed(fused_so, pair, "run 2000", f"{name}.dump"), tmp_path, name)
+        out[name] = load_dump(tmp_path / f"{name}.dump")
+    assert np.array_equal(out["gran"], out["fused0"])
+    assert np.array_equal(out["gran_ignored"], out["plain"])
+    assert np.array_equal(out["fused0_ignored"], out["plain"])
+    assert np.abs(out["hyb"][:, 1:4] - out["fusedA"][:, 1:4]).max() <= 1e-9
+    # gamma_t acted: the damped bed parts from the undamped one (a lost gamma_t gives 0)
+    print("damped vs plain", np.abs(out["gran"][:, 1:4] - out["plain"][:, 1:4]).max())
+    assert np.abs(out["gran"][:, 1:4] - out["plain"][:, 1:4]).max() > 1e-6
 
 
 @pytest.mark.parametrize("sep", [0.999, 0.9995, 1.004, 1.012, 1.025])

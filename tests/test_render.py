@@ -27,13 +27,40 @@ def commands(text: str) -> list[str]:
     return [ln.split("#")[0].strip() for ln in text.splitlines() if ln.split("#")[0].strip()]
 
 
+# What each preset must simulate, written from the paper (Brewster et al. 2009, Sec. II) and the
+# preset files, independently of the renderer: the golden copies below only detect a change.
+COMMON = ["pair_style      gran/hooke/history 200000 57142.85714 50 0 0.5 0",  # kt = 2/7 kn
+          "timestep        0.0001", "fix             freeze_wall wall freeze"]
+PAPER = COMMON + ["variable        omega equal 0.0025", "run             600000",
+                  "run             20000000", "run             2000000",
+                  "dump            grains grains custom 100000 dump.grains.lammpstrj"]
+PRESET_FEATURES = {
+    "mini": COMMON + ["boundary        f f p", "variable        omega equal 0.02",
+                      "run             80000", "run             300000", "run             200000",
+                      "dump            grains grains custom 5000 dump.grains.lammpstrj"],
+    "paper-periodic": PAPER + ["boundary        f f p"],
+    "paper-endwalls": PAPER + ["boundary        f f f",
+                               "region          end_low plane 0.0 0.0 0.0 0.0 0.0 1.0 side in",
+                               "region          end_high plane 0.0 0.0 40 0.0 0.0 -1.0 side in"],
+}
+
+
 @pytest.mark.parametrize("preset", PRESETS)
 def test_golden_deck(preset):
-    """Regenerate with DRUMLMP_UPDATE_GOLDEN=1 after an intended change, and review the diff."""
+    """The preset's physics first (the real check), then the golden copy (any change at all).
+
+    Regenerate with DRUMLMP_UPDATE_GOLDEN=1 after an intended change and review the diff: the
+    test then skips instead of passing, and the feature checks still run."""
     text = render_deck(load_scene(preset))
+    lines = text.splitlines()
+    missing = [f for f in PRESET_FEATURES[preset] if not any(ln.startswith(f) for ln in lines)]
+    assert not missing, f"{preset}: the deck lacks {missing}"
+    assert "gauss" not in text and "hybrid" not in text  # A = 0: no plugin style
+    assert ("end_low" in text) == (preset == "paper-endwalls")
     path = GOLDEN / f"{preset}.in.drum"
     if os.environ.get("DRUMLMP_UPDATE_GOLDEN"):
         path.write_text(text)
+        pytest.skip(f"{path.name} rewritten: review its diff")
     assert text == path.read_text()
 
 
@@ -53,6 +80,18 @@ def test_cohesive_scene_overlays_the_gaussian_well():
     assert "pair_coeff      1 2 0 0.01" in text
     smooth = deck(**{"cohesion.A": 0.1, "drum.wall": "smooth", "cohesion.wall_A": 0.0})
     assert "pair_coeff      * 2 0.0 0.01" in smooth  # the unused wall type needs coefficients
+
+
+def test_tangential_damping_renders_dampflag_1_on_both_pair_styles():
+    """dampflag 0 makes LAMMPS zero gamma_t: a scene's gamma_t > 0 must render dampflag 1
+    (test_contact measures the damped tangential rebound this gives)."""
+    plain = deck(**{"contact.gamma_t": 20.0})
+    assert "pair_style      gran/hooke/history 200000 57142.85714 50 20 0.5 1" in plain
+    fused = deck(**{"contact.gamma_t": 20.0, "cohesion.A": 0.1})
+    assert ("pair_style      gran/hooke/history/gauss 200000 57142.85714 50 20 0.5 1 "
+            "cutoff_extra 3") in fused
+    # gamma_t = 0 keeps dampflag 0 (LAMMPS's default behaviour, the paper's gamma_t = 0)
+    assert "pair_style      gran/hooke/history 200000 57142.85714 50 0 0.5 0\n" in deck()
 
 
 def test_periodic_drum_has_no_end_walls_and_end_walls_are_rendered_when_asked():
