@@ -35,7 +35,7 @@ from typing import Any
 
 from drumlmp.errors import DrumlmpError, SceneError
 from drumlmp.jsonfiles import write_json_atomic
-from drumlmp.scene import NAME_PATTERN, PRESETS, SCHEMA, Scene, load_scene
+from drumlmp.scene import PRESETS, SCHEMA, Scene, is_name, load_scene
 
 INDEX = "campaign.json"
 TOP_KEYS = ("name", "base", "set", "sweep", "slurm")
@@ -133,7 +133,7 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
         raise CampaignError(f"{where}: unknown key(s) {', '.join(sorted(unknown))} "
                             f"(known: {', '.join(TOP_KEYS)})")
     name = raw.get("name", path.stem)
-    if not isinstance(name, str) or not NAME_PATTERN.match(name):
+    if not is_name(name):
         raise CampaignError(f"{where}: name = {name!r} is not allowed (letters, digits, "
                             "'_', '.', '+', '-', at most 64)")
     base = raw.get("base")

@@ -11,6 +11,7 @@ include a fragment when its piece of physics is in the scene. A run directory ho
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import math
@@ -23,9 +24,10 @@ from typing import Any
 
 import jinja2
 
-from drumlmp import __version__, physics
+from drumlmp import __version__, physics, rundir
 from drumlmp.errors import DrumlmpError, SceneError
 from drumlmp.packing import build_configuration, data_file_text
+from drumlmp.rundir import DATA, DECK, INFO, SCENE, DrumInfo
 from drumlmp.scene import Scene
 
 COHESION_REACH = 3.0  # the Gaussian force is computed out to rc + 3 sigma (paper: 1.02 d)
@@ -33,8 +35,10 @@ GUARD_EVERY = 100  # steps between speed checks
 ESCAPE_GUARD_EVERY = 1000  # steps between escape checks
 OVERLAP_GUARD_EVERY = 10000  # the overlap check builds an occasional neighbour list
 MAX_OVERLAP = 0.1  # d: beyond this grains pass through each other
-DECK = "in.drum"
-RUN_FILES = ("scene.toml", DECK, "data.drum", "drum.json")
+# Atoms (grains + wall grains) of the largest deck rendered: 9 times the paper's end-wall drum
+# (1.16 M), about 1.5 GB of data file and as much memory to build it. Checked before anything
+# is allocated; the scene ranges alone allow R = W = 5000 d, which needs terabytes.
+MAX_ATOMS = 10_000_000
 
 
 def format_number(value: float | int) -> str:
@@ -84,6 +88,12 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         raise SceneError("scene field liggghts.cohesion = 'sjkr' is LIGGGHTS's SJKR cohesion "
                          "model, which the LAMMPS deck does not have: run it with --engine "
                          "liggghts, or use the paper's Gaussian cohesion (cohesion.A) on LAMMPS")
+    atoms = physics.grain_count(scene) + physics.wall_particle_count(scene)
+    if atoms > MAX_ATOMS:
+        raise SceneError(f"scene {scene.scene.name}: {atoms:.3g} atoms (drum.radius = "
+                         f"{scene.drum.radius:g}, drum.width = {scene.drum.width:g}, grains.fill = "
+                         f"{scene.grains.fill:g}) is more than drumlmp renders (at most "
+                         f"{MAX_ATOMS:.0e} atoms, about 1.5 GB of data file)")
     d, c, coh, out = scene.drum, scene.contact, scene.cohesion, scene.output
     wall_particles = d.wall == "particles"
     smooth_wall = d.wall == "smooth"
@@ -218,9 +228,9 @@ def drum_info(scene: Scene, ctx: dict[str, Any], n_grains: int, n_wall: int,
         "cohesion_sigma": scene.cohesion.sigma,
         "production_start_step": ctx["equilibrate_steps"],
         "production_end_step": ctx["equilibrate_steps"] + ctx["production_steps"],
-        "dump_file": "dump.grains.lammpstrj" if ctx["dump_steps"] else None,
+        "dump_file": rundir.DUMP if ctx["dump_steps"] else None,
         "dump_interval_steps": ctx["dump_steps"] or None,
-        "averages_file": "averages.chunks.txt" if ctx["average_steps"] else None,
+        "averages_file": rundir.AVERAGES if ctx["average_steps"] else None,
     }
     if ctx["stop_when_steady"]:
         info["equilibrate"] = {"stop_when_steady": True, "max_steps": ctx["equilibrate_steps"],
@@ -237,33 +247,58 @@ def drum_info(scene: Scene, ctx: dict[str, Any], n_grains: int, n_wall: int,
 
 
 def check_run_dir(out: Path, overwrite: bool) -> None:
-    """Refuse to write over a file, or over a non-empty directory unless ``overwrite``."""
+    """Refuse to write over a file, over a non-empty directory unless ``overwrite``, and, even
+    with ``overwrite``, over anything drumlmp did not make or whose run is in progress."""
+    out = Path(out)
+    rundir.check_text(out, "run directory")
     if out.exists() and not out.is_dir():
         raise DrumlmpError(f"run directory {out}: exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()) and not overwrite:
-        raise DrumlmpError(f"run directory {out}: exists and is not empty "
-                           "(choose another -o, or --force to replace it)")
+    if out.is_dir() and any(out.iterdir()):
+        if not overwrite:
+            raise DrumlmpError(f"run directory {out}: exists and is not empty "
+                               "(choose another -o, or --force to replace it)")
+    rundir.check_replaceable(out, "run directory")
 
 
-def write_run_directory(out: Path, files: dict[str, str]) -> Path:
+def write_run_directory(out: Path, files: dict[str, str], overwrite: bool = True) -> Path:
     """Write ``files`` (name -> text) into a temporary sibling of ``out``, then move it into
-    place, so that a failure leaves nothing half-written."""
+    place, so that a failure leaves nothing half-written. An existing ``out`` is replaced only
+    when :func:`check_run_dir` allows it (checked again here, just before the move)."""
+    out = Path(out)
     parent = out.absolute().parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
     except OSError as exc:
-        raise DrumlmpError(f"run directory {out}: cannot create its parent ({exc.strerror})"
-                           ) from None
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
+        raise DrumlmpError(f"run directory {out}: cannot create it in {parent} "
+                           f"({exc.strerror})") from None
+    old = None  # the replaced directory, set aside until the new one is in place
     try:
         for name, text in files.items():
             (tmp / name).write_text(text, encoding="utf-8")
-        if out.is_dir():
-            shutil.rmtree(out)
-        os.replace(tmp, out)
+        if out.exists():
+            check_run_dir(out, overwrite)
+            if any(out.iterdir()):  # ours and idle
+                old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=parent)) / "run"
+                os.replace(out, old)
+        try:
+            os.replace(tmp, out)
+        except OSError as exc:
+            if old is not None:
+                os.replace(old, out)
+                old = None
+            if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+                raise
+            raise DrumlmpError(f"run directory {out}: another process wrote it meanwhile "
+                               "(choose another -o)") from None
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise DrumlmpError(f"run directory {out}: cannot write it ({exc.strerror})") from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    if old is not None:
+        shutil.rmtree(old.parent, ignore_errors=True)
     return out
 
 
@@ -279,9 +314,10 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
     ctx = deck_context(scene)
     config = build_configuration(scene)
     info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
+    DrumInfo.from_dict(info, f"{out / INFO}")  # the shape the analysis will read
     return write_run_directory(out, {
-        "scene.toml": scene.to_toml(),
+        SCENE: scene.to_toml(),
         DECK: _environment().get_template("in.drum.j2").render(**ctx),
-        "data.drum": data_file_text(config, f"drumlmp {scene.scene.name}"),
-        "drum.json": json.dumps(info, indent=2) + "\n",
-    })
+        DATA: data_file_text(config, f"drumlmp {scene.scene.name}"),
+        INFO: json.dumps(info, indent=2) + "\n",
+    }, overwrite)

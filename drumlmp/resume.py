@@ -11,18 +11,15 @@ runs of exactly the remaining steps of each stage.
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import sys
+from datetime import datetime
 from pathlib import Path
 
+from drumlmp import rundir
 from drumlmp.errors import DrumlmpError
-from drumlmp.jsonfiles import write_json_atomic
-
-CHECKPOINTS = ("checkpoint.a.restart", "checkpoint.b.restart")
-RESUME_DECK = "in.resume"
-RESUME_INFO = "resume.json"
+from drumlmp.rundir import CHECKPOINTS, RESUME_DECK, ResumeInfo, RunMeta
 
 
 def checkpoint_step(path: Path) -> int | None:
@@ -143,7 +140,7 @@ def _truncate_log(path: Path, step: int, stage_end: bool = False) -> None:
 
 def finish(run_dir: Path | str) -> None:
     """After a resumed run: drop the header fix ave/chunk wrote again when appending."""
-    path = Path(run_dir) / "averages.chunks.txt"
+    path = Path(run_dir) / rundir.AVERAGES
     if not path.exists():
         return
     lines = path.read_text(encoding="ascii", errors="replace").splitlines(keepends=True)
@@ -155,33 +152,55 @@ def finish(run_dir: Path | str) -> None:
         os.replace(tmp, path)
 
 
+def _segment_seconds(meta: RunMeta | None, checkpoint: Path) -> float:
+    """Wall time [s] the last segment spent up to writing ``checkpoint`` (0 when unknown, or
+    when the checkpoint is older than the segment)."""
+    if meta is None or meta.start_time is None:
+        return 0.0
+    try:
+        start = datetime.fromisoformat(meta.start_time).timestamp()
+    except ValueError:
+        return 0.0
+    return max(0.0, checkpoint.stat().st_mtime - start)
+
+
 def prepare(run_dir: Path | str) -> str:
-    """Make ``run_dir`` ready to continue. Returns the deck to execute ('' when done)."""
-    from drumlmp.render import DECK, _environment, deck_context
+    """Make ``run_dir`` ready to continue. Returns the deck to execute ('' when done).
+
+    With no readable checkpoint the run starts again from step 0: said in one line on stderr
+    and recorded in resume.json (``from_scratch``), which run.json then carries."""
+    from drumlmp.render import _environment, deck_context
     from drumlmp.scene import load_scene
 
     run_dir = Path(run_dir).absolute()
-    if not (run_dir / DECK).exists():
-        raise DrumlmpError(f"{run_dir}: not a run directory (no {DECK})")
-    meta_path = run_dir / "run.json"
-    if meta_path.exists():
-        try:
-            if json.loads(meta_path.read_text()).get("status") == "done":
-                return ""
-        except json.JSONDecodeError:
-            pass
-    scene = load_scene(run_dir / "scene.toml")
+    if not rundir.is_run_dir(run_dir):
+        raise DrumlmpError(f"{run_dir}: not a run directory (no {rundir.DECK}); --resume "
+                           "continues a run directory")
+    meta = RunMeta.load_if_exists(run_dir)
+    if meta is not None and meta.status == "done":
+        return ""
+    old = ResumeInfo.load_if_exists(run_dir)
+    resumes = (old.resumes if old is not None else 0) + 1
+    scene = load_scene(run_dir / rundir.SCENE)
     if scene.cohesive:
         from drumlmp.plugin import ensure_plugin
 
         ensure_plugin()
     found = newest_checkpoint(run_dir)
-    if found is None:  # killed before the first checkpoint: start again from the beginning
-        return DECK
+    if found is None:  # killed before the first checkpoint, or none is readable
+        present = [n for n in CHECKPOINTS if (run_dir / n).exists()]
+        why = (f"{' and '.join(present)} unreadable" if present
+               else "the run was stopped before its first checkpoint")
+        if meta is not None or present:  # a run had started: its progress is lost, say so
+            print(f"drumlmp: {run_dir}: no readable checkpoint ({why}): starting again from "
+                  "step 0", file=sys.stderr, flush=True)
+            ResumeInfo(checkpoint=None, step=0, resumes=resumes,
+                       from_scratch=f"no readable checkpoint: {why}").save(run_dir)
+        return rundir.DECK
     name, step = found
     ctx = deck_context(scene)
-    frames = _truncate_dump(run_dir / "dump.grains.lammpstrj", step)
-    blocks = _truncate_averages(run_dir / "averages.chunks.txt", step)
+    frames = _truncate_dump(run_dir / rundir.DUMP, step)
+    blocks = _truncate_averages(run_dir / rundir.AVERAGES, step)
     # the steps left of each stage after the checkpoint's step; equilibrate is as long as the
     # steady-state detector made it when it has decided (else it goes on deciding)
     from drumlmp.equilibration import load_stop
@@ -190,18 +209,16 @@ def prepare(run_dir: Path | str) -> str:
     if stop is not None:
         ctx.update(equilibrate_steps=int(stop["step"]), stop_when_steady=False)
     eq, prod = ctx["equilibrate_steps"], ctx["production_steps"]
-    _truncate_log(run_dir / "log.lammps", step, stage_end=step == eq)
+    _truncate_log(run_dir / rundir.LOG, step, stage_end=step == eq)
     ctx.update(resume=True, resume_step=step, restart_file=name,
                equilibrate_run=max(0, eq - step), production_run=eq + prod - max(step, eq))
     deck = _environment().get_template("in.drum.j2").render(**ctx)
     (run_dir / RESUME_DECK).write_text(deck, encoding="ascii")
-    info = {"checkpoint": name, "step": step, "dump_frames_kept": frames,
-            "average_blocks_kept": blocks}
-    old = {}
-    if (run_dir / RESUME_INFO).exists():
-        old = json.loads((run_dir / RESUME_INFO).read_text())
-    info["resumes"] = int(old.get("resumes", 0)) + 1
-    write_json_atomic(run_dir / RESUME_INFO, info)
+    before = (old.wall_time_before if old is not None and old.checkpoint is not None else 0.0)
+    ResumeInfo(checkpoint=name, step=step, dump_frames_kept=frames,
+               average_blocks_kept=blocks, resumes=resumes,
+               wall_time_before=round(before + _segment_seconds(meta, run_dir / name), 3)
+               ).save(run_dir)
     return RESUME_DECK
 
 

@@ -9,7 +9,6 @@ the mpich wheel's ``mpirun``; rank 0 shows progress and writes the metadata.
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import os
 import re
@@ -22,17 +21,17 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
-from drumlmp import __version__
+from drumlmp import __version__, rundir
 from drumlmp.equilibration import CHUNKED_RUN, run_chunks
 from drumlmp.errors import DrumlmpError, LammpsRunError
-from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.lammps_env import child_env, import_lammps, mpirun_path
-from drumlmp.render import DECK, RUN_FILES, render
+from drumlmp.render import render
+from drumlmp.rundir import DECK, RUN_FILES, ResumeInfo, RunMeta
 from drumlmp.scene import Scene, load_scene
 
 STAGE_COMMENT = re.compile(r"^#\s*---\s*stage:\s*([A-Za-z_]+)")
 RUN_COMMAND = re.compile(r"^run\s+(\d+)\b")
-METADATA = "run.json"
+METADATA = rundir.META
 
 
 @dataclass
@@ -115,6 +114,22 @@ def progress_line(stage: str, done: int, total: int, dt: float, elapsed: float) 
 PROGRESS_LINE_SECONDS = 60.0  # DRUMLMP_PROGRESS_SECONDS overrides (tests)
 
 
+def progress_seconds() -> float:
+    """The interval of plain progress lines: DRUMLMP_PROGRESS_SECONDS (a positive number of
+    seconds), else PROGRESS_LINE_SECONDS. Checked before a run writes anything."""
+    text = os.environ.get("DRUMLMP_PROGRESS_SECONDS")
+    if text is None:
+        return PROGRESS_LINE_SECONDS
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise DrumlmpError(f"DRUMLMP_PROGRESS_SECONDS = {rundir.one_line(text)!r}: expected a "
+                           "positive number of seconds")
+    return value
+
+
 class Progress:
     """Progress of a run fed from a polling thread that reads LAMMPS's current step.
 
@@ -133,7 +148,7 @@ class Progress:
         self._thread: threading.Thread | None = None
         self.bar = None
         self.started = time.time()
-        self.every = float(os.environ.get("DRUMLMP_PROGRESS_SECONDS", PROGRESS_LINE_SECONDS))
+        self.every = progress_seconds()
 
     def __enter__(self) -> Progress:
         if self.enabled:
@@ -237,12 +252,13 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
     (``log log.lammps append``).
     """
     run_dir = Path(run_dir).absolute()
-    scene = load_scene(run_dir / "scene.toml")
+    progress_seconds()  # a bad DRUMLMP_PROGRESS_SECONDS fails here, before run.json says running
+    scene = load_scene(run_dir / rundir.SCENE)
     if scene.cohesive:
         from drumlmp.plugin import ensure_plugin
 
         ensure_plugin()
-    commands = parse_deck((run_dir / deck).read_text(encoding="ascii"))
+    commands = parse_deck(rundir.read_deck(run_dir / deck))
     resuming = deck != DECK
     total_steps = sum(c.run_steps for c in commands)
     lammps = import_lammps()
@@ -261,9 +277,11 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
         "status": "running",
         "total_steps": total_steps,
     }
-    if resuming:
-        with contextlib.suppress(OSError, ValueError):
-            meta["resumed"] = json.loads((run_dir / "resume.json").read_text())
+    # a directory that was resumed (from a checkpoint, or from scratch when none was readable)
+    # says so, and its steps and wall time cover the whole run, not only this segment
+    resumed = ResumeInfo.load_if_exists(run_dir)
+    if resumed is not None:
+        meta["resumed"] = resumed.to_dict()
     with working_directory(run_dir):
         log = "none" if resuming else "log.lammps"
         lmp = lammps.lammps(cmdargs=["-nocite", "-log", log, "-screen", "none"])
@@ -272,7 +290,7 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
             nprocs = int(lmp.extract_setting("world_size"))
             meta.update(lammps_version=lmp.version(), mpi_ranks=nprocs)
             if rank == 0:
-                write_json_atomic(run_dir / METADATA, meta)
+                RunMeta.from_dict(meta).save(run_dir)
             steps_run = 0  # fewer than total_steps when equilibration stopped when steady
             with Progress(lmp, total_steps, dt or scene.numerics.dt,
                           progress_mode(progress) if rank == 0 else None) as bar:
@@ -303,17 +321,21 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
         except LammpsRunError as exc:
             if rank == 0:
                 meta.update(status="failed", error=str(exc), **_times(started))
-                write_json_atomic(run_dir / METADATA, meta)
+                RunMeta.from_dict(meta).save(run_dir)
             raise
         finally:
             lmp.close()
     meta.update(status="done", total_steps=steps_run, **_times(started))
+    if resumed is not None:
+        meta.update(segment_steps=steps_run, segment_wall_time=meta["wall_time"],
+                    total_steps=resumed.step + steps_run,
+                    wall_time=round(resumed.wall_time_before + meta["wall_time"], 3))
     if rank == 0 and resuming:
         from drumlmp.resume import finish
 
         finish(run_dir)
     if rank == 0:
-        write_json_atomic(run_dir / METADATA, meta)
+        RunMeta.from_dict(meta).save(run_dir)
     return RunResult(run_dir, meta["wall_time"], steps_run, meta)
 
 
@@ -356,22 +378,32 @@ def run_mpi(run_dir: Path, np: int, *, progress: bool = True, deck: str = DECK) 
         message = next((ln for ln in reversed(lines) if ln.startswith("drumlmp: ")),
                        lines[-1] if lines else f"exit code {proc.returncode}")
         raise LammpsRunError(f"mpirun -np {np} failed: {message.removeprefix('drumlmp: ')}")
-    meta = json.loads((Path(run_dir) / METADATA).read_text())
-    return RunResult(Path(run_dir), meta.get("wall_time", 0.0), meta.get("total_steps", 0), meta)
+    return finished_result(run_dir)
+
+
+def finished_result(run_dir: Path | str) -> RunResult:
+    """The RunResult of a run directory from its run.json."""
+    meta = RunMeta.load(run_dir)
+    return RunResult(Path(run_dir), meta.wall_time or 0.0, meta.total_steps, meta.to_dict())
 
 
 def existing_run_dir(scene: Scene | str | Path, out_dir: Path | str | None) -> Path | None:
     """``scene`` itself when it names a complete run directory (then no -o), else None."""
-    if not (isinstance(scene, (str, Path)) and Path(scene).is_dir()
-            and (Path(scene) / DECK).exists()):
+    if not (isinstance(scene, (str, Path)) and rundir.is_run_dir(scene)):
         return None
     run_dir = Path(scene)
     if out_dir is not None:
-        raise DrumlmpError(f"{scene} is a run directory already: drop -o")
+        raise DrumlmpError(f"{rundir.one_line(str(scene))} is a run directory already: drop -o "
+                           "(it runs where it is)")
     missing = [f for f in RUN_FILES if not (run_dir / f).exists()]
     if missing:
         raise DrumlmpError(f"run directory {run_dir}: missing {', '.join(missing)}")
     return run_dir
+
+
+def check_np(np: int) -> None:
+    if isinstance(np, bool) or not isinstance(np, int) or np < 1:
+        raise DrumlmpError(f"--np {np}: the number of MPI ranks must be at least 1")
 
 
 def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int = 1,
@@ -379,11 +411,18 @@ def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int
     """Render ``scene`` into a run directory (unless it is one already) and run it.
 
     ``scene`` may be a :class:`Scene`, a preset name or TOML path, or an existing run
-    directory holding ``in.drum`` (then it is run as it is).
+    directory holding ``in.drum`` (then it is run as it is). ``resume`` continues a run
+    directory from its last checkpoint. The run directory is held by this process from
+    before the first file it changes until the end (:func:`drumlmp.rundir.hold`); another
+    process already holding it makes this one stop with one line, changing nothing.
     """
-    if np < 1:
-        raise DrumlmpError(f"--np {np}: the number of MPI ranks must be at least 1")
+    check_np(np)
+    progress_seconds()
     run_dir = existing_run_dir(scene, out_dir)
+    if resume and run_dir is None:
+        where = rundir.one_line(str(scene)) if isinstance(scene, (str, Path)) else "a scene"
+        raise DrumlmpError(f"--resume needs a run directory (holding {DECK}); {where} is not "
+                           "one")
     if run_dir is None:
         resolved = scene if isinstance(scene, Scene) else load_scene(scene)
         if resolved.cohesive:  # fail before writing anything when the plugin cannot be built
@@ -391,18 +430,17 @@ def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int
 
             ensure_plugin()
         run_dir = render(resolved, out_dir, overwrite=overwrite)
-    deck = DECK
-    if resume:
-        from drumlmp.resume import prepare
+    with rundir.hold(run_dir):
+        deck = DECK
+        if resume:
+            from drumlmp.resume import prepare
 
-        deck = prepare(run_dir)
-        if not deck:  # finished already
-            meta = json.loads((Path(run_dir) / METADATA).read_text())
-            return RunResult(Path(run_dir), meta.get("wall_time", 0.0),
-                             meta.get("total_steps", 0), meta)
-    if np == 1:
-        return execute_deck(run_dir, progress=progress, deck=deck)
-    return run_mpi(run_dir, np, progress=progress, deck=deck)
+            deck = prepare(run_dir)
+            if not deck:  # finished already
+                return finished_result(run_dir)
+        if np == 1:
+            return execute_deck(run_dir, progress=progress, deck=deck)
+        return run_mpi(run_dir, np, progress=progress, deck=deck)
 
 
 def _worker(argv: list[str]) -> int:

@@ -14,8 +14,11 @@ counter-clockwise, unless ``drum.rotation = "wall"``.
 from __future__ import annotations
 
 import copy
+import errno
 import math
+import os
 import re
+import stat
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
@@ -25,7 +28,16 @@ from typing import Any
 
 from drumlmp.errors import SceneError
 
-NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}$")
+# A name (scene.name, a campaign's name) becomes part of paths, deck comments and job names:
+# always matched whole (fullmatch; "$" would let a trailing newline through).
+NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
+# LAMMPS's `run N` takes at most MAXSMALLINT = 2^31 - 1 steps (run.cpp)
+MAX_RUN_STEPS = 2**31 - 1
+
+
+def is_name(value: object) -> bool:
+    """Whether ``value`` is a name drumlmp puts in paths and files (NAME_PATTERN, whole)."""
+    return isinstance(value, str) and NAME_PATTERN.fullmatch(value) is not None
 
 
 @dataclass(frozen=True)
@@ -239,7 +251,7 @@ def _check_field(section: str, key: str, spec: Field, value: Any) -> Any:
         if not isinstance(value, str):
             raise SceneError(f"scene field {where} = {value!r} is not a string "
                              f"(allowed: {spec.describe_range()})")
-        if spec.choices is None and not NAME_PATTERN.match(value):
+        if spec.choices is None and not is_name(value):
             raise SceneError(f"scene field {where} = {value!r} is not allowed "
                              f"(allowed: {spec.describe_range()})")
     if spec.choices is not None and value not in spec.choices:
@@ -310,6 +322,15 @@ def _check_consistency(scene: Scene) -> None:
         if interval > 0 and interval < scene.numerics.dt * (1 - 1e-9):
             raise SceneError(f"scene field {name} = {interval!r} is shorter than one time step "
                              f"(numerics.dt = {scene.numerics.dt!r})")
+    for name, duration in (("fill.settle_time", scene.fill.settle_time),
+                           ("stages.equilibrate", scene.stages.equilibrate),
+                           ("stages.production", scene.stages.production)):
+        n = physics.steps(scene, duration)
+        if n > MAX_RUN_STEPS:
+            raise SceneError(f"scene field {name} = {duration!r} is {n:.3g} steps of numerics.dt "
+                             f"= {scene.numerics.dt!r}, more than LAMMPS runs at once "
+                             f"(allowed: at most {MAX_RUN_STEPS} steps, i.e. "
+                             f"{MAX_RUN_STEPS * scene.numerics.dt:.4g} tau)")
     st = scene.stages
     if st.stop_when_steady:
         from drumlmp.equilibration import MIN_SAMPLES
@@ -356,6 +377,24 @@ def preset_path(name: str) -> Path:
     return Path(str(resources.files("drumlmp.presets").joinpath(f"{name}.toml")))
 
 
+def _check_scene_file(path: Path, text_name: str) -> None:
+    """Refuse, naming the real problem, a scene path that is not a readable regular file."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise SceneError(f"scene {text_name!r}: a loop of symbolic links") from None
+        if exc.errno in (errno.ENOENT, errno.ENOTDIR):
+            raise SceneError(f"scene {text_name!r}: no such file or preset "
+                             f"(presets: {', '.join(PRESETS)})") from None
+        raise SceneError(f"scene {text_name!r}: {exc.strerror}") from None
+    if stat.S_ISDIR(mode):
+        raise SceneError(f"scene {text_name!r}: is a directory without scene.toml (not a run "
+                         "directory; give a scene TOML file or a preset)")
+    if not stat.S_ISREG(mode):
+        raise SceneError(f"scene {text_name!r}: is not a regular file (a FIFO or a device?)")
+
+
 def load_scene(scene: str | Path | dict | Scene, overrides: dict[str, Any] | None = None
                ) -> Scene:
     """Load a scene from a preset name, a TOML path or a dict, apply overrides and check it.
@@ -376,12 +415,12 @@ def load_scene(scene: str | Path | dict | Scene, overrides: dict[str, Any] | Non
             source = str(path)
         if path.is_dir() and (path / "scene.toml").exists():
             path = path / "scene.toml"  # a run directory holds its resolved scene
-        if not path.is_file():
-            raise SceneError(f"scene {text_name!r}: no such file or preset "
-                             f"(presets: {', '.join(PRESETS)})")
+        _check_scene_file(path, text_name)
         try:
             raw = tomllib.loads(path.read_text(encoding="utf-8"))
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise SceneError(f"scene {path}: not valid TOML ({exc})") from None
+        except OSError as exc:
+            raise SceneError(f"scene {path}: cannot read it ({exc.strerror})") from None
     apply_overrides(raw, overrides or {})
     return resolve(raw, source)
