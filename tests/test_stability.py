@@ -12,8 +12,13 @@ Bounds (units m = d = g = 1, kn = 2e5, m_eff = 1/2 for two grains, up to m = 1 a
 - overlap: an impact at v overlaps by v sqrt(m/kn); the fastest a grain gets in a drum is a fall
   across it, 2 sqrt(R); static loads add (weight of a column 2R high + the cohesive pull-off
   of ~6 neighbours, 6 * 2A/(e sigma)) / kn. DELTA_BOUND adds those with a factor 2.
-- kinetic energy: at most every grain's fall across the drum (N * 2R) plus energy put in by the
-  test (the kick, the initial overlaps' elastic energy).
+- kinetic energy (total, of all grains): at most the potential energy the bed holds above the
+  drum's lowest point, sum of m g h_i (no dissipative bed can turn more into motion; a healthy
+  flowing bed carries a few % of it), plus energy put in by the test (the kick, the initial
+  overlaps' elastic energy, a turning wall). The check block prints `ke` with `norm no` (a new
+  thermo_style resets the lj default `norm yes`, which would make it per atom) and the
+  gravitational energy of fix gravity, -sum m g.r, from which sum m g h_i = sum m g (R - 1/2)
+  + that.
 - cohesive force: never above sqrt(2/e) A / sigma, the well's analytic maximum.
 """
 
@@ -41,8 +46,9 @@ compute         chk_vmax grains reduce max v_chk_speed
 compute         chk_contacts all pair/local dist cutoff radius
 compute         chk_dmin all reduce min c_chk_contacts inputs local
 thermo_style    custom step ke c_chk_vmax c_guard_rmax c_chk_dmin
+thermo_modify   norm no
 run             0
-print           "CHECK ke $(ke:%.10g) vmax $(c_chk_vmax:%.10g) rmax $(c_guard_rmax:%.10g) dmin $(c_chk_dmin:%.10g) atoms $(atoms)"
+print           "CHECK ke $(ke:%.10g) egrav $(f_gravity:%.10g) vmax $(c_chk_vmax:%.10g) rmax $(c_guard_rmax:%.10g) dmin $(c_chk_dmin:%.10g) atoms $(atoms)"
 """
 
 COHESION_CHECK = """
@@ -65,16 +71,16 @@ def tiny(**overrides):
     return load_scene("mini", {**TINY, **overrides})
 
 
-def run_checked(scene, out, *, before_rotation: str = "", after_settle_edit=None):
-    """Render ``scene``, add ``before_rotation`` lines after the settle stage and the check
-    block at the end, run it; return the CHECK values from the log."""
+def run_checked(scene, out, *, before_rotation: str = "", before_checks: str = ""):
+    """Render ``scene``, add ``before_rotation`` lines after the settle stage, then
+    ``before_checks`` and the check block at the end, run it; return the CHECK values."""
     run_dir = render(scene, out)
     deck = (run_dir / "in.drum").read_text()
     if before_rotation:
         marker = "reset_timestep  0 time 0.0\n"
         assert marker in deck
         deck = deck.replace(marker, marker + before_rotation.strip() + "\n", 1)
-    deck += CHECKS
+    deck += before_checks + CHECKS
     if scene.cohesion.A > 0 and scene.drum.wall == "particles":
         deck += COHESION_CHECK.format(A=scene.cohesion.A, wall_A=scene.wall_A,
                                       sigma=scene.cohesion.sigma)
@@ -90,6 +96,15 @@ def run_checked(scene, out, *, before_rotation: str = "", after_settle_edit=None
         values.update({k: float(v) for k, v in zip(words[::2], words[1::2], strict=True)})
     assert "ERROR" not in log and "Lost atoms" not in log
     return values
+
+
+def potential_energy_above_the_bottom(scene, v) -> float:
+    """sum m g h_i of the grains, h_i the height of grain i's centre above its lowest possible
+    position (R - 1/2 from the axis along g); m = 1 for d = 1."""
+    grains = physics.grain_count(scene)
+    budget = grains * (scene.drum.radius - 0.5) + v["egrav"]
+    assert 0.0 < budget < grains * 2 * scene.drum.radius  # every h_i lies within [0, 2R]
+    return budget
 
 
 def assert_physical(scene, v, *, v_extra=0.0, e_extra=0.0):
@@ -109,13 +124,37 @@ def assert_physical(scene, v, *, v_extra=0.0, e_extra=0.0):
     delta_bound = 2 * (speed * math.sqrt(1.0 / kn) + static / kn)
     overlap = 1.0 - v["dmin"]
     assert overlap < delta_bound, (overlap, delta_bound)
-    grains = physics.grain_count(scene)
-    assert v["ke"] < grains * 2 * R + e_extra, v["ke"]
+    assert v["ke"] < potential_energy_above_the_bottom(scene, v) + e_extra, v
     assert v["vmax"] < speed
     if scene.cohesion.A > 0:
         fmax = physics.max_cohesive_force(A, scene.cohesion.sigma)
         assert -v["fcoh"] <= fmax * (1 + 1e-9)
         assert -v["fcoh"] > 0.5 * fmax  # touching cohesive pairs are in the well
+
+
+def test_kinetic_energy_check_passes_a_healthy_bed_and_fails_a_heated_one(tmp_path):
+    """Both sides of the energy bound, on the same tiny drum.
+
+    Healthy: the settled, just-flowing bed. Heated: the same bed with every grain moving at
+    3.5 sqrt(gd) (what an energy-gaining instability looks like before the guards fire): its
+    kinetic energy, 6.1 mg d per grain, exceeds what the bed's 5.1 d of mean height could give,
+    while every grain stays below the speed bound 2 sqrt(R) = 5.7: only the energy check sees it.
+    """
+    scene = tiny()
+    healthy = run_checked(scene, tmp_path / "healthy")
+    budget = potential_energy_above_the_bottom(scene, healthy)
+    print(f"healthy: ke = {healthy['ke']:.4g}, bound = {budget:.4g}")
+    assert 0.0 < healthy["ke"] < 0.1 * budget  # measured 35 against 1351
+    assert_physical(scene, healthy)
+    heated = run_checked(scene, tmp_path / "heated",
+                         before_checks="velocity        grains set 3.5 0.0 0.0 units box\n")
+    budget = potential_energy_above_the_bottom(scene, heated)
+    print(f"heated: ke = {heated['ke']:.4g}, bound = {budget:.4g}")
+    assert heated["vmax"] < 2 * math.sqrt(scene.drum.radius)
+    assert heated["ke"] == pytest.approx(0.5 * 3.5**2 * physics.grain_count(scene), rel=1e-9)
+    assert heated["ke"] > budget
+    with pytest.raises(AssertionError):
+        assert_physical(scene, heated)
 
 
 # --- the guards stop blow-ups ----------------------------------------------------------------
@@ -181,9 +220,10 @@ def test_strong_cohesion(tmp_path, A, wall):
                                             (0.1, "gravity"), (0.5, "wall")])
 def test_fast_rotation(tmp_path, omega, rotation):
     scene = tiny(**{"drum.omega": omega, "drum.rotation": rotation})
-    # a turning wall carries the grains at up to Omega R
+    # a turning wall carries the grains at up to Omega R, and gives each up to m (Omega R)^2 / 2
+    wall_energy = 0.5 * (omega * 8.0) ** 2 * physics.grain_count(scene) * (rotation == "wall")
     assert_physical(scene, run_checked(scene, tmp_path / "run"),
-                    v_extra=2 * math.sqrt(8.0) + omega * 8.0)
+                    v_extra=2 * math.sqrt(8.0) + omega * 8.0, e_extra=wall_energy)
 
 
 def test_overfilled_drum(tmp_path):
