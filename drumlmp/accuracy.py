@@ -4,10 +4,12 @@ Reads small result files in ``runs/results/`` (written by ``benchmarks/``; nothi
 simulation):
 
 * ``contact_resolution.csv`` (benchmarks/bench_contact_resolution.py): e_n of one head-on
-  collision against steps per collision N = t_c/dt. :func:`expected_en_error` interpolates
-  its relative error e_n/e_exact - 1 piecewise linearly in log N between the measured N
-  (5 ... 200); above the largest N it falls off as 1/N (the measured trend); below the
-  smallest N it is unknown (NaN: untested, close to the stability limit).
+  collision against steps per collision N = t_c/dt, sampled over impact phases (where inside
+  a step the grains first touch) and over N and N + 1/2. :func:`expected_en_error` interpolates
+  the median relative error e_n/e_exact - 1, :func:`expected_en_error_range` its smallest and
+  largest value over those samples, piecewise linearly in log N between the measured N
+  (5 ... 200); above the largest N they fall off as 1/N (the measured trend); below the
+  smallest N they are unknown (NaN: untested, close to the stability limit).
 * ``accuracy_menu.json`` (benchmarks/study_menu.py): the measured CPU cost of the drum runs
   (atom-steps per CPU second) and, for each tested setting (kn, dt, R, averaging time), the
   deviation of the observables from the most expensive setting in units of its error.
@@ -34,37 +36,55 @@ MENU_JSON = "accuracy_menu.json"
 
 
 @lru_cache(maxsize=4)
-def contact_table(results: Path = RESULTS) -> tuple[tuple[float, float], ...]:
-    """((steps per collision, relative e_n error), ...) from contact_resolution.csv, sorted."""
+def contact_rows(results: Path = RESULTS) -> tuple[tuple[float, float, float, float], ...]:
+    """((N, median, smallest, largest relative e_n error), ...) from contact_resolution.csv,
+    sorted by N; a file without the phase columns gives smallest = largest = the error."""
     path = Path(results) / CONTACT_CSV
     try:
         with open(path, newline="") as fh:
-            rows = [(float(r["steps_per_collision"]), float(r["e_n_rel_error"]))
-                    for r in csv.DictReader(fh)]
+            rows = []
+            for r in csv.DictReader(fh):
+                err = float(r["e_n_rel_error"])
+                rows.append((float(r["steps_per_collision"]), err,
+                             float(r.get("e_n_rel_error_min") or err),
+                             float(r.get("e_n_rel_error_max") or err)))
     except (OSError, KeyError, ValueError):
         return ()
     return tuple(sorted(rows))
 
 
-def expected_en_error(steps_per_collision: float, results: Path = RESULTS) -> float:
-    """Relative error of e_n (e_n/e_exact - 1) expected at ``steps_per_collision``."""
-    table = contact_table(Path(results))
-    n = float(steps_per_collision)
-    if not table or not (n > 0 and math.isfinite(n)):
+def contact_table(results: Path = RESULTS) -> tuple[tuple[float, float], ...]:
+    """((steps per collision, median relative e_n error), ...), sorted."""
+    return tuple((r[0], r[1]) for r in contact_rows(Path(results)))
+
+
+def _interpolate(ns: list[float], values: list[float], n: float) -> float:
+    """Piecewise linear in log N inside the table, ~1/N above it, NaN below it."""
+    if not ns or not (n > 0 and math.isfinite(n)) or n < ns[0]:
         return math.nan
-    ns = [r[0] for r in table]
-    es = [r[1] for r in table]
     if n > ns[-1]:
-        return es[-1] * ns[-1] / n
-    if n < ns[0]:
-        return math.nan
+        return values[-1] * ns[-1] / n
     for i in range(len(ns) - 1):
         if ns[i] <= n <= ns[i + 1]:
             if ns[i + 1] == ns[i]:
-                return es[i]
+                return values[i]
             w = (math.log(n) - math.log(ns[i])) / (math.log(ns[i + 1]) - math.log(ns[i]))
-            return es[i] + w * (es[i + 1] - es[i])
-    return es[-1]
+            return values[i] + w * (values[i + 1] - values[i])
+    return values[-1]
+
+
+def expected_en_error(steps_per_collision: float, results: Path = RESULTS) -> float:
+    """Median relative error of e_n (e_n/e_exact - 1) expected at ``steps_per_collision``."""
+    rows = contact_rows(Path(results))
+    return _interpolate([r[0] for r in rows], [r[1] for r in rows], float(steps_per_collision))
+
+
+def expected_en_error_range(steps_per_collision: float,
+                            results: Path = RESULTS) -> tuple[float, float]:
+    """(smallest, largest) relative e_n error over impact phases at ``steps_per_collision``."""
+    rows = contact_rows(Path(results))
+    ns, n = [r[0] for r in rows], float(steps_per_collision)
+    return (_interpolate(ns, [r[2] for r in rows], n), _interpolate(ns, [r[3] for r in rows], n))
 
 
 @lru_cache(maxsize=4)
@@ -130,10 +150,13 @@ def scene_accuracy(scene: Scene, results: Path = RESULTS) -> dict:
     per_tau = cpu_per_tau(scene, Path(results))
     rotating = scene.stages.equilibrate + scene.stages.production
     near = nearest_menu_entry(scene, Path(results))
+    lo, hi = expected_en_error_range(n_c, Path(results))
     out = {
         "steps_per_collision": n_c,
         "e_n": physics.restitution(c.kn, c.gamma_n),
         "e_n_rel_error_expected": expected_en_error(n_c, Path(results)),
+        "e_n_rel_error_min": lo,
+        "e_n_rel_error_max": hi,
         "cpu_s_per_tau": per_tau,
         "cpu_s_total": per_tau * (rotating + scene.fill.settle_time),
         "atom_steps_per_cpu_second": atom_steps_per_cpu_second(Path(results)),
@@ -150,17 +173,19 @@ def scene_accuracy(scene: Scene, results: Path = RESULTS) -> dict:
             for k, v in out.items()}
 
 
-def _fmt_err(x: float | None) -> str:
-    if x is None or not math.isfinite(x):
+def _fmt_err(a: dict) -> str:
+    """The e_n error range over impact phases, with its median."""
+    lo, mid, hi = a["e_n_rel_error_min"], a["e_n_rel_error_expected"], a["e_n_rel_error_max"]
+    if mid is None or lo is None or hi is None:
         return "untested (below the smallest measured N, or no contact_resolution.csv)"
-    return f"{x:+.2%}"
+    return f"{lo:+.2%} to {hi:+.2%} over impact phases (median {mid:+.2%})"
 
 
 def info_rows(scene: Scene, results: Path = RESULTS) -> list[tuple[str, str]]:
     """Rows for ``drumlmp info``: (label, text)."""
     a = scene_accuracy(scene, Path(results))
     rows = [
-        ("e_n error", f"{_fmt_err(a['e_n_rel_error_expected'])} expected at "
+        ("e_n error", f"{_fmt_err(a)} expected at "
                       f"{a['steps_per_collision']:.1f} steps per collision "
                       "(runs/results/contact_resolution.csv)"),
         ("CPU cost", f"{a['cpu_s_per_tau']:.3g} CPU s per tau, {a['cpu_s_total']:.3g} CPU s "
@@ -199,5 +224,6 @@ def _steady_stop_text(scene: Scene, results: Path) -> str:
     return text
 
 
-__all__ = ["contact_table", "expected_en_error", "menu", "atom_steps_per_cpu_second",
+__all__ = ["contact_rows", "contact_table", "expected_en_error", "expected_en_error_range", "menu",
+           "atom_steps_per_cpu_second",
            "cpu_per_tau", "nearest_menu_entry", "scene_accuracy", "info_rows"]

@@ -3,13 +3,12 @@ drumlmp/accuracy.py against the committed runs/results files. No simulations."""
 
 from __future__ import annotations
 
-import csv
 import math
 
 import numpy as np
 import pytest
 
-from drumlmp import accuracy
+from drumlmp import accuracy, physics
 from drumlmp.analysis import steady
 from drumlmp.scene import load_scene
 
@@ -90,40 +89,92 @@ def test_inefficiency_of_ar1():
 # ------------------------------------------------------------------------ accuracy.py
 
 
-def csv_points():
-    with open(accuracy.RESULTS / accuracy.CONTACT_CSV, newline="") as fh:
-        return [(float(r["steps_per_collision"]), float(r["e_n_rel_error"]))
-                for r in csv.DictReader(fh)]
+def write_table(folder, rows) -> None:
+    """A contact_resolution.csv with columns (N, median, min, max)."""
+    lines = ["steps_per_collision,e_n_rel_error,e_n_rel_error_min,e_n_rel_error_max"]
+    lines += [",".join(repr(float(x)) for x in row) for row in rows]
+    (folder / accuracy.CONTACT_CSV).write_text("\n".join(lines) + "\n")
 
 
-def test_en_error_interpolation_hits_the_csv_points():
-    points = csv_points()
-    assert len(points) >= 4
-    for n, err in points:
-        assert accuracy.expected_en_error(n) == pytest.approx(err, rel=1e-12, abs=1e-15)
-    for (n0, e0), (n1, e1) in zip(points[:-1], points[1:]):
-        mid = accuracy.expected_en_error(math.sqrt(n0 * n1))  # log-midpoint
-        assert mid == pytest.approx((e0 + e1) / 2, rel=1e-9, abs=1e-15)
-    n_max, e_max = points[-1]
-    assert accuracy.expected_en_error(2 * n_max) == pytest.approx(e_max / 2)
-    assert math.isnan(accuracy.expected_en_error(points[0][0] / 2))
+def test_en_error_interpolation_against_known_functions(tmp_path):
+    """A table sampled from functions linear in log N is reproduced at any N inside it; above
+    it the error falls off as 1/N, below it is unknown."""
+    def median(n):
+        return 1e-3 - 4e-4 * math.log(n)
+
+    def lo(n):
+        return -2e-3 + 3e-4 * math.log(n)
+
+    def hi(n):
+        return 5e-2 - 9e-3 * math.log(n)
+
+    ns = (5.0, 10.0, 49.7, 200.0)
+    write_table(tmp_path, [(n, median(n), lo(n), hi(n)) for n in reversed(ns)])  # any order
+    for n in (5.0, 7.3, 10.0, 33.0, 49.7, 50.0, 123.0, 200.0):
+        assert accuracy.expected_en_error(n, tmp_path) == pytest.approx(median(n), abs=1e-15)
+        assert accuracy.expected_en_error_range(n, tmp_path) == pytest.approx(
+            (lo(n), hi(n)), abs=1e-15)
+    assert accuracy.expected_en_error(800.0, tmp_path) == pytest.approx(median(200.0) / 4)
+    assert accuracy.expected_en_error_range(400.0, tmp_path) == pytest.approx(
+        (lo(200.0) / 2, hi(200.0) / 2))
+    assert math.isnan(accuracy.expected_en_error(4.0, tmp_path))
+    assert all(math.isnan(x) for x in accuracy.expected_en_error_range(4.0, tmp_path))
+    # an older table without the phase columns: the range collapses onto the error
+    (tmp_path / "old").mkdir()
+    (tmp_path / "old" / accuracy.CONTACT_CSV).write_text(
+        "steps_per_collision,e_n_rel_error\n10,-0.01\n20,-0.002\n")
+    assert accuracy.expected_en_error_range(10, tmp_path / "old") == (-0.01, -0.01)
 
 
-def test_en_error_of_the_paper_scene():
+def verlet_head_on_en(steps_per_collision: float, phase: float, kn=2e5, gamma_n=50.0) -> float:
+    """e_n of two unit grains meeting head-on at relative speed 1, integrated here with the
+    velocity-Verlet steps of LAMMPS's nve/sphere and the gran/hooke/history normal force
+    (damping on the half-step velocity), independently of LAMMPS and the benchmark."""
+    dt = physics.collision_time(kn, gamma_n) / steps_per_collision
+    x1, x2 = -0.5 - (0.005 + 0.5 * phase * dt), 0.5 + (0.005 + 0.5 * phase * dt)
+    v1, v2, f2 = 0.5, -0.5, 0.0
+    touched = False
+    while True:
+        v1 -= 0.5 * dt * f2
+        v2 += 0.5 * dt * f2
+        x1 += dt * v1
+        x2 += dt * v2
+        r = x2 - x1
+        f2 = kn * (1.0 - r) - 0.5 * gamma_n * (v2 - v1) if r < 1.0 else 0.0
+        touched |= r < 1.0
+        v1 -= 0.5 * dt * f2
+        v2 += 0.5 * dt * f2
+        if touched and r > 1.0:
+            return (v2 - v1) / physics.restitution(kn, gamma_n)
+
+
+def test_en_error_range_of_the_paper_dt_matches_an_independent_integration():
+    """The committed e_n error range at the paper's dt (49.7 steps per collision) is what a
+    velocity-Verlet collision written here gives over 16 impact phases: -0.24 % ... +0.35 %."""
     scene = load_scene("mini")
     a = accuracy.scene_accuracy(scene)
     assert a["steps_per_collision"] == pytest.approx(49.71, abs=0.01)
     assert a["e_n"] == pytest.approx(0.8831, abs=1e-4)
-    assert abs(a["e_n_rel_error_expected"]) < 1e-3  # 0.05 % at 49.7 steps (CSV: N = 50)
+    errors = [verlet_head_on_en(a["steps_per_collision"], k / 16) - 1 for k in range(16)]
+    # round-off only: the same operations in another order
+    assert a["e_n_rel_error_min"] == pytest.approx(min(errors), abs=1e-9)
+    assert a["e_n_rel_error_max"] == pytest.approx(max(errors), abs=1e-9)
+    assert min(errors) == pytest.approx(-0.0024, abs=1e-4)
+    assert max(errors) == pytest.approx(0.0035, abs=1e-4)
+    # test_contact's head-on collision (gap closing in whole steps: phase 0) measures +0.355 %
+    assert verlet_head_on_en(a["steps_per_collision"], 0.0) - 1 == pytest.approx(0.00355,
+                                                                                  abs=5e-5)
     assert a["cpu_s_per_tau"] > 0 and a["cpu_s_total"] > a["cpu_s_per_tau"]
     rows = dict(accuracy.info_rows(scene))
-    assert "e_n error" in rows and "CPU cost" in rows
+    assert "-0.24% to +0.35% over impact phases" in rows["e_n error"]
+    assert "CPU cost" in rows
 
 
 def test_missing_results_degrade_gracefully(tmp_path):
     scene = load_scene("mini")
     assert math.isnan(accuracy.expected_en_error(50, tmp_path))
     assert accuracy.scene_accuracy(scene, tmp_path)["e_n_rel_error_expected"] is None
+    assert accuracy.scene_accuracy(scene, tmp_path)["e_n_rel_error_max"] is None
     assert accuracy.menu(tmp_path) is None
     a = accuracy.scene_accuracy(scene, tmp_path)
     assert a["nearest_tested"] is None and a["cpu_s_per_tau"] > 0
