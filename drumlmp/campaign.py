@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 import os
 import re
 import socket
@@ -33,13 +34,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from drumlmp import rundir
 from drumlmp.errors import DrumlmpError, SceneError
-from drumlmp.jsonfiles import write_json_atomic
+from drumlmp.rundir import CampaignIndex, RunMeta, SlurmJob, check_text
 from drumlmp.scene import PRESETS, SCHEMA, Scene, is_name, load_scene
 
-INDEX = "campaign.json"
+INDEX = rundir.CAMPAIGN_INDEX
 TOP_KEYS = ("name", "base", "set", "sweep", "slurm")
 LABEL_CHARS = re.compile(r"[^A-Za-z0-9_.+-]")
+# State points of one campaign: each is a run directory and a Slurm array task (Slurm's
+# MaxArraySize defaults to 1001; 10 000 is the most drumlmp plans, checks and lists at once)
+MAX_POINTS = 10_000
 
 
 class CampaignError(DrumlmpError):
@@ -98,8 +103,9 @@ def _axis_values(where: str, key: str, spec: Any) -> list[Any]:
                    for v in (start, stop)) or not isinstance(num, int) or isinstance(num, bool):
             raise CampaignError(f"{where} {key}: start and stop must be numbers, num a whole "
                                 "number")
-        if num < 0:
-            raise CampaignError(f"{where} {key}: num = {num} must not be negative")
+        if not 0 <= num <= MAX_POINTS:
+            raise CampaignError(f"{where} {key}: num = {num} is out of range (allowed: 0 to "
+                                f"{MAX_POINTS})")
         if num == 1:
             values = [float(start)]
         else:
@@ -117,10 +123,9 @@ def _axis_values(where: str, key: str, spec: Any) -> list[Any]:
 
 
 def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
-    path = Path(path)
+    path = Path(check_text(path, "campaign"))
     if path.is_dir() and (path / INDEX).exists():  # a campaign's run folder: use its file
-        index = json.loads((path / INDEX).read_text())
-        path = Path(index["campaign_file"])
+        path = Path(CampaignIndex.load(path).campaign_file)
     if not path.is_file():
         raise CampaignError(f"campaign {path}: no such file")
     try:
@@ -160,11 +165,19 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
         if key in fixed:
             raise CampaignError(f"{where}: {key} is both in [set] and in [sweep]")
         axes.append((key, _axis_values(f"{where} [sweep]", key, spec)))
+    n_points = math.prod(len(values) for _, values in axes)
+    if n_points > MAX_POINTS:
+        raise CampaignError(f"{where}: {n_points:.3g} state points ("
+                            f"{' x '.join(str(len(v)) for _, v in axes)}) is more than a "
+                            f"campaign may have (at most {MAX_POINTS}); split it")
     if slurm:
         from drumlmp.slurm import check_resources
 
         check_resources(slurm, where)
     root = Path(root) if root is not None else path.parent.absolute() / "runs"
+    # the campaign's paths reach its job script and its runs' decks' directories
+    check_text(path.absolute(), "campaign file")
+    check_text(root.absolute(), "--root")
     return Campaign(name, path.absolute(), base, dict(fixed), axes, dict(slurm), root)
 
 
@@ -216,10 +229,9 @@ def state_points(campaign: Campaign) -> list[StatePoint]:
 
 
 def read_index(campaign: Campaign) -> dict:
-    path = campaign.dir / INDEX
-    if path.exists():
-        return json.loads(path.read_text())
-    return {}
+    """campaign.json as a dict ({} before the first sweep); a damaged one is named."""
+    index = CampaignIndex.load_if_exists(campaign.dir)
+    return index.to_dict() if index is not None else {}
 
 
 def write_index(campaign: Campaign, points: list[StatePoint], extra: dict | None = None
@@ -237,9 +249,7 @@ def write_index(campaign: Campaign, points: list[StatePoint], extra: dict | None
     }
     index.update(extra or {})
     campaign.dir.mkdir(parents=True, exist_ok=True)
-    path = campaign.dir / INDEX
-    write_json_atomic(path, index)
-    return path
+    return CampaignIndex.from_dict(index).save(campaign.dir)
 
 
 def sweep(campaign: Campaign) -> tuple[list[StatePoint], list[StatePoint]]:
@@ -253,7 +263,8 @@ def sweep(campaign: Campaign) -> tuple[list[StatePoint], list[StatePoint]]:
         ensure_plugin()
     created = []
     for p in points:
-        if not (p.run_dir / "scene.toml").exists():
+        if not (p.run_dir / rundir.SCENE).exists():
+            # a leftover without scene.toml is replaced only when drumlmp made it
             render(p.scene, p.run_dir, overwrite=True)
             created.append(p)
     write_index(campaign, points)
@@ -275,36 +286,31 @@ def _pid_alive(pid: int) -> bool:
 def run_status(run_dir: Path, queue: dict[str, str] | None = None) -> dict[str, Any]:
     """Status of one run from its files: pending, queued, running, done, failed, stale."""
     run_dir = Path(run_dir)
-    info: dict[str, Any] = {"status": "pending", "analysed": (run_dir / "analysis" /
-                                                             "summary.json").exists()}
-    meta_path = run_dir / "run.json"
-    job_path = run_dir / "slurm.json"
-    job = json.loads(job_path.read_text()) if job_path.exists() else None
+    info: dict[str, Any] = {"status": "pending",
+                            "analysed": (run_dir / rundir.SUMMARY).exists()}
+    job = SlurmJob.load_if_exists(run_dir)
     job_state = None
     if job and queue is not None:
-        job_state = queue.get(job.get("job_id", ""))
-        info["job_id"] = job.get("job_id")
+        job_state = queue.get(job.job_id)
+        info["job_id"] = job.job_id
         if job_state:
             info["slurm_state"] = job_state
     if not run_dir.exists():
         info["status"] = "missing"
         return info
-    if meta_path.exists():
-        try:
-            meta = json.loads(meta_path.read_text())
-        except json.JSONDecodeError:
-            meta = {"status": "running"}
-        status = meta.get("status", "running")
-        info.update(status=status, wall_time=meta.get("wall_time"))
-        if status == "failed":
-            info["error"] = meta.get("error")
-        if status == "running":
-            host, pid = meta.get("host"), meta.get("pid")
-            slurm_id = meta.get("slurm_job_id")
-            if slurm_id and queue is not None:
-                if str(slurm_id) not in queue:
+    meta = RunMeta.load_if_exists(run_dir)
+    if meta is not None:
+        info.update(status=meta.status, wall_time=meta.wall_time)
+        if meta.status == "failed":
+            info["error"] = meta.error
+        if meta.status == "running":
+            holder = rundir.lock_holder(run_dir)
+            if meta.slurm_job_id and queue is not None:
+                if str(meta.slurm_job_id) not in queue:
                     info["status"] = "stale"
-            elif host == socket.gethostname() and isinstance(pid, int) and not _pid_alive(pid):
+            elif holder is None and meta.host == socket.gethostname() and (
+                    (run_dir / rundir.LOCK).exists()  # held once, by a process now gone
+                    or meta.pid is None or not _pid_alive(meta.pid)):
                 info["status"] = "stale"
             if info["status"] == "stale":
                 info["error"] = "its process is gone (killed?): drumlmp run RUNDIR --resume"
@@ -384,13 +390,17 @@ def collect(campaign: Campaign, out: Path | None = None):
     """One CSV row per run: label, swept values, status, and the analysis summary scalars."""
     import pandas as pd
 
+    out = Path(out) if out is not None else campaign.dir / "collect.csv"
+    check_text(out, "collect -o")
+    if out.is_dir() or (out.exists() and not out.is_file()):
+        raise CampaignError(f"collect -o {out}: is a directory (or not a regular file); give "
+                            "the CSV file to write")
     rows = []
     for p in state_points(campaign):
         row: dict[str, Any] = {"label": p.label, **p.values,
                                "status": run_status(p.run_dir)["status"], "dir": str(p.run_dir)}
-        summary = p.run_dir / "analysis" / "summary.json"
-        if summary.exists():
-            data = json.loads(summary.read_text())
+        data = rundir.read_summary(p.run_dir)
+        if data is not None:
             for key, value in data.items():
                 if isinstance(value, (int, float, str, bool)) or value is None:
                     row.setdefault(key, value)
@@ -400,7 +410,6 @@ def collect(campaign: Campaign, out: Path | None = None):
                         row.setdefault(f"{key}_{i}", v)
         rows.append(row)
     table = pd.DataFrame(rows)
-    out = Path(out) if out is not None else campaign.dir / "collect.csv"
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp")
     table.to_csv(tmp, index=False)
@@ -467,16 +476,21 @@ def cmd_submit(args) -> int:
 
 
 def add_cli(subparsers) -> None:
+    from drumlmp.cli import count, path_text
+
     def common(p):
-        p.add_argument("campaign", help="campaign TOML file (or its runs/<name> folder)")
-        p.add_argument("--root", help="folder holding runs/<name> (default: <campaign dir>/runs)")
+        p.add_argument("campaign", type=path_text,
+                       help="campaign TOML file (or its runs/<name> folder)")
+        p.add_argument("--root", type=path_text,
+                       help="folder holding runs/<name> (default: <campaign dir>/runs)")
 
     p = subparsers.add_parser("sweep", help="create the run directories of a campaign "
                                             "(--run: and run them locally)")
     common(p)
     p.add_argument("--run", action="store_true", help="run pending runs locally")
-    p.add_argument("--jobs", type=int, default=1, help="runs at a time (with --run)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks per run (with --run)")
+    p.add_argument("--jobs", type=lambda t: count(t, MAX_POINTS), default=1,
+                   help="runs at a time (with --run)")
+    p.add_argument("--np", type=count, default=1, help="MPI ranks per run (with --run)")
     p.add_argument("--retry", action="store_true", help="also rerun failed runs and resume "
                                                         "stale ones")
     p.set_defaults(func=cmd_sweep)
@@ -488,13 +502,14 @@ def add_cli(subparsers) -> None:
 
     p = subparsers.add_parser("collect", help="every run's analysis summary in one CSV")
     common(p)
-    p.add_argument("-o", "--output", help="CSV file (default runs/<name>/collect.csv)")
+    p.add_argument("-o", "--output", type=path_text,
+                   help="CSV file (default runs/<name>/collect.csv)")
     p.set_defaults(func=cmd_collect)
 
     p = subparsers.add_parser("submit", help="submit a campaign to Slurm as one job array")
     common(p)
     p.add_argument("--dry-run", action="store_true", help="write the job script, do not submit")
-    p.add_argument("--np", type=int, default=None, help="MPI ranks (default [slurm] ntasks)")
+    p.add_argument("--np", type=count, default=None, help="MPI ranks (default [slurm] ntasks)")
     p.set_defaults(func=cmd_submit)
 
 

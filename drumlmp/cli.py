@@ -8,21 +8,67 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
 from drumlmp.errors import DrumlmpError
+from drumlmp.rundir import check_text, is_run_dir, one_line
 
 EXIT_USER_ERROR = 2
+MAX_RANKS = 100_000  # as [slurm] ntasks
 
 
 class ArgumentParser(argparse.ArgumentParser):
     """argparse, but usage errors exit with code 2 and one line (argparse's own code is 2)."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(EXIT_USER_ERROR, f"drumlmp: {message} (see drumlmp {self.prog.split()[-1]} "
-                                   "--help)\n")
+        command = " ".join(self.prog.split()[1:])  # "drumlmp run" -> "run", "drumlmp" -> ""
+        see = f"drumlmp {command} --help" if command else "drumlmp --help"
+        self.exit(EXIT_USER_ERROR, f"drumlmp: {one_line(message)} (see {see})\n")
+
+
+# --- argument types: every argument is checked while parsing, before anything is written ---
+
+def count(text: str, hi: int = MAX_RANKS) -> int:
+    """A whole number in [1, hi] (MPI ranks, parallel jobs)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if not 1 <= value <= hi:
+        raise argparse.ArgumentTypeError(f"{value} is out of range (allowed: at least 1, at "
+                                         f"most {hi})")
+    return value
+
+
+def positive_number(text: str) -> float:
+    """A finite number > 0 (a rate)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def plain_text(what: str) -> Callable[[str], str]:
+    """An argument type: the text, refused if it holds a control character (a path or a
+    --set value may reach a deck or a job script)."""
+    def parse(text: str) -> str:
+        try:
+            return check_text(text, what)
+        except DrumlmpError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parse.__name__ = what
+    return parse
+
+
+path_text = plain_text("path")
+set_text = plain_text("--set")
 
 
 def _overrides(pairs: list[str] | None) -> dict:
@@ -63,23 +109,37 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from drumlmp.render import DECK
     from drumlmp.runner import run
 
     target = Path(args.scene)
     engine = args.engine
-    if target.is_dir() and (target / DECK).exists():
+    if is_run_dir(target):
         from drumlmp.engines import engine_of_run_dir
 
         engine = engine_of_run_dir(target)  # a run directory is run by its own engine
+        if args.set:
+            raise DrumlmpError(f"{target} is a run directory: --set applies to scenes only")
+        if args.output is not None:
+            raise DrumlmpError(f"{target} is a run directory already: drop -o (it runs where "
+                               "it is)")
+        if args.force:
+            raise DrumlmpError(f"{target} is a run directory: --force applies to scenes only "
+                               "(it would replace the directory being run)")
+    elif args.resume:
+        raise DrumlmpError(f"--resume needs a run directory (holding in.drum); {target} is "
+                           "not one")
     if engine == "liggghts":
         from drumlmp.engines import liggghts
 
         run = liggghts.run  # noqa: F811 (same signature as drumlmp.runner.run)
-    if target.is_dir() and (target / DECK).exists():
-        if args.set:
-            raise DrumlmpError(f"{target} is a run directory: --set applies to scenes only")
-        result = run(target, np=args.np, progress=not args.quiet, resume=args.resume)
+    if is_run_dir(target):
+        from drumlmp.rundir import hold
+
+        if engine == "liggghts":  # drumlmp.runner.run holds the lammps engine's directories
+            with hold(target):
+                result = run(target, np=args.np, progress=not args.quiet, resume=args.resume)
+        else:
+            result = run(target, np=args.np, progress=not args.quiet, resume=args.resume)
     else:
         result = run(_load(args), args.output, np=args.np, progress=not args.quiet,
                      overwrite=args.force)
@@ -144,9 +204,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _scene_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scene", help="preset name (mini, paper-periodic, paper-endwalls), a scene "
-                                 "TOML file, or a run directory")
-    p.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
+    p.add_argument("scene", type=path_text,
+                   help="preset name (mini, paper-periodic, paper-endwalls), a scene TOML "
+                        "file, or a run directory")
+    p.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE", type=set_text,
                    help="override a scene field (repeatable), e.g. --set cohesion.A=0.1")
 
 
@@ -166,16 +227,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="write a run directory (deck, data, scene) without running")
     _scene_arguments(p)
-    p.add_argument("-o", "--output", help="run directory (default runs/<name>-<hash>)")
-    p.add_argument("--force", action="store_true", help="replace an existing run directory")
+    p.add_argument("-o", "--output", type=path_text,
+                   help="run directory (default runs/<name>-<hash>)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing run directory (only one drumlmp made, not running)")
     _engine_argument(p)
     p.set_defaults(func=cmd_render)
 
     p = sub.add_parser("run", help="render and run a scene (or run an existing run directory)")
     _scene_arguments(p)
-    p.add_argument("-o", "--output", help="run directory (default runs/<name>-<hash>)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks (mpich wheel's mpirun)")
-    p.add_argument("--force", action="store_true", help="replace an existing run directory")
+    p.add_argument("-o", "--output", type=path_text,
+                   help="run directory (default runs/<name>-<hash>)")
+    p.add_argument("--np", type=count, default=1, help="MPI ranks (mpich wheel's mpirun)")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing run directory (only one drumlmp made, not running)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("--resume", action="store_true",
                    help="continue a killed run directory from its last checkpoint")
@@ -191,8 +256,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_build_plugin)
 
     p = sub.add_parser("demo", help="run the mini drum, analyse it and draw its picture")
-    p.add_argument("-o", "--output", default="runs/demo-mini", help="run directory")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks")
+    p.add_argument("-o", "--output", default="runs/demo-mini", type=path_text,
+                   help="run directory (an earlier demo there is replaced; nothing else is)")
+    p.add_argument("--np", type=count, default=1, help="MPI ranks")
     p.set_defaults(func=cmd_demo)
 
     for register in _extensions():
@@ -222,7 +288,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except DrumlmpError as exc:
-        print(f"drumlmp: {exc}", file=sys.stderr)
+        print(f"drumlmp: {one_line(str(exc))}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except OSError as exc:  # a file the user named cannot be read or written
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"drumlmp: {one_line(where + (exc.strerror or str(exc)))}", file=sys.stderr)
         return EXIT_USER_ERROR
     except KeyboardInterrupt:
         print("drumlmp: interrupted", file=sys.stderr)

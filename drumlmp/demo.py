@@ -2,18 +2,21 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-from drumlmp import physics
+from drumlmp import physics, rundir
+from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.runner import run
 from drumlmp.scene import load_scene
 
 
 def demo(out_dir: Path, np: int = 1) -> int:
-    """Run the mini drum into ``out_dir`` (replacing an earlier demo), analyse it, report."""
+    """Run the mini drum into ``out_dir`` (replacing an earlier demo, and nothing else: a
+    directory drumlmp did not make, or one whose run is in progress, is refused), analyse it,
+    report."""
     from drumlmp.analysis import analyze_run
 
+    rundir.check_replaceable(out_dir, "demo directory")  # before the first word is printed
     scene = load_scene("mini")
     nums = physics.scene_numbers(scene)
     print(f"drumlmp demo: mini drum, R = {scene.drum.radius:g} d, W = {scene.drum.width:g} d, "
@@ -22,7 +25,7 @@ def demo(out_dir: Path, np: int = 1) -> int:
     result = run(scene, out_dir, np=np, overwrite=True)
     print(f"simulated {result.steps} steps in {result.wall_time:.1f} s")
     summary = analyze_run(result.run_dir)
-    analysis = result.run_dir / "analysis"
+    analysis = result.run_dir / rundir.ANALYSIS
     keys = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "shape",
             "delta_over_R", "flowing_layer_thickness", "mass_flux_imbalance")
     print("measured (lab frame, production stage):")
@@ -36,6 +39,6 @@ def demo(out_dir: Path, np: int = 1) -> int:
     print(f"tables and figures: {analysis}")
     for png in sorted(analysis.glob("*.png")):
         print(f"  {png}")
-    (analysis / "demo.json").write_text(json.dumps({"wall_time": result.wall_time,
-                                                    "steps": result.steps}, indent=2) + "\n")
+    write_json_atomic(analysis / "demo.json", {"wall_time": result.wall_time,
+                                               "steps": result.steps})
     return 0

@@ -22,6 +22,7 @@ from typing import Any
 from drumlmp import physics
 from drumlmp.errors import DrumlmpError
 from drumlmp.jsonfiles import write_json_atomic
+from drumlmp.rundir import StateFileError, read_json
 from drumlmp.scene import Scene, load_scene
 
 # Bytes on disk, measured on mini-drum outputs of this version: a text dump line of 9 columns
@@ -56,10 +57,33 @@ def _loop_rate(log: Path) -> float:
     return int(steps) * int(atoms) / float(seconds)
 
 
+def read_cache(path: Path) -> dict[str, dict[str, Any]]:
+    """The calibration cache: {key: {"atom_steps_per_core_second": rate > 0, ...}}."""
+    if not path.exists():
+        return {}
+    stored = read_json(path)
+    hint = "remove it, or drumlmp estimate --recalibrate"
+    if not isinstance(stored, dict):
+        raise StateFileError(f"{path}: expected a JSON object, found {type(stored).__name__} "
+                             f"({hint})")
+    for key, entry in stored.items():
+        rate = entry.get("atom_steps_per_core_second") if isinstance(entry, dict) else None
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (
+                math.isfinite(rate) and rate > 0):
+            raise StateFileError(f"{path}: entry {key!r} has no positive "
+                                 f"atom_steps_per_core_second ({hint})")
+    return stored
+
+
 def calibrate(cohesive: bool, *, force: bool = False, progress: bool = False) -> dict[str, Any]:
     """Atom-steps per core-second of a settled, rotating mini drum (cached per host and wheel)."""
     path = cache_file()
-    stored = json.loads(path.read_text()) if path.exists() else {}
+    try:
+        stored = read_cache(path)
+    except StateFileError:
+        if not force:
+            raise
+        stored = {}  # --recalibrate writes a damaged cache anew
     key = _key(cohesive)
     if key in stored and not force:
         return stored[key]
@@ -126,9 +150,15 @@ def estimate(target: str, overrides: dict | None = None, *, np: int = 1,
              rate: float | None = None, recalibrate: bool = False) -> dict[str, Any]:
     """Cost of a scene (preset, TOML, run directory) or of every state point of a campaign."""
     path = Path(target)
+    if np < 1 or (rate is not None and not (math.isfinite(rate) and rate > 0)):
+        raise DrumlmpError(f"estimate: --np {np} must be at least 1 and --rate {rate} a finite "
+                           "number > 0")
     if is_campaign_file(path):
         from drumlmp.campaign import load_campaign, state_points
 
+        if overrides:
+            raise DrumlmpError(f"estimate {target}: --set applies to scenes; a campaign's "
+                               "values are set in its file ([set], [sweep])")
         scenes = [(p.label, p.scene) for p in state_points(load_campaign(path))]
     else:
         scenes = [(None, load_scene(target, overrides))]
@@ -174,13 +204,17 @@ def cmd_estimate(args) -> int:
 
 
 def add_cli(subparsers) -> None:
+    from drumlmp.cli import count, path_text, positive_number, set_text
+
     p = subparsers.add_parser("estimate", help="core-hours and disk of a scene or campaign, "
                                                "from a calibration run on this machine")
-    p.add_argument("target", help="preset, scene TOML, run directory or campaign TOML")
-    p.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
+    p.add_argument("target", type=path_text,
+                   help="preset, scene TOML, run directory or campaign TOML")
+    p.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE", type=set_text,
                    help="override a scene field (scenes only)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks per run (for wall-hours)")
-    p.add_argument("--rate", type=float, help="atom-steps per core-second (skip calibration)")
+    p.add_argument("--np", type=count, default=1, help="MPI ranks per run (for wall-hours)")
+    p.add_argument("--rate", type=positive_number,
+                   help="atom-steps per core-second (skip calibration)")
     p.add_argument("--recalibrate", action="store_true", help="measure the rate again")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_estimate)

@@ -326,9 +326,12 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
         finally:
             lmp.close()
     meta.update(status="done", total_steps=steps_run, **_times(started))
-    if resumed is not None:
+    if resumed is not None:  # the settle stage, the rotation up to the checkpoint, this segment
+        from drumlmp.physics import steps
+
+        before = steps(scene, scene.fill.settle_time) + resumed.step if resumed.checkpoint else 0
         meta.update(segment_steps=steps_run, segment_wall_time=meta["wall_time"],
-                    total_steps=resumed.step + steps_run,
+                    total_steps=before + steps_run,
                     wall_time=round(resumed.wall_time_before + meta["wall_time"], 3))
     if rank == 0 and resuming:
         from drumlmp.resume import finish

@@ -1,13 +1,16 @@
 """`drumlmp submit`: a campaign as one Slurm job array (templates/slurm/job.sh.j2).
 
 Nothing from the campaign file reaches the script unchecked: partition, account and module
-names must match a strict pattern, setup lines must be NAME=value (value shell-quoted), paths
-are quoted with shlex.
+names must match a strict pattern as a whole (``fullmatch``), setup lines must be NAME=value
+(value shell-quoted), and every path and name is refused if it holds a control character
+(:func:`drumlmp.rundir.check_text`; a newline would end a ``#SBATCH`` line and start a command)
+and quoted with shlex. Each task holds its run directory's lock (``flock`` on the same
+``.drumlmp.lock`` that ``drumlmp run`` takes), so two tasks, or a task and a local run, never
+run one directory at once.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import shlex
@@ -15,13 +18,20 @@ import shutil
 import subprocess
 import sys
 
+from drumlmp import rundir
 from drumlmp.errors import DrumlmpError
+from drumlmp.rundir import SlurmJob, check_text
 
 SLURM_KEYS = ("nodes", "ntasks", "time", "partition", "account", "modules", "setup", "launcher")
-WORD = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}$")
-MODULE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+/-]{0,127}$")
-TIME = re.compile(r"^(\d+-)?\d{1,3}(:\d{2}){0,2}$")
-ENV = re.compile(r"^([A-Za-z_][A-Za-z0-9_]{0,63})=(.*)$", re.S)
+WORD = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
+MODULE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+/-]{0,127}")
+TIME = re.compile(r"(\d+-)?\d{1,3}(:\d{2}){0,2}")
+ENV = re.compile(r"([A-Za-z_][A-Za-z0-9_]{0,63})=([^\x00-\x1f\x7f]*)")
+MAX_TASKS = 100_000
+
+
+def _whole(pattern: re.Pattern, value: object) -> bool:
+    return isinstance(value, str) and pattern.fullmatch(value) is not None
 
 
 def check_resources(slurm: dict, where: str) -> None:
@@ -31,22 +41,35 @@ def check_resources(slurm: dict, where: str) -> None:
                            f"(known: {', '.join(SLURM_KEYS)})")
     for key in ("nodes", "ntasks"):
         if key in slurm and (not isinstance(slurm[key], int) or isinstance(slurm[key], bool)
-                             or not 1 <= slurm[key] <= 100000):
-            raise DrumlmpError(f"{where} [slurm] {key} = {slurm[key]!r}: a whole number >= 1")
-    if "time" in slurm and not (isinstance(slurm["time"], str) and TIME.match(slurm["time"])):
+                             or not 1 <= slurm[key] <= MAX_TASKS):
+            raise DrumlmpError(f"{where} [slurm] {key} = {slurm[key]!r}: a whole number from 1 "
+                               f"to {MAX_TASKS}")
+    if "time" in slurm and not _whole(TIME, slurm["time"]):
         raise DrumlmpError(f"{where} [slurm] time = {slurm['time']!r}: expected [D-]HH:MM:SS")
     for key in ("partition", "account"):
-        if key in slurm and not (isinstance(slurm[key], str) and WORD.match(slurm[key])):
+        if key in slurm and not _whole(WORD, slurm[key]):
             raise DrumlmpError(f"{where} [slurm] {key} = {slurm[key]!r}: not a valid name "
                                "(letters, digits, '_', '.', '+', '-')")
-    for module in slurm.get("modules", []):
-        if not (isinstance(module, str) and MODULE.match(module)):
-            raise DrumlmpError(f"{where} [slurm] modules: {module!r} is not a module name")
-    for line in slurm.get("setup", []):
-        if not (isinstance(line, str) and ENV.match(line) and "\n" not in line):
-            raise DrumlmpError(f"{where} [slurm] setup: {line!r} is not NAME=value")
+    for key, pattern, what, example in (
+            ("modules", MODULE, "a module name", '"gcc/12"'),
+            ("setup", ENV, "NAME=value (no control characters)", '"OMP_NUM_THREADS=1"')):
+        lines = slurm.get(key, [])
+        if not isinstance(lines, list):
+            raise DrumlmpError(f"{where} [slurm] {key} = {lines!r}: expected a list of "
+                               f"strings, e.g. {key} = [{example}]")
+        for line in lines:
+            if not _whole(pattern, line):
+                raise DrumlmpError(f"{where} [slurm] {key}: {line!r} is not {what}")
     if slurm.get("launcher", "srun") not in ("srun", "mpirun"):
         raise DrumlmpError(f"{where} [slurm] launcher = {slurm['launcher']!r}: srun or mpirun")
+
+
+def _sbatch_path(folder) -> str:
+    """The log folder as an ``#SBATCH`` line takes it: sbatch reads those lines itself (no
+    shell), so a path that would need quoting is given relative to the job's working
+    directory, the campaign folder where ``drumlmp submit`` runs sbatch."""
+    text = check_text(str(folder), "campaign folder")
+    return text if shlex.quote(text) == text else "slurm"
 
 
 def render_job(campaign, points, np: int | None = None) -> str:
@@ -57,17 +80,27 @@ def render_job(campaign, points, np: int | None = None) -> str:
     s = campaign.slurm
     setup = []
     for line in s.get("setup", []):
-        name, value = ENV.match(line).groups()
+        name, value = ENV.fullmatch(line).groups()
         setup.append(f"{name}={shlex.quote(value)}")
     launcher = s.get("launcher", "srun")
+
+    def path(value, what: str) -> str:  # every path: no control characters, shell-quoted
+        return shlex.quote(check_text(str(value), what))
+
+    if not _whole(WORD, campaign.name):
+        raise DrumlmpError(f"campaign name {campaign.name!r}: not a valid name")
+    ntasks = np or s.get("ntasks", 1)
+    if isinstance(ntasks, bool) or not isinstance(ntasks, int) or not 1 <= ntasks <= MAX_TASKS:
+        raise DrumlmpError(f"--np {ntasks!r}: a whole number from 1 to {MAX_TASKS}")
     return _environment().get_template("slurm/job.sh.j2").render(
         version=__version__, name=campaign.name, job_name=f"drumlmp-{campaign.name}",
-        n_runs=len(points), log_dir=shlex.quote(str(campaign.dir / "slurm")),
-        nodes=s.get("nodes"), ntasks=np or s.get("ntasks", 1), time=s.get("time"),
+        n_runs=len(points), log_dir=_sbatch_path(campaign.dir / "slurm"),
+        nodes=s.get("nodes"), ntasks=ntasks, time=s.get("time"),
         partition=s.get("partition"), account=s.get("account"),
-        modules=s.get("modules", []), setup=setup, python=shlex.quote(sys.executable),
-        runs=[shlex.quote(str(p.run_dir.absolute())) for p in points], launcher=launcher,
-        mpirun=shlex.quote(str(mpirun_path())) if launcher == "mpirun" else "")
+        modules=s.get("modules", []), setup=setup, python=path(sys.executable, "python"),
+        runs=[path(p.run_dir.absolute(), "run directory") for p in points], launcher=launcher,
+        mpirun=path(mpirun_path(), "mpirun") if launcher == "mpirun" else "",
+        lock=rundir.LOCK)
 
 
 def submit(campaign, points, *, dry_run: bool = False, np: int | None = None) -> str:
@@ -92,8 +125,7 @@ def submit(campaign, points, *, dry_run: bool = False, np: int | None = None) ->
         raise DrumlmpError(f"sbatch rejected the job: {lines[-1] if lines else proc.returncode}")
     job_id = proc.stdout.strip().split(";")[0]
     for i, p in enumerate(todo):
-        (p.run_dir / "slurm.json").write_text(json.dumps(
-            {"job_id": f"{job_id}_{i}", "array_job": job_id, "script": str(script)}) + "\n")
+        SlurmJob(job_id=f"{job_id}_{i}", array_job=job_id, script=str(script)).save(p.run_dir)
     jobs = read_index(campaign).get("slurm_jobs", []) + [job_id]
     write_index(campaign, points, {"slurm_jobs": jobs})
     return f"{campaign.dir}: submitted job array {job_id} ({len(todo)} runs)"

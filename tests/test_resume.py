@@ -107,6 +107,10 @@ def test_kill_and_resume(tmp_path, window):
     info = json.loads((run_dir / "drum.json").read_text())
     start, end = info["production_start_step"], info["production_end_step"]
     assert end == 80000
+    # run.json covers the whole run: settle + rotation steps, and the killed segment's time
+    assert meta["total_steps"] == 5000 + end
+    assert meta["segment_steps"] == end - meta["resumed"]["step"]
+    assert meta["wall_time"] > meta["segment_wall_time"] > 0
     assert dump_steps(run_dir / "dump.grains.lammpstrj") == list(range(start, end + 1, 2500))
     assert average_steps(run_dir / "averages.chunks.txt") == list(range(start + 5000, end + 1,
                                                                         5000))

@@ -1,0 +1,299 @@
+"""Hostile but realistic input: nothing a user types runs a command, deletes their files or
+corrupts a run; every bad input is one line, exit code 2, and nothing written.
+
+One test (or one table) per class of drumlmp/rundir.py's mechanisms: the control-character
+check, is-ours before replacing, the run-directory lock, the shape-checking state-file readers
+and the argument types. tests/test_hostile_property.py draws scene fields at random.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from drumlmp import rundir
+from drumlmp.cli import main
+from drumlmp.render import render
+from drumlmp.scene import load_scene
+
+from .conftest import small_drum
+from .test_campaign import write_campaign
+from .test_rundir import HOLDER
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def tree(root: Path) -> dict[str, tuple[int, int]]:
+    """Every path under ``root`` with its size and mtime: a change of anything shows."""
+    out = {}
+    for dirpath, dirnames, filenames in os.walk(root):
+        for name in dirnames + filenames:
+            p = Path(dirpath) / name
+            st = p.lstat()
+            out[str(p.relative_to(root))] = (st.st_size, st.st_mtime_ns)
+    return out
+
+
+def refused(capsys, *args, words: str = "") -> str:
+    """Run the CLI in-process; assert exit 2 with one line (containing ``words``)."""
+    try:
+        rc = main([str(a) for a in args])
+    except SystemExit as exc:  # argparse's usage errors
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("drumlmp: "), err
+    assert "Traceback" not in err and words in lines[0], err
+    return lines[0]
+
+
+def refused_cleanly(capsys, root: Path, *args, words: str = "") -> str:
+    before = tree(root)
+    line = refused(capsys, *args, words=words)
+    assert tree(root) == before, "something was written"
+    return line
+
+
+@pytest.fixture
+def tiny_run(tmp_path):
+    return render(load_scene(small_drum()), tmp_path / "run")
+
+
+# --- commands in a job script or deck --------------------------------------------------------
+
+def test_a_newline_in_a_root_or_name_never_reaches_a_job_script(tmp_path, capsys):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="inj")
+    refused_cleanly(capsys, tmp_path, "submit", path, "--dry-run", "--root",
+                    "r\ntouch X\n#", words="control characters")
+    assert not (tmp_path / "X").exists()
+    odd = tmp_path / "dir\ntouch X"
+    odd.mkdir()
+    inside = write_campaign(odd, '"drum.omega" = [0.01]', name="inj")
+    refused_cleanly(capsys, tmp_path, "submit", inside, "--dry-run",
+                    words="control characters")
+    named = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="n")
+    named.write_text(named.read_text().replace('name = "n"', 'name = "x\\n"'))
+    refused_cleanly(capsys, tmp_path, "submit", named, "--dry-run", words="name = 'x\\n'")
+
+
+def test_a_trailing_newline_is_not_a_name(tmp_path, capsys):
+    refused_cleanly(capsys, tmp_path, "render", "mini", "--set", 'scene.name="drum\\n"', "-o",
+                    tmp_path / "out", words="scene.name = 'drum\\n' is not allowed")
+    refused_cleanly(capsys, tmp_path, "render", "mini", "--set", "scene.name=drum\n", "-o",
+                    tmp_path / "out", words="control characters")
+
+
+def test_job_script_passes_bash_n_and_quotes_odd_but_legal_paths(tmp_path, capsys):
+    odd = tmp_path / "a dir with 'quotes' $HOME `and` \"more\""
+    odd.mkdir()
+    path = write_campaign(odd, '"drum.omega" = [0.01, 0.02]', name="q")
+    path.write_text(path.read_text() + '[slurm]\nntasks = 2\nmodules = ["gcc/12"]\n'
+                    'setup = ["X=$(touch /tmp/owned); echo"]\n')
+    assert main(["submit", str(path), "--dry-run"]) == 0
+    script = Path(capsys.readouterr().out.strip())
+    text = script.read_text()
+    assert subprocess.run(["bash", "-n", str(script)], capture_output=True).returncode == 0
+    assert "export X='$(touch /tmp/owned); echo'" in text
+    assert "flock -n 9" in text and rundir.LOCK in text
+    for line in text.splitlines():
+        if line.startswith("#SBATCH"):
+            assert "$(" not in line and "`" not in line.replace("'`and`'", "")
+
+
+@pytest.mark.parametrize("slurm, words", [
+    ("modules = 5", "modules = 5: expected a list"),
+    ("setup = 5", "setup = 5: expected a list"),
+    ('modules = "gcc"', "modules = 'gcc': expected a list"),
+    ('modules = ["gcc\\n"]', "is not a module name"),
+    ('setup = ["A=1\\nrm -rf /"]', "is not NAME=value"),
+    ('partition = "debug\\n"', "not a valid name"),
+    ('time = "01:00:00\\n"', "expected [D-]HH:MM:SS"),
+    ("ntasks = 100000000", "a whole number from 1"),
+])
+def test_bad_slurm_tables_are_refused(tmp_path, capsys, slurm, words):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="s")
+    path.write_text(path.read_text() + f"[slurm]\n{slurm}\n")
+    refused_cleanly(capsys, tmp_path, "submit", path, "--dry-run", words=words)
+
+
+# --- deleting what is not ours ---------------------------------------------------------------
+
+def test_force_and_demo_replace_only_what_drumlmp_made(tmp_path, capsys, tiny_run):
+    mine = tmp_path / "thesis"
+    mine.mkdir()
+    (mine / "chapter1.tex").write_text("years of work")
+    refused_cleanly(capsys, tmp_path, "render", "mini", "-o", mine, "--force",
+                    words="not a drumlmp run or analysis directory")
+    refused_cleanly(capsys, tmp_path, "demo", "-o", mine,
+                    words="not a drumlmp run or analysis directory")
+    (tmp_path / "link").symlink_to(tiny_run)
+    refused_cleanly(capsys, tmp_path, "render", "mini", "-o", tmp_path / "link", "--force",
+                    words="symbolic link")
+    # a drumlmp run directory that nobody runs may be replaced
+    assert main(["render", str(tiny_run), "--set", "drum.omega=0.03", "-o", str(tiny_run),
+                 "--force"]) == 0
+    assert "omega equal 0.03" in (tiny_run / "in.drum").read_text()
+
+
+# --- two processes on one run directory ------------------------------------------------------
+
+def test_a_held_run_directory_is_refused_naming_its_holder(tmp_path, capsys, tiny_run):
+    holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(tiny_run)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        for args in (["run", tiny_run, "--resume"], ["run", tiny_run]):
+            refused_cleanly(capsys, tmp_path, *args, "-q", words=f"pid {holder.pid}")
+        refused_cleanly(capsys, tmp_path, "render", "mini", "-o", tiny_run, "--force",
+                        words="in progress")
+        refused_cleanly(capsys, tmp_path, "run", "mini", "-o", tiny_run, "--force",
+                        words="in progress")
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+# --- one line, exit 2, nothing written -------------------------------------------------------
+
+STATE_FILES = [
+    ("run.json", '["done"]', "expected a JSON object"),
+    ("run.json", '{"status": 7}', "status = 7"),
+    ("run.json", "{nope", "not valid JSON"),
+    ("slurm.json", '{"job_id": 12}', "job_id = 12"),
+    ("analysis/summary.json", "[1]", "expected a JSON object"),
+]
+
+
+@pytest.mark.parametrize("name, text, words", STATE_FILES)
+def test_damaged_state_files_in_a_campaign_are_named(tmp_path, capsys, name, text, words):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="st")
+    assert main(["sweep", str(path)]) == 0
+    capsys.readouterr()
+    run = next((tmp_path / "runs" / "st").glob("omega*"))
+    (run / name).parent.mkdir(exist_ok=True)
+    (run / name).write_text(text)
+    line = refused(capsys, "collect", path, words=words)
+    assert name in line
+
+
+def test_damaged_campaign_index_and_resume_json_are_named(tmp_path, capsys, tiny_run):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="ix")
+    assert main(["sweep", str(path)]) == 0
+    capsys.readouterr()
+    (tmp_path / "runs" / "ix" / "campaign.json").write_text('{"name": 3}')
+    refused(capsys, "status", tmp_path / "runs" / "ix", words="campaign.json")
+    (tiny_run / "run.json").write_text('{"status": "running"}')
+    (tiny_run / "resume.json").write_text('{"checkpoint": [], "step": "x"}')
+    refused(capsys, "run", tiny_run, "--resume", "-q", words="resume.json")
+
+
+def test_damaged_calibration_cache(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("DRUMLMP_CACHE_DIR", str(tmp_path))
+    (tmp_path / "calibration.json").write_text('{"host": {"atom_steps_per_core_second": "x"}}')
+    refused(capsys, "estimate", "mini", words="calibration.json")
+    (tmp_path / "calibration.json").write_text("[]")
+    refused(capsys, "estimate", "mini", words="calibration.json")
+
+
+@pytest.mark.parametrize("args, words", [
+    (["estimate", "mini", "--np", "0"], "--np: 0 is out of range"),
+    (["estimate", "mini", "--rate", "0"], "must be a finite number > 0"),
+    (["estimate", "mini", "--rate", "-5"], "must be a finite number > 0"),
+    (["estimate", "mini", "--rate", "nan"], "must be a finite number > 0"),
+    (["estimate", "mini", "--np", "-1"], "--np: -1 is out of range"),
+    (["run", "mini", "--np", "0", "-o", "OUT"], "at least 1"),
+    (["render", "mini", "-o", "/proc/drumlmp-test/run"], "cannot create it"),
+    (["render", "mini", "--set", "drum.radius=5000", "--set", "drum.width=5000", "-o", "OUT"],
+     "more than drumlmp renders"),
+    (["render", "mini", "--set", "numerics.dt=1e-300", "-o", "OUT"], "more than LAMMPS runs"),
+    (["frobnicate"], "(see drumlmp --help)"),
+    (["run"], "(see drumlmp run --help)"),
+])
+def test_bad_arguments_write_nothing(tmp_path, capsys, monkeypatch, args, words):
+    monkeypatch.setenv("DRUMLMP_CACHE_DIR", str(tmp_path / "cache"))
+    refused_cleanly(capsys, tmp_path, *[tmp_path / "out" if a == "OUT" else a for a in args],
+                    words=words)
+
+
+def test_sweep_arguments_are_checked_before_any_run_directory(tmp_path, capsys):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01, 0.02]', name="sw")
+    for args in (["--jobs", "0"], ["--jobs", "-1"], ["--np", "0"]):
+        refused_cleanly(capsys, tmp_path, "sweep", path, "--run", *args, words="out of range")
+    for np in ("-1", "0", "1e8", "100000000"):
+        refused_cleanly(capsys, tmp_path, "submit", path, "--dry-run", "--np", np, words="--np")
+
+
+def test_a_campaign_too_large_is_refused_before_it_is_built(tmp_path, capsys):
+    big = write_campaign(tmp_path, '"drum.omega" = {start = 0.0, stop = 0.1, num = 1000000000000}'
+                         , name="big")
+    refused_cleanly(capsys, tmp_path, "sweep", big, words="out of range (allowed: 0 to 10000)")
+    grid = write_campaign(tmp_path, '"drum.omega" = {start = 0.0, stop = 0.1, num = 1000}\n'
+                          '"cohesion.A" = {start = 0.0, stop = 0.1, num = 1000}', name="grid")
+    refused_cleanly(capsys, tmp_path, "sweep", grid, words="1e+06 state points")
+
+
+def test_collect_onto_a_directory(tmp_path, capsys):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="co")
+    (tmp_path / "somewhere").mkdir()
+    refused_cleanly(capsys, tmp_path, "collect", path, "-o", tmp_path / "somewhere",
+                    words="is a directory")
+
+
+def test_progress_seconds_and_a_non_ascii_deck(tmp_path, capsys, monkeypatch, tiny_run):
+    monkeypatch.setenv("DRUMLMP_PROGRESS_SECONDS", "abc")
+    refused_cleanly(capsys, tmp_path, "run", "mini", "-o", tmp_path / "new", "-q",
+                    words="DRUMLMP_PROGRESS_SECONDS = 'abc'")
+    monkeypatch.delenv("DRUMLMP_PROGRESS_SECONDS")
+    deck = tiny_run / "in.drum"
+    deck.write_bytes(deck.read_bytes().replace(b"# ", "# \u00e9 ".encode(), 1))
+    refused(capsys, "run", tiny_run, "-q", words="holds a non-ASCII byte")
+    assert not (tiny_run / "run.json").exists()
+
+
+# --- contradictions and messages that name the real problem ----------------------------------
+
+def test_contradictory_requests_are_refused(tmp_path, capsys, tiny_run):
+    refused_cleanly(capsys, tmp_path, "run", tiny_run, "-o", tmp_path / "other", words="drop -o")
+    refused_cleanly(capsys, tmp_path, "run", "mini", "--resume", "-o", tmp_path / "x",
+                    words="--resume needs a run directory")
+    (tmp_path / "plain").mkdir()
+    refused_cleanly(capsys, tmp_path, "run", tmp_path / "plain", "--resume",
+                    words="--resume needs a run directory")
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="est")
+    refused_cleanly(capsys, tmp_path, "estimate", path, "--set", "drum.omega=0.1", "--rate",
+                    "1e6", words="--set applies to scenes")
+
+
+def test_scene_paths_are_named_for_what_they_are(tmp_path, capsys):
+    (tmp_path / "adir").mkdir()
+    refused(capsys, "info", tmp_path / "adir", words="is a directory without scene.toml")
+    os.mkfifo(tmp_path / "fifo")
+    refused(capsys, "info", tmp_path / "fifo", words="not a regular file")
+    (tmp_path / "loop").symlink_to(tmp_path / "loop")
+    refused(capsys, "info", tmp_path / "loop", words="loop of symbolic links")
+    refused(capsys, "info", tmp_path / "new\nline.toml", words="'")  # one line, escaped
+
+
+# --- losing progress silently ----------------------------------------------------------------
+
+@pytest.mark.slow
+def test_resume_without_a_readable_checkpoint_says_so_and_records_it(tmp_path):
+    scene = load_scene(small_drum(output__restart_interval=0.5))
+    run_dir = render(scene, tmp_path / "run")
+    for name in rundir.CHECKPOINTS:
+        (run_dir / name).write_bytes(b"not a restart file")
+    rundir.RunMeta(status="running", host="elsewhere").save(run_dir)
+    proc = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
+                           "--resume"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    notes = [ln for ln in proc.stderr.splitlines() if "no readable checkpoint" in ln]
+    assert len(notes) == 1 and "starting again from step 0" in notes[0]
+    meta = json.loads((run_dir / "run.json").read_text())
+    assert meta["status"] == "done" and meta["resumed"]["checkpoint"] is None
+    assert "unreadable" in meta["resumed"]["from_scratch"]
