@@ -181,6 +181,22 @@ def test_a0_is_gran_hooke_history_bitwise_with_restart(fused_so, tmp_path, newto
     assert np.abs(f["rest"][:, 1:4] - f["cont"][:, 1:4]).max() <= 1e-10
 
 
+def test_cohesive_restart_keeps_the_well(fused_so, tmp_path):
+    """A > 0 (and A11 != A12) across write_restart / read_restart with no pair_style or
+    pair_coeff after it: the restarted run follows the uninterrupted one, so the coefficients
+    (and the shear history) came back from the restart file; a restart that lost A would
+    follow the cohesionless bed instead."""
+    pair = fused(A, 0.5 * A)
+    run_lmp(bed(fused_so, pair, "run 1500\nrun 1500", "cont.dump"), tmp_path, "cont")
+    run_lmp(bed(fused_so, pair, "run 1500\nwrite_restart r.restart", "half.dump"), tmp_path,
+            "half")
+    run_lmp(bed(fused_so, "", "run 1500", "rest.dump", restart_in="r.restart"), tmp_path, "rest")
+    run_lmp(bed(fused_so, GRAN, "run 3000", "dry.dump"), tmp_path, "dry")
+    cont, rest, dry = (load_dump(tmp_path / f"{k}.dump") for k in ("cont", "rest", "dry"))
+    assert np.abs(rest[:, 1:4] - cont[:, 1:4]).max() <= 1e-10  # as at A = 0 above
+    assert np.abs(dry[:, 1:4] - cont[:, 1:4]).max() > 1e-4  # the well changed the bed
+
+
 @pytest.mark.parametrize("newton", ["on", "off"])
 def test_cohesive_matches_hybrid_overlay(fused_so, tmp_path, newton):
     """A > 0: hybrid/overlay gran/hooke/history + gauss/cohesion, to <= 1e-9 in 2000 steps."""
@@ -219,9 +235,9 @@ def test_dampflag_1_applies_gamma_t_as_gran_hooke_history_does(fused_so, tmp_pat
     assert np.array_equal(out["gran_ignored"], out["plain"])
     assert np.array_equal(out["fused0_ignored"], out["plain"])
     assert np.abs(out["hyb"][:, 1:4] - out["fusedA"][:, 1:4]).max() <= 1e-9
-    # gamma_t acted: the damped bed parts from the undamped one (a lost gamma_t gives 0)
-    print("damped vs plain", np.abs(out["gran"][:, 1:4] - out["plain"][:, 1:4]).max())
-    assert np.abs(out["gran"][:, 1:4] - out["plain"][:, 1:4]).max() > 1e-6
+    # gamma_t acted: the damped bed parts from the undamped one (measured 0.03 d in 2000 steps;
+    # a lost gamma_t gives exactly 0)
+    assert np.abs(out["gran"][:, 1:4] - out["plain"][:, 1:4]).max() > 1e-3
 
 
 @pytest.mark.parametrize("sep", [0.999, 0.9995, 1.004, 1.012, 1.025])
@@ -269,6 +285,46 @@ def test_single_gives_contact_plus_cohesion(fused_so, tmp_path, sep):
     assert f_single == pytest.approx(f_tot, rel=1e-10, abs=1e-12)
     # atom 1 sits at x = 0, atom 2 at x = sep: a repulsive force pushes atom 1 to -x
     assert fx1 == pytest.approx(-f_tot, rel=1e-10, abs=1e-12)
+
+
+@pytest.mark.parametrize("mix", ["geometric", "arithmetic"])
+@pytest.mark.parametrize("style", ["gauss/cohesion", "gran/hooke/history/gauss"])
+def test_unequal_types_mix_the_well(fused_so, tmp_path, style, mix):
+    """Types 1 and 2 with their own A, sigma and cutoff_extra and no 1-2 coefficients: the 1-2
+    pair gets A12 = sqrt(A1 A2) and sigma12 = sqrt(s1 s2) (geometric) or (s1 + s2)/2
+    (arithmetic), as LAMMPS mixes epsilon and sigma, and the larger cutoff_extra (4 here)."""
+    a1, s1, a2, s2 = 0.1, 0.01, 0.4, 0.02
+    a12 = math.sqrt(a1 * a2)
+    s12 = math.sqrt(s1 * s2) if mix == "geometric" else (s1 + s2) / 2
+    args = "3" if style == "gauss/cohesion" else f"{GRAN_ARGS} cutoff_extra 3"
+    rc = 1.0 - s12
+    for k, x in enumerate((1.35, 3.5)):  # (r - rc)/sigma12; 3.5 lies only inside the 4 of type 2
+        sep = rc + x * s12
+        deck = empty_box(fused_so).replace("create_box 1 box", "create_box 2 box") + f"""
+comm_modify     vel yes
+create_atoms    1 single 0 0 0
+create_atoms    2 single {sep!r} 0 0
+set             group all diameter 1.0
+set             group all mass 1.0
+pair_style      {style} {args}
+pair_modify     mix {mix}
+pair_coeff      1 1 {a1} {s1}
+pair_coeff      2 2 {a2} {s2} 4
+neighbor        0.1 bin
+compute         pl all pair/local eng force
+compute         sum all reduce sum c_pl[1] c_pl[2] inputs local
+thermo_style    custom step c_sum[1] c_sum[2]
+thermo_modify   norm no format float %.17g
+run             0
+"""
+        _, out = run_lmp(deck, tmp_path, f"mix{k}")
+        lines = out.splitlines()
+        i = next(n for n, ln in enumerate(lines) if ln.split()[:1] == ["Step"])
+        _, eng, force = (float(v) for v in lines[i + 1].split())
+        g = math.exp(-x * x)
+        assert eng == pytest.approx(-a12 * g, rel=1e-12)
+        # pair/local force, signed (> 0 repulsive): -dU/dr = -2 A12 (r - rc) / s12^2 g
+        assert force == pytest.approx(-2 * a12 * x / s12 * g, rel=1e-10)
 
 
 @pytest.mark.parametrize("newton", ["on", "off"])
