@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import time
@@ -24,14 +25,38 @@ time = "00:05:00"
 """
 
 
+START_SLURM = "DRUMLMP_START_SLURM"  # =1: the tests may start the local Slurm (as root)
+
+
+def in_ci() -> bool:
+    return os.environ.get("CI", "").lower() == "true"
+
+
+def _unavailable(reason: str):
+    """In CI the README promises these tests run for real: fail; elsewhere skip."""
+    if in_ci():
+        pytest.fail(f"CI=true but {reason}", pytrace=False)
+    pytest.skip(reason)
+
+
+def _node_idle() -> bool:
+    proc = subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True, text=True)
+    return proc.returncode == 0 and "idle" in proc.stdout
+
+
 @pytest.fixture(scope="session")
 def slurm_cluster():
+    """A Slurm with an idle node. .ci/install_slurm.sh (which, as root, rewrites
+    /etc/slurm/slurm.conf) runs only in CI (CI=true) or when DRUMLMP_START_SLURM=1 opts in:
+    never on a machine whose Slurm is someone's real cluster."""
     if shutil.which("sbatch") is None or shutil.which("slurmctld") is None:
-        pytest.skip("Slurm is not installed (sbatch/slurmctld missing): run "
-                    "bash .ci/install_slurm.sh")
-    if subprocess.run(["sinfo", "-h"], capture_output=True).returncode != 0 or \
-            "idle" not in subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True,
-                                         text=True).stdout:
+        _unavailable("Slurm is not installed (sbatch/slurmctld missing): run "
+                     "bash .ci/install_slurm.sh")
+    if not _node_idle():
+        if not (in_ci() or os.environ.get(START_SLURM) == "1"):
+            pytest.skip(f"no idle Slurm node; set {START_SLURM}=1 to let the tests start a "
+                        "one-node Slurm on localhost with .ci/install_slurm.sh (rewrites "
+                        "/etc/slurm/slurm.conf)")
         proc = subprocess.run(["bash", str(REPO / ".ci" / "install_slurm.sh")],
                               capture_output=True, text=True, timeout=120)
         assert proc.returncode == 0, f"Slurm installed but would not start: {proc.stderr}"
