@@ -48,8 +48,10 @@ def head_on_collision(scene) -> np.ndarray:
     lmp = open_lammps()
     system(lmp, "-3 3 -3 3 -3 3", "f f f")
     lmp.commands_string(render_fragment("contact", scene))
-    add_grain(lmp, 1, -0.6, 0.0, 0.0)
-    add_grain(lmp, 1, 0.6, 0.0, 0.0)
+    # the 0.2 d gap closes 0.3 of a step after step 1000: off the edge where round-off alone
+    # decides in which step the contact starts (which moves e_n by 0.6 %, see test_accuracy)
+    add_grain(lmp, 1, -0.60003, 0.0, 0.0)
+    add_grain(lmp, 1, 0.60003, 0.0, 0.0)
     lmp.commands_string("""
         group left id 1
         group right id 2
@@ -69,16 +71,25 @@ def test_head_on_collision_restitution_is_0883():
     assert expected == pytest.approx(0.883, abs=5e-4)
     v = head_on_collision(scene)
     e_n = (v[1, 0] - v[0, 0]) / 2.0  # relative speed after / before
-    assert e_n == pytest.approx(expected, rel=5e-3)
+    # within the discrete contact's range over impact phases at 49.7 steps per collision,
+    # -0.24 % ... +0.35 % (runs/results/contact_resolution.csv, checked in test_accuracy)
+    assert -0.0025 < e_n / expected - 1 < 0.0036
     assert np.abs(v[:, 1:]).max() < 1e-12  # head-on: no sideways motion
 
 
-def test_cohesive_deck_keeps_restitution_of_separated_grains_unchanged():
-    """The cohesive deck with a vanishing well equals plain Hookean contact."""
+def test_cohesive_deck_with_a_vanishing_well_is_the_plain_deck():
+    """The cohesive deck (fused gran/hooke/history/gauss) at A = 1e-12 against the plain
+    gran/hooke/history deck: the same collision to round-off. The well's pull, at most
+    0.86 A/sigma = 9e-11 mg over the ~0.01 tau the grains spend within its reach, changes the
+    speeds by ~1e-12; any other difference between the two decks' contacts would show."""
     from drumlmp.plugin import ensure_plugin
 
     ensure_plugin()
-    v = head_on_collision(load_scene("mini", {"cohesion.A": 1e-12}))
+    cohesive = load_scene("mini", {"cohesion.A": 1e-12})
+    assert "gran/hooke/history/gauss" in render_fragment("contact", cohesive)
+    v = head_on_collision(cohesive)
+    plain = head_on_collision(load_scene("mini"))
+    assert np.abs(v - plain).max() < 1e-10
     assert (v[1, 0] - v[0, 0]) / 2.0 == pytest.approx(physics.restitution(2e5, 50.0), rel=5e-3)
 
 

@@ -22,7 +22,8 @@ from drumlmp.lammps_env import child_env, lmp_path, mpirun_path, open_lammps
 
 A = 0.1
 SIG = 0.01
-GRAN = "gran/hooke/history 200000 NULL 50 NULL 0.5 0"
+KN = 200000.0
+GRAN = f"gran/hooke/history {KN:g} NULL 50 NULL 0.5 0"
 F_CONTACT = 2 * A / (math.e * SIG)  # force at touching contact r = d
 F_MAX = math.sqrt(2 / math.e) * A / SIG  # largest attraction, at r = rc + sigma/sqrt(2)
 
@@ -398,18 +399,38 @@ def _pull(load: float, granular: bool) -> float:
 
 def test_pull_off_with_granular_contact() -> None:
     """With a stiff Hookean contact the pull-off is the force at touching contact,
-    2A/(e sigma): the stronger sqrt(2/e) A/sigma lies inside the overlap, masked by kn."""
-    assert abs(_pull(0.9 * F_CONTACT, granular=True)) < 1e-4
-    assert _pull(1.1 * F_CONTACT, granular=True) > 2 * SIG  # 1.1 F(d) is still < F_max
-    assert 1.1 * F_CONTACT < F_MAX
+    2A/(e sigma): the stronger sqrt(2/e) A/sigma lies inside the overlap, masked by kn.
+    Held at 0.99 of it, separated at 1.01 (the README's numbers)."""
+    gap = _pull(0.99 * F_CONTACT, granular=True)
+    # held at rest in contact: kn delta balances the 1 % the load falls short of the well's
+    # pull at contact (the well's own slope, ~A/sigma^2 = 1e3 against kn = 2e5, adds < 1 %)
+    assert gap == pytest.approx(-0.01 * F_CONTACT / KN, rel=0.02)
+    assert _pull(1.01 * F_CONTACT, granular=True) > 2 * SIG  # 1.01 F(d) is still < F_max
+    assert 1.01 * F_CONTACT < F_MAX
+
+
+def well_root(load: float) -> float:
+    """The stable x = r - rc < sigma/sqrt(2) where the well's pull 2A x/sigma^2 exp(-x^2/sigma^2)
+    equals ``load`` (bisection; the pull rises monotonically there)."""
+    lo, hi = 0.0, SIG / math.sqrt(2)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if 2 * A * mid / SIG**2 * math.exp(-(mid / SIG) ** 2) < load:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
 
 
 def test_pull_off_pure_cohesion() -> None:
-    """Without a contact model the pair holds up to the true maximum sqrt(2/e) A/sigma."""
-    gap = _pull(0.9 * F_MAX, granular=False)
+    """Without a contact model the pair holds up to the true maximum sqrt(2/e) A/sigma:
+    at 0.99 of it at the well's stable root, at 1.01 it separates."""
+    gap = _pull(0.99 * F_MAX, granular=False)
+    # at rest where the pull equals the load: r - d = x - sigma (viscous drag gone at rest)
+    assert gap == pytest.approx(well_root(0.99 * F_MAX) - SIG, abs=1e-6)
     assert -SIG < gap < -SIG + SIG / math.sqrt(2)  # on the stable side of the maximum
-    assert 0.9 * F_MAX > F_CONTACT  # holds a load that breaks the granular pair
-    assert _pull(1.1 * F_MAX, granular=False) > 2 * SIG
+    assert 0.99 * F_MAX > F_CONTACT  # holds a load that breaks the granular pair
+    assert _pull(1.01 * F_MAX, granular=False) > 2 * SIG
 
 
 # ------------------------------------------------------------------ 4. wall fix
