@@ -106,6 +106,7 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
     production_steps = _interval_steps(scene, "stages.production", scene.stages.production)
     guard_speed = max(50.0, 5.0 * (2.0 * math.sqrt(d.radius) + d.omega * d.radius))
     ctx: dict[str, Any] = {
+        **rundir.template_names(),  # the run directory's file names, from drumlmp.rundir
         "version": __version__,
         "name": scene.scene.name,
         "radius": d.radius,

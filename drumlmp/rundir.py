@@ -49,6 +49,7 @@ LOG = "log.lammps"
 DUMP = "dump.grains.lammpstrj"
 AVERAGES = "averages.chunks.txt"
 CHECKPOINTS = ("checkpoint.a.restart", "checkpoint.b.restart")
+FINAL_RESTART = "final.restart"
 RESUME_DECK = "in.resume"
 RESUME_INFO = "resume.json"  # what the last --resume did (ResumeInfo)
 STEADY_SERIES = "equilibrate.steady.csv"
@@ -59,6 +60,12 @@ SLURM_JOB = "slurm.json"  # the Slurm task of this run (SlurmJob)
 LOCK = ".drumlmp.lock"
 CAMPAIGN_INDEX = "campaign.json"  # in runs/<campaign>/ (CampaignIndex)
 RUN_FILES = (SCENE, DECK, DATA, INFO)  # what render writes
+
+
+def template_names() -> dict[str, Any]:
+    """The file names a deck template prints (deck_context passes them on)."""
+    return {"data_file": DATA, "log_file": LOG, "dump_file": DUMP, "averages_file": AVERAGES,
+            "checkpoint_files": CHECKPOINTS, "final_restart": FINAL_RESTART}
 
 STATUSES = ("running", "done", "failed")  # run.json's status
 
