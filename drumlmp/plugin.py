@@ -29,7 +29,7 @@ from pathlib import Path
 
 from drumlmp import __version__
 from drumlmp.errors import PluginError
-from drumlmp.plugin_path import PLUGIN_FILE, lammps_wheel_version
+from drumlmp.plugin_path import PLUGIN_FILE, default_root, lammps_wheel_version
 from drumlmp.plugin_path import plugin_dir as _default_plugin_dir
 
 STAMP_FILE = "gausscohesionplugin.stamp.json"
@@ -318,10 +318,16 @@ def ensure_plugin(
         if verbose:
             print(f"plugin up to date: {folder / PLUGIN_FILE}")
         return folder / PLUGIN_FILE
+    default = default_root()
+    automatic = plugin_dir is None and not os.environ.get("DRUMLMP_PLUGIN_DIR")
+    if automatic and not folder.is_relative_to(default):
+        print(f"drumlmp: {default} is not writable, so the plugin goes to {folder} "
+              "(set DRUMLMP_PLUGIN_DIR to choose the folder)", file=sys.stderr)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise PluginError(f"cannot create the plugin folder {folder}: {exc}") from None
+        raise PluginError(f"cannot create the plugin folder {folder}: {exc.strerror} (set "
+                          "DRUMLMP_PLUGIN_DIR to a writable folder)") from None
     with _locked(folder):
         if force or not is_built(folder, lammps_version=version):  # another process may have won
             _build(folder, version, source_hash(version), verbose)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 import textwrap
@@ -610,6 +611,45 @@ def test_build_failure_reports_compiler_error(
     log = Path(msg.rsplit("full log: ", 1)[1].rstrip(")"))
     assert log.is_file() and "drumlmp_test_breakage" in log.read_text()
     assert not plugin.is_built(tmp_path)
+
+
+def test_read_only_cache_falls_back_and_says_what_to_set(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A home whose ~/.cache cannot be written (here: a path under a regular file, which no
+    user, root included, can create) falls back to the environment's var/ folder, then to
+    $TMPDIR/drumlmp-<uid>, with one line naming DRUMLMP_PLUGIN_DIR; with nothing writable
+    the error says to set it."""
+    from drumlmp import plugin_path
+
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    monkeypatch.delenv("DRUMLMP_PLUGIN_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker / "cache"))
+    monkeypatch.setattr(plugin_path.sys, "prefix", str(blocker / "venv"))
+    monkeypatch.setenv("TMPDIR", str(tmp_path / "tmp"))
+    built = []
+    monkeypatch.setattr(plugin, "_build", lambda folder, *a: (
+        built.append(folder), (folder / plugin.PLUGIN_FILE).write_bytes(b"")))
+    monkeypatch.setattr(plugin, "is_built", lambda folder, **k: bool(built))
+    chosen = Path(plugin_path.plugin_dir())
+    assert chosen.is_relative_to(tmp_path / "tmp" / f"drumlmp-{os.getuid()}")
+    assert plugin.ensure_plugin() == chosen / plugin.PLUGIN_FILE and built == [chosen]
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is not writable" in err[0] and "DRUMLMP_PLUGIN_DIR" in err[0]
+    assert Path(plugin_path.plugin_dir()) == chosen  # every later start finds it there
+    # the environment's own folder comes before the temporary one
+    monkeypatch.setattr(plugin_path.sys, "prefix", str(tmp_path / "venv"))
+    assert Path(plugin_path.plugin_dir()) == chosen  # already built: kept
+    (chosen / plugin.PLUGIN_FILE).unlink()
+    assert Path(plugin_path.plugin_dir()).is_relative_to(tmp_path / "venv" / "var" / "drumlmp")
+    # nothing writable: one line that says what to set
+    monkeypatch.setattr(plugin_path.sys, "prefix", str(blocker / "venv"))
+    monkeypatch.setenv("TMPDIR", str(blocker / "tmp"))
+    built.clear()
+    with pytest.raises(PluginError, match=r"set DRUMLMP_PLUGIN_DIR to a writable folder") as exc:
+        plugin.ensure_plugin()
+    assert "\n" not in str(exc.value)
 
 
 def test_cache_and_metadata(built_plugin: Path) -> None:
