@@ -210,6 +210,43 @@ def test_missing_liggghts_is_one_line(tmp_path, monkeypatch):
     assert not (tmp_path / "r").exists()
 
 
+def _fake(folder, name, version_text):
+    """An executable ``folder/name`` that prints ``version_text`` for --version."""
+    folder.mkdir(parents=True, exist_ok=True)
+    exe = folder / name
+    exe.write_text(f"#!/bin/sh\necho '{version_text}'\n")
+    exe.chmod(0o755)
+    return exe
+
+
+def test_mpirun_for_liggghts_is_found_not_hard_coded(tmp_path, monkeypatch):
+    """The OpenMPI mpirun beside liggghts, else one on PATH (never this environment's mpich
+    mpirun), else $DRUMLMP_LIGGGHTS_MPIRUN; none is one line naming the variable."""
+    monkeypatch.delenv(lg.MPIRUN_VARIABLE, raising=False)
+    lig = _fake(tmp_path / "opt" / "bin", "liggghts", "LIGGGHTS")
+    monkeypatch.setattr(lg, "liggghts_path", lambda: lig)
+    venv_bin = tmp_path / "venv" / "bin"
+    _fake(venv_bin, "mpirun", "HYDRA build details: Version: 4.2 (MPICH)")
+    other = _fake(tmp_path / "usr" / "bin", "mpirun", "mpirun (Open MPI) 4.1.4")
+    monkeypatch.setattr(lg.sys, "executable", str(venv_bin / "python"))
+    monkeypatch.setenv("PATH", f"{venv_bin}:{other.parent}")
+    assert lg.system_mpirun() == other  # the venv's mpich mpirun is skipped
+    beside = _fake(lig.parent, "mpirun", "mpirun (Open MPI) 4.1.4")
+    assert lg.system_mpirun() == beside
+    assert lg.command(tmp_path, np=2)[:3] == [str(beside), "-np", "2"]
+    beside.unlink()
+    _fake(lig.parent, "mpirun", "HYDRA build details (MPICH)")  # not OpenMPI: not taken
+    monkeypatch.setenv("PATH", str(venv_bin))
+    with pytest.raises(DrumlmpError, match=lg.MPIRUN_VARIABLE) as err:
+        lg.command(tmp_path, np=2)
+    assert "\n" not in str(err.value)
+    monkeypatch.setenv(lg.MPIRUN_VARIABLE, str(other))
+    assert lg.command(tmp_path, np=2)[0] == str(other)
+    monkeypatch.setenv(lg.MPIRUN_VARIABLE, str(tmp_path / "nothing"))
+    with pytest.raises(DrumlmpError, match="is not an executable file"):
+        lg.system_mpirun()
+
+
 # ------------------------------------------------------------------ LIGGGHTS itself
 
 def _two_grain_setup(scene, contact: str) -> str:

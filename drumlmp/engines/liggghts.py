@@ -2,8 +2,9 @@
 
 ``render`` writes a run directory like :func:`drumlmp.render.render` does (scene.toml, in.drum,
 data.drum, drum.json) but the deck comes from ``templates/liggghts/`` and is LIGGGHTS syntax;
-``run`` starts ``liggghts -in in.drum`` (or ``/usr/bin/mpirun -np N liggghts ...``: Debian's
-LIGGGHTS is built with the system OpenMPI, not with the mpich wheel the lammps wheel uses) in
+``run`` starts ``liggghts -in in.drum`` (or ``mpirun -np N liggghts ...`` with the OpenMPI
+``mpirun`` of :func:`system_mpirun`: Debian's LIGGGHTS is built with the system OpenMPI, not
+with the mpich wheel the lammps wheel uses) in
 the run directory, shows progress from its thermo output, and turns its ``ERROR:`` line into a
 :class:`~drumlmp.errors.LammpsRunError`.
 
@@ -79,7 +80,7 @@ from drumlmp.scene import Scene, load_scene
 
 ENGINE = "liggghts"
 TEMPLATE = "liggghts/in.drum.j2"
-SYSTEM_MPIRUN = Path("/usr/bin/mpirun")
+MPIRUN_VARIABLE = "DRUMLMP_LIGGGHTS_MPIRUN"
 LOG = "log.liggghts"
 SCREEN = "screen.liggghts"
 METADATA = "run.json"
@@ -277,16 +278,45 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
 
 # ----------------------------------------------------------------------------------- run
 
+def _is_open_mpi(mpirun: str) -> bool:
+    try:
+        out = subprocess.run([mpirun, "--version"], capture_output=True, text=True, timeout=30,
+                             env=child_env())
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return "open mpi" in (out.stdout + out.stderr).lower() or "openrte" in out.stdout.lower()
+
+
+def system_mpirun() -> Path:
+    """The OpenMPI ``mpirun`` LIGGGHTS runs under: ``$DRUMLMP_LIGGGHTS_MPIRUN`` when set, else
+    the ``mpirun`` beside the ``liggghts`` binary, else the first OpenMPI ``mpirun`` on PATH
+    outside this environment (whose own ``mpirun`` is the mpich wheel's)."""
+    chosen = os.environ.get(MPIRUN_VARIABLE)
+    if chosen:
+        path = Path(chosen)
+        if not (path.is_file() and os.access(path, os.X_OK)):
+            raise DrumlmpError(f"{MPIRUN_VARIABLE}={chosen} is not an executable file")
+        return path
+    beside = liggghts_path().parent / "mpirun"
+    search = [str(beside)] if beside.is_file() else []
+    on_path = shutil.which("mpirun", path=child_env().get("PATH", ""))
+    if on_path and on_path not in search:
+        search.append(on_path)
+    for candidate in search:
+        if _is_open_mpi(candidate):
+            return Path(candidate)
+    raise DrumlmpError("--np > 1 needs the OpenMPI mpirun LIGGGHTS is built with: none found "
+                       f"beside {liggghts_path()} or on PATH (apt-get install openmpi-bin, or set "
+                       f"{MPIRUN_VARIABLE} to it)")
+
+
 def command(run_dir: Path, np: int = 1) -> list[str]:
     """The command line that runs ``run_dir/in.drum`` (run it inside ``run_dir``)."""
     exe = str(liggghts_path())
     base = [exe, "-in", DECK, "-log", LOG]
     if np == 1:
         return base
-    if not SYSTEM_MPIRUN.exists():
-        raise DrumlmpError(f"--np {np} needs the system OpenMPI's mpirun ({SYSTEM_MPIRUN}), "
-                           "which LIGGGHTS is built with: apt-get install openmpi-bin")
-    return [str(SYSTEM_MPIRUN), "-np", str(np), *base]
+    return [str(system_mpirun()), "-np", str(np), *base]
 
 
 def child_env() -> dict[str, str]:
