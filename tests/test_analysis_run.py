@@ -60,12 +60,22 @@ def test_real_run_outputs(real_run):
 
 @pytest.mark.slow
 def test_real_run_physics(real_run):
-    """Angles plausible, core inside the bed below the surface, plug absent without cohesion,
-    the mass carried down the slope balancing the mass carried up (Eq. 7)."""
+    """Angles and shape as the drum-size study found them for R = 10 d, core inside the bed
+    below the surface, plug absent without cohesion, the mass carried down the slope balancing
+    the mass carried up (Eq. 7).
+
+    Reference (runs/results/study_size.json, R = 10 d, W = 5 d, 40 tau of averaging each): the
+    overall angle 28.3, 30.2, 32.2 deg at Omega = 0.0126, 0.02, 0.0253, linear in Omega, which
+    puts this Omega = 0.03 at 33.7 deg; theta_top 25.4-28.6 deg; every run convex
+    (delta_theta -4.0 ... -8.3 deg); delta/R 0.25-0.32. Allowed: 3 jackknife errors of this
+    10 tau run plus 2 deg (overall angle) / 3 deg (theta_top) for the narrower W = 3 d and the
+    extrapolation in Omega. (This run: 34.1 +- 0.3, 27.1 +- 1.6, -6.9 +- 1.8 deg, 0.306.)"""
     out, s, _ = real_run
-    for key in ("overall_angle", "theta_top", "theta_bottom", "theta_local"):
-        assert 15.0 < s[key] < 40.0, (key, s[key])
-    assert s["shape"] in ("convex", "flat", "concave")
+    assert abs(s["overall_angle"] - 33.7) < 2.0 + 3 * s["overall_angle_err"]
+    assert abs(s["theta_top"] - 27.0) < 3.0 + 3 * s["theta_top_err"]
+    assert s["theta_bottom"] > s["theta_top"]  # convex: the lower part steeper
+    assert s["delta_theta"] < 0 and s["shape"] != "concave"
+    assert 0.25 - 3 * s["delta_over_R_err"] < s["delta_over_R"] < 0.32 + 3 * s["delta_over_R_err"]
     surf = pd.read_csv(out / "analysis" / "surface_profile.csv")
     h_core = np.interp(s["vortex_x"], surf["x"], surf["h"])
     assert s["vortex_y"] < h_core - 1.0  # below the free surface
@@ -73,10 +83,10 @@ def test_real_run_physics(real_run):
     assert 0.5 < s["delta"] < 6.0 and s["delta_over_R"] == pytest.approx(s["delta"] / 10.0)
     assert s["plug_w_eq8"] == 0.0  # A = 0
     assert s["plug_w"] < 1.5
-    # Eq. 7: in a (nearly) steady flow the fluxes down and up balance. Tolerance: 0.35 of
-    # their mean magnitude (the jackknife error of the imbalance is ~0.15 for 10 tau here)
+    # Eq. 7: in a steady flow the fluxes down and up balance: zero within 3 jackknife errors
+    # (measured 0.03 +- 0.07 here; the study's steady R = 10 d runs: |imbalance| <= 1.0 error)
     assert s["mass_flux_down"] > 0 > s["mass_flux_up"]
-    assert abs(s["mass_flux_imbalance"]) < max(0.35, 3 * s["mass_flux_imbalance_err"])
+    assert abs(s["mass_flux_imbalance"]) < 3 * s["mass_flux_imbalance_err"]
     # continuity, steady or not: the net flux is the measured rate of change of the mass on
     # the downstream side, within grain-counting statistics
     assert abs(s["mass_continuity_residual"]) < 3 * s["mass_continuity_residual_err"]
@@ -232,3 +242,69 @@ def test_refuses_to_replace_an_unrelated_directory(tmp_path):
     with pytest.raises(DrumlmpError, match="not an analysis directory"):
         analyze_run(run, out_dir=precious)
     assert (precious / "thesis.tex").read_text() == "keep me"
+
+
+def lab_velocity_exact(x, y, vx, vy, t, omega):
+    """Lab velocity of a grain at drum-frame (x, y) moving at (vx, vy) in the drum frame, from
+    z_lab(t) = z_drum(t) exp(-i Omega t) (the drum turns clockwise): differentiating,
+    v_lab = (v_drum - i Omega z_drum) exp(-i Omega t)."""
+    v = (np.asarray(vx) + 1j * np.asarray(vy) - 1j * omega * (np.asarray(x) + 1j * np.asarray(y))
+         ) * np.exp(-1j * omega * t)
+    return v.real, v.imag
+
+
+def drum_frame_field(omega):
+    """Grains spread over the drum, moving in the drum frame at the counter-rotation
+    Omega (-y, x), which leaves them at rest in the lab, plus a shear flow (0.3 y, 0) and a
+    uniform (-0.2, 0.1)."""
+    rng = np.random.default_rng(4)
+    x, y = rng.uniform(-9, 9, 40), rng.uniform(-9, 9, 40)
+    return x, y, -omega * y + 0.3 * y - 0.2, omega * x + 0.1
+
+
+def test_drum_frame_velocity_field_has_its_analytic_lab_answer():
+    """drumlmp.analysis.geometry.drum_to_lab (dumps) on a known non-zero drum-frame field."""
+    from drumlmp.analysis.geometry import drum_to_lab
+
+    omega, t = 0.02, 7.3
+    x, y, vx, vy = drum_frame_field(omega)
+    _, _, vxl, vyl = drum_to_lab(x, y, vx, vy, t, omega)
+    ex, ey = lab_velocity_exact(x, y, vx, vy, t, omega)
+    assert np.abs(vxl - ex).max() < 1e-14 and np.abs(vyl - ey).max() < 1e-14
+    # the counter-rotating part alone is at rest in the lab
+    _, _, vxl, vyl = drum_to_lab(x, y, -omega * y, omega * x, t, omega)
+    assert np.abs(vxl).max() < 1e-15 and np.abs(vyl).max() < 1e-15
+
+
+def test_deck_lab_velocities_of_the_in_situ_averages(tmp_path):
+    """The deck's own lab-frame atom variables (templates/fragments/averages.j2, evaluated by
+    LAMMPS at time t) on the same known field: the in-situ averages bin these values."""
+    from drumlmp.lammps_env import open_lammps
+    from drumlmp.render import render_fragment
+    from drumlmp.scene import load_scene
+
+    omega, t = 0.02, 7.3
+    scene = load_scene("mini", {"drum.omega": omega, "output.average_interval": 5.0})
+    formulas = [ln for ln in render_fragment("averages", scene).splitlines()
+                if ln.split()[:2] in (["variable", k] for k in
+                                      ("beta", "cb", "sb", "xlab", "ylab", "vxlab", "vylab"))]
+    assert len(formulas) == 7
+    x, y, vx, vy = drum_frame_field(omega)
+    lmp = open_lammps()
+    try:
+        lmp.commands_string("units lj\natom_style sphere\nregion box block -10 10 -10 10 -1 1\n"
+                            "create_box 1 box\natom_modify sort 0 0.0\n")
+        for k in range(len(x)):
+            lmp.command(f"create_atoms 1 single {float(x[k])!r} {float(y[k])!r} 0.0 units box")
+            lmp.command(f"set atom {k + 1} vx {float(vx[k])!r} vy {float(vy[k])!r}")
+        lmp.commands_string(f"reset_timestep 0 time {t!r}\nvariable omega equal {omega!r}\n"
+                            + "\n".join(formulas) + "\nrun 0 post no\n")
+        got = {k: np.array(lmp.numpy.extract_variable(k, "all", 1), copy=True)
+               for k in ("xlab", "ylab", "vxlab", "vylab")}
+    finally:
+        lmp.close()
+    ex, ey = lab_velocity_exact(x, y, vx, vy, t, omega)
+    assert np.abs(got["vxlab"] - ex).max() < 1e-12 and np.abs(got["vylab"] - ey).max() < 1e-12
+    zl = (x + 1j * y) * np.exp(-1j * omega * t)
+    assert np.abs(got["xlab"] - zl.real).max() < 1e-12
+    assert np.abs(got["ylab"] - zl.imag).max() < 1e-12

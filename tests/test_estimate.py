@@ -7,25 +7,52 @@ import json
 import pytest
 
 from drumlmp import estimate as est
-from drumlmp import physics
 from drumlmp.scene import load_scene
 
 
-def test_scene_cost_arithmetic():
-    scene = load_scene("paper-periodic")
-    cost = est.scene_cost(scene, rate=5e6, np=64)
-    nums = physics.scene_numbers(scene)
-    assert cost["atom_steps"] == (nums.grains + nums.wall_particles) * nums.total_steps
-    assert cost["core_hours"] == pytest.approx(cost["atom_steps"] / 5e6 / 3600)
-    assert cost["wall_hours"] == pytest.approx(cost["core_hours"] / 64)
-    assert 300 < cost["core_hours"] < 1500  # "hundreds of core-hours" per state point
-    frames = int(200 / 10) + 1  # production 200 tau, a dump every 10 tau
-    assert cost["disk"]["dumps"] == frames * nums.grains * est.DUMP_BYTES_PER_GRAIN
+def test_scene_cost_of_the_paper_drum_by_hand():
+    """The paper's periodic drum priced by hand, not by the estimator's own formula: 561 366
+    grains (0.40 pi 142^2 20 * 0.58 / (pi/6)) + 17 900 wall grains = 579 266 atoms (the count
+    in its rendered data file), 60 + 2000 + 200 tau at dt = 1e-4 = 2.26e7 steps; at 5e6
+    atom-steps per core-second 727.3 core-hours, 11.4 h on 64 ranks; 21 dump frames of the
+    grains at 80 bytes each."""
+    cost = est.scene_cost(load_scene("paper-periodic"), rate=5e6, np=64)
+    assert 0.40 * 142**2 * 20 * 0.58 * 6 == pytest.approx(cost["grains"], abs=1)
+    assert cost["atoms"] == 579_266 and cost["grains"] == 561_366
+    assert cost["steps"] == 22_600_000
+    assert cost["core_hours"] == pytest.approx(579_266 * 22_600_000 / 5e6 / 3600)
+    assert cost["core_hours"] == pytest.approx(727.30, abs=0.01)
+    assert cost["wall_hours"] == pytest.approx(727.30 / 64, abs=1e-3)
+    assert cost["disk"]["dumps"] == 21 * 561_366 * 80
     assert not cost["upper_bound"]
     # equilibration that ends when steady: the same arithmetic, flagged as an upper bound
     adaptive = est.scene_cost(load_scene("paper-periodic", {"stages.stop_when_steady": True}),
                               rate=5e6, np=64)
     assert adaptive["upper_bound"] and adaptive["core_hours"] == cost["core_hours"]
+
+
+def test_cost_counts_what_the_rendered_run_does(tmp_path):
+    """Atoms and steps against the rendered data file and deck, and the dump's disk estimate
+    against the dump a short run writes: 80 bytes per grain and frame is sized for paper-size
+    drums (three-digit coordinates), so on the mini drum (62 bytes here, 70 in a flowing bed)
+    it must be an upper bound by less than a third."""
+    import re
+
+    from drumlmp.render import render
+    from drumlmp.runner import run
+
+    scene = load_scene("mini", {"fill.settle_time": 0.01, "stages.equilibrate": 0.0,
+                                "stages.production": 0.02, "output.dump_interval": 0.01,
+                                "output.average_interval": 0.0})
+    cost = est.scene_cost(scene, rate=1e7)
+    run_dir = render(scene, tmp_path / "run")
+    data = (run_dir / "data.drum").read_text()
+    assert cost["atoms"] == int(re.search(r"^(\d+) atoms$", data, re.M).group(1))
+    deck = (run_dir / "in.drum").read_text()
+    assert cost["steps"] == sum(int(n) for n in re.findall(r"^run\s+(\d+)", deck, re.M))
+    run(str(run_dir), progress=False)
+    dump = (run_dir / "dump.grains.lammpstrj").stat().st_size
+    assert dump <= cost["disk"]["dumps"] < 1.35 * dump
 
 
 def test_calibration_is_measured_once_and_reused(tmp_path, monkeypatch):
