@@ -306,7 +306,9 @@ def test_binary_collision_restitution_matches_the_paper(tmp_path):
     e_n = -vx1 / 1.0
     expected = physics.restitution(scene.contact.kn, scene.contact.gamma_n)  # 0.8831
     assert expected == pytest.approx(0.8831, abs=1e-4)
-    assert e_n == pytest.approx(expected, rel=5e-3)  # 0.8863 at dt = 1e-4 (50 steps/contact)
+    # 0.8863 at dt = 1e-4 (49.7 steps per contact): inside the discrete contact's range over
+    # impact phases, -0.24 % ... +0.35 % (runs/results/contact_resolution.csv)
+    assert -0.0025 < e_n / expected - 1 < 0.0036
 
 
 @needs_liggghts
@@ -329,8 +331,14 @@ def test_oblique_frictional_collision_matches_lammps(tmp_path, lmp):
     w = lmp.numpy.extract_atom("omega")
     ref = [x[0, 0], x[0, 1], w[0, 2]]
     assert abs(ref[1]) > 0.05 and abs(ref[2] - spin) > 0.05  # friction acted
-    # LIGGGHTS takes lever arms at the contact radius r - delta/2, LAMMPS at r: ~1e-4 apart
-    assert lig == pytest.approx(ref, rel=2e-3, abs=2e-3)
+    # LIGGGHTS takes lever arms at the contact radius r - delta/2, LAMMPS at r: the torque
+    # differs by delta/d, on average (2/pi) delta_max = 2.0e-3 of it here (delta_max =
+    # v_rel sqrt(m_eff/kn) = 3.2e-3 d). The spin may differ by that fraction (measured 1.6e-3);
+    # the velocities only through the friction it feeds back, ~0.3 of the torque's share
+    # (measured 2e-4 and 4e-4): 6e-4. Anything else (kt, gamma_t, the Coulomb limit) is larger.
+    delta_max = 2 * v * math.sqrt(0.5 / scene.contact.kn)
+    assert lig[2] == pytest.approx(ref[2], rel=2 / math.pi * delta_max)
+    assert lig[:2] == pytest.approx(ref[:2], abs=6e-4)
 
 
 def _pair_deck(scene, tmp_path, overlap: float, press: float, pull: float) -> str:
