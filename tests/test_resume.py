@@ -3,18 +3,19 @@
 from __future__ import annotations
 
 import json
+import os
 import random
+import secrets
 import signal
 import subprocess
 import sys
-import time
-from pathlib import Path
 
 import pytest
 
 from drumlmp.render import render
 from drumlmp.resume import _truncate_averages, _truncate_dump, _truncate_log
 from drumlmp.scene import load_scene
+from tests.killing import last_thermo_step, wait_until
 
 SCENE = {"drum.radius": 8.0, "drum.width": 3.0, "fill.settle_time": 0.5,
          "stages.equilibrate": 2.0, "stages.production": 6.0, "output.dump_interval": 0.25,
@@ -40,19 +41,6 @@ def test_truncation_helpers(tmp_path):
     av = tmp_path / "a"
     av.write_text("# h1\n# h2\n10 2 5\n1 a\n2 b\n20 2 5\n1 a\n2 b\n30 2 5\n1 a\n")
     assert _truncate_averages(av, 25) == 2 and average_steps(av) == [10, 20]
-
-
-def last_thermo_step(log: Path) -> int:
-    """The step of the last thermo row of the rotation stages written so far (-1: none)."""
-    if not log.exists():
-        return -1
-    lines = log.read_text().splitlines()
-    resets = [i for i, ln in enumerate(lines) if ln.startswith("reset_timestep")]
-    if not resets:
-        return -1
-    rows = [int(ln.split()[0]) for ln in lines[resets[-1]:]
-            if len(ln.split()) == 6 and ln.split()[0].isdigit()]
-    return rows[-1] if rows else -1
 
 
 def test_truncate_log_at_stage_end(tmp_path):
@@ -85,17 +73,20 @@ def test_kill_and_resume(tmp_path, window):
     proc = subprocess.Popen([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     # kill at a random step of the window (checkpoints every 5000 steps; equilibrate ends at
-    # 20000), read from the thermo rows (flushed every 1000 steps), so a fast machine cannot
-    # finish first
+    # 20000), read from the thermo rows (flushed every 1000 steps), so neither a fast machine
+    # (finishing first) nor a slow one (killed early) moves it. The seed is printed (shown
+    # with a failure): DRUMLMP_KILL_SEED=<seed> repeats the same kill step.
+    seed = int(os.environ.get("DRUMLMP_KILL_SEED") or secrets.randbelow(2**32))
     low, high = KILL_WINDOWS[window]
-    target = random.randrange(low, high + 1, 1000)
-    deadline = time.time() + 120
-    while last_thermo_step(run_dir / "log.lammps") < target and time.time() < deadline:
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    assert json.loads((run_dir / "run.json").read_text())["status"] == "running", \
-        "the run finished before it was killed: make the scene longer"
+    target = random.Random(seed).randrange(low, high + 1, 1000)
+    print(f"{window}: kill at step {target} (DRUMLMP_KILL_SEED={seed})")
+    log = run_dir / "log.lammps"
+    try:
+        wait_until(proc, lambda: last_thermo_step(log) >= target, log, f"step {target}")
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    assert json.loads((run_dir / "run.json").read_text())["status"] == "running"
     from drumlmp.campaign import run_status
 
     assert run_status(run_dir)["status"] == "stale"
