@@ -40,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drumlmp.analysis.instant import bed_observables, kinetic_energy
 from drumlmp.jsonfiles import json_safe, write_json_atomic
 
 SERIES_FILE = "equilibrate.steady.csv"
@@ -51,42 +52,20 @@ MIN_SAMPLES = 64
 CHUNKED_RUN = re.compile(r"^run\s+(\d+)\s+pre\s+no\s+every\s+(\d+)\s+NULL\s*$")
 
 
-# --- the science: pure functions on arrays ----------------------------------------------------
+# --- the decision (the bed's observables are measured by drumlmp.analysis.instant) -----------
 
-def bed_observables(x: np.ndarray, y: np.ndarray, vx: np.ndarray, vy: np.ndarray,
-                    d: np.ndarray, t: float, *, radius: float, width: float, omega: float,
-                    drum_frame: bool, A: float = 0.0, sigma: float = 0.01) -> dict[str, float]:
-    """Overall surface angle [deg] and flowing-layer thickness [d] of one instant.
-
-    Positions [d] and velocities [sqrt(gd)] of the mobile grains, in the drum frame when
-    ``drum_frame`` (rotating gravity; lab = R(-omega t) applied, plus the solid-body
-    velocity), else lab values. Binned on the analysis's 1 d grid exactly as one dump frame.
-    """
-    from drumlmp.analysis.geometry import FieldBlocks, Grid, drum_to_lab
-    from drumlmp.analysis.observables import measure
-    from drumlmp.analysis.readers import PROFILE_REFINE
-
-    if drum_frame:
-        x, y, vx, vy = drum_to_lab(x, y, vx, vy, t, omega)
-    grid = Grid.for_drum(radius, width, 1.0)
-    d3 = np.asarray(d, float) ** 3
-    fields = FieldBlocks(grid, 1)
-    profile = FieldBlocks(grid.refined_y(PROFILE_REFINE), 1)
-    fields.add_frame(0, x, y, vx, vy, d3)
-    profile.add_frame(0, x, y, None, None, d3)
-    m = measure(fields.mean(), radius, omega, A, sigma, profile.mean(), PROFILE_REFINE)
-    return {k: m.values[k] for k in ("overall_angle", "flowing_layer_thickness")}
-
-
-def kinetic_energy(vx: np.ndarray, vy: np.ndarray, vz: np.ndarray, mass: np.ndarray) -> float:
-    """Translational kinetic energy [mgd] (the thermo column ``ke`` of the grains)."""
-    return float(0.5 * np.sum(mass * (vx * vx + vy * vy + vz * vz)))
-
-
-def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict | None:
+def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]],
+                    flow: dict | None = None) -> dict | None:
     """detect_steady's verdict on the series so far, or None while any has fewer than
     MIN_SAMPLES finite values or any is not steady (a constant series counts as not steady:
-    the run then goes on to the cap)."""
+    the run then goes on to the cap).
+
+    ``flow`` (n_grains, omega, radius): the bed must also flow continuously over the window
+    the detector calls steady, [t_steady, now], judged from the kinetic-energy series by
+    :func:`drumlmp.analysis.regime.classify`. An intermittent or stick-slip bed has steady
+    *averages* over a long enough window, but it is not the paper's regime: it is never
+    called steady, and such a run goes on to the cap (the verdict then says why)."""
+    from drumlmp.analysis.regime import classify
     from drumlmp.analysis.steady import detect_steady
 
     finite = {}
@@ -99,7 +78,31 @@ def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]]) -> dict | 
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore", RuntimeWarning)  # a constant series: 0/0, not steady
         res = detect_steady(finite)
-    return res if res["steady"] else None
+    if not res["steady"]:
+        return None
+    if flow is not None and "kinetic_energy" in finite:
+        t, ke = finite["kinetic_energy"]
+        window = t >= res["t_steady"]
+        regime = classify(t[window], ke[window], **flow)
+        res["regime"] = regime.as_dict()
+        if not regime.continuous:
+            return None
+    return res
+
+
+def flow_of(info: dict) -> dict:
+    """What :func:`steady_decision` needs of drum.json to judge the flow regime."""
+    return {"n_grains": int(info["n_grains"]), "omega": float(info["omega"]),
+            "radius": float(info["radius"])}
+
+
+def last_regime(series: dict[str, tuple[np.ndarray, np.ndarray]], flow: dict) -> dict:
+    """The regime of the second half of the kinetic-energy series (recorded at the cap)."""
+    from drumlmp.analysis.regime import classify
+
+    t, ke = (np.asarray(a, float) for a in series["kinetic_energy"])
+    half = t >= t[0] + 0.5 * (t[-1] - t[0]) if t.size else np.zeros(0, bool)
+    return classify(t[half], ke[half], **flow).as_dict()
 
 
 # --- the run-time side ------------------------------------------------------------------------
@@ -171,7 +174,7 @@ class SteadyWatch:
         """The detector's verdict when the run may stop at ``step`` (on the output grid)."""
         if step % int(self.plan["align_steps"]):
             return None
-        return steady_decision(self.series())
+        return steady_decision(self.series(), flow_of(self.info))
 
     def _write_all(self) -> None:
         path = self.run_dir / SERIES_FILE
@@ -192,7 +195,8 @@ def _csv_row(r: dict) -> dict:
     return {k: (int(r[k]) if k == "step" else repr(float(r[k]))) for k in COLUMNS}
 
 
-def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None) -> dict:
+def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None,
+                regime: dict | None = None) -> dict:
     """Write the decision, rewrite in.drum's chunked run line and drum.json's production
     steps (rank 0, before production starts). ``verdict`` None: ran to the cap."""
     from drumlmp.render import DECK
@@ -207,6 +211,10 @@ def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None) -> d
         "check_steps": int(plan["check_steps"]), "align_steps": int(plan["align_steps"]),
         "min_samples": MIN_SAMPLES,
     }
+    if verdict and "regime" in verdict:
+        stop["regime"] = verdict["regime"]
+    elif regime is not None:
+        stop["regime"] = regime
     if verdict:
         stop.update(t_steady=verdict["t_steady"], limiting=verdict["limiting"],
                     series={name: {"t_steady": s["t_steady"], "mean": s["mean_window"],
@@ -275,10 +283,15 @@ def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None, report
             if verdict:
                 break
     if writer:
-        stop = record_stop(run_dir, info, step, verdict)
+        regime = None
+        if not verdict and len(watch.rows) >= 2:
+            regime = last_regime(watch.series(), flow_of(info))
+        stop = record_stop(run_dir, info, step, verdict, regime)
         if report is not None:
             why = (f"steady since t = {stop['t_steady']:g} tau, {stop['limiting']} last"
                    if verdict else "not steady by the cap")
+            if not verdict and regime is not None and regime["regime"] != "continuous":
+                why += f"; the bed's flow is {regime['regime']}, not continuous"
             report(f"equilibrate: ended at t = {stop['time']:g} tau of at most "
                    f"{stop['max_time']:g} ({why}); see {STOP_FILE}")
     return step - start

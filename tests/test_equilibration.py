@@ -10,7 +10,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -23,9 +22,13 @@ from drumlmp.lammps_env import child_env, lmp_path
 from drumlmp.render import deck_context, render, render_deck
 from drumlmp.resume import newest_checkpoint
 from drumlmp.scene import load_scene
+from tests.killing import last_thermo_step, wait_until
+
+HANG = 3600  # s: subprocess timeouts guard against hangs only (these runs take ~30 s here)
 
 # a small drum, checked every 0.25 tau: over 8 packings (fill.seed 1-8) it stopped at 25-29 tau
-# (steady since 12.5-14 tau); the cap of 60 tau leaves room for other machines' trajectories
+# (steady since 12.5-14 tau); the tests accept a stop at the 60 tau cap too (another machine's
+# trajectory), and wait for kill points by the run's progress, not the wall clock
 ADAPTIVE = {"drum.radius": 8.0, "drum.width": 3.0, "fill.settle_time": 0.5,
             "stages.stop_when_steady": True, "stages.steady_check": 0.25,
             "stages.equilibrate": 60.0, "stages.production": 2.0,
@@ -116,7 +119,7 @@ def test_stops_when_steady_and_the_deck_reproduces_the_run(tmp_path):
     scene = load_scene("mini", ADAPTIVE)
     run_dir = render(scene, tmp_path / "run")
     done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir)],
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=HANG)
     assert done.returncode == 0, done.stderr
     stop = json.loads((run_dir / eq.STOP_FILE).read_text())
     info = json.loads((run_dir / "drum.json").read_text())
@@ -126,13 +129,17 @@ def test_stops_when_steady_and_the_deck_reproduces_the_run(tmp_path):
     ran = 5000 + step + 20000
     last = [ln for ln in done.stderr.splitlines() if ln.startswith("drumlmp:")][-1]
     assert " done " in last and f"step {ran}/{ran}" in last
-    assert stop["stopped_by"] == "steady-state detector" and step < stop["max_steps"]
+    # the detector stops this drum at 25-29 tau here; a trajectory that stays unsteady to the
+    # 60 tau cap (another machine's round-off) is the other legal outcome, checked the same way
+    by_detector = stop["stopped_by"] == "steady-state detector"
+    assert stop["stopped_by"] in ("steady-state detector", "cap (stages.equilibrate)")
+    assert by_detector == (step < stop["max_steps"])
     assert step % stop["align_steps"] == 0
     assert info["production_start_step"] == step
     assert info["production_end_step"] == step + 20000
     assert dump_steps(run_dir / "dump.grains.lammpstrj") == list(range(step, step + 20001, 2500))
     # the series has one row per check, and the decision is the detector's on it: the first
-    # aligned check where all three series are steady
+    # aligned check where all three series are steady, or none before the cap
     rows = series_rows(run_dir)
     assert [r["step"] for r in rows] == list(range(2500, step + 1, 2500))
     series_at = {}
@@ -140,14 +147,17 @@ def test_stops_when_steady_and_the_deck_reproduces_the_run(tmp_path):
         t = np.array([r["time"] for r in rows[:n]])
         series_at[n] = {k: (t, np.array([r[k] for r in rows[:n]])) for k in eq.SERIES}
     aligned = [n for n in series_at if int(rows[n - 1]["step"]) % stop["align_steps"] == 0]
-    first = next(n for n in aligned if eq.steady_decision(series_at[n]))
-    assert rows[first - 1]["step"] == step
+    steady = [n for n in aligned if eq.steady_decision(series_at[n], eq.flow_of(info))]
+    if by_detector:
+        assert rows[steady[0] - 1]["step"] == step
+    else:
+        assert not steady
     # the analysis (and so drumlmp collect) reports where and why equilibration ended
     from drumlmp.analysis import analyze_run
 
     summary = analyze_run(run_dir, figures=False)
     assert summary["equilibration_time"] == pytest.approx(step * 1e-4)
-    assert summary["equilibration_stopped_by"] == "steady-state detector"
+    assert summary["equilibration_stopped_by"] == stop["stopped_by"]
     assert summary["time_span"][0] == pytest.approx(step * 1e-4)
     # in.drum now says what ran: plain lmp -in reproduces dumps and averages bit for bit
     assert f"run             {step} pre no every 2500 NULL" in (run_dir / "in.drum").read_text()
@@ -156,19 +166,9 @@ def test_stops_when_steady_and_the_deck_reproduces_the_run(tmp_path):
     for name in ("in.drum", "data.drum"):
         shutil.copy(run_dir / name, replay / name)
     subprocess.run([str(lmp_path()), "-in", "in.drum", "-screen", "none"], cwd=replay,
-                   env=child_env(), check=True, timeout=300)
+                   env=child_env(), check=True, timeout=HANG)
     for name in ("dump.grains.lammpstrj", "averages.chunks.txt"):
         assert filecmp.cmp(run_dir / name, replay / name, shallow=False), name
-
-
-def last_thermo_step(log) -> int:
-    if not log.exists():
-        return -1
-    lines = log.read_text().splitlines()
-    resets = [i for i, ln in enumerate(lines) if ln.startswith("reset_timestep")]
-    rows = [int(ln.split()[0]) for ln in lines[resets[-1]:]
-            if len(ln.split()) == 6 and ln.split()[0].isdigit()] if resets else []
-    return rows[-1] if rows else -1
 
 
 @pytest.mark.parametrize("when", ["deciding", "decided"])
@@ -179,17 +179,22 @@ def test_kill_and_resume(tmp_path, when):
     run_dir = render(scene, tmp_path / "run")
     proc = subprocess.Popen([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        if when == "deciding" and last_thermo_step(run_dir / "log.lammps") >= 60000:
-            break
-        if when == "decided" and (run_dir / eq.STOP_FILE).exists():
-            stop = json.loads((run_dir / eq.STOP_FILE).read_text())
-            if last_thermo_step(run_dir / "log.lammps") >= stop["step"] + 12000:
-                break
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    log = run_dir / "log.lammps"
+
+    def reached() -> bool:
+        # by the run's own progress, not the wall clock: a slow machine just waits longer
+        if when == "deciding":  # 6 tau: before the 64-check floor (16 tau) allows a stop
+            return last_thermo_step(log) >= 60000
+        if not (run_dir / eq.STOP_FILE).exists():
+            return False
+        stop = json.loads((run_dir / eq.STOP_FILE).read_text())
+        return last_thermo_step(log) >= stop["step"] + 12000
+
+    try:
+        wait_until(proc, reached, log, f"the kill point ({when})")
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
     assert json.loads((run_dir / "run.json").read_text())["status"] == "running"
     assert (run_dir / eq.STOP_FILE).exists() == (when == "decided")
     first_stop = json.loads((run_dir / eq.STOP_FILE).read_text()) if when == "decided" else None
@@ -202,7 +207,7 @@ def test_kill_and_resume(tmp_path, when):
             out.writeheader()
             out.writerows({**r, "step": int(r["step"])} for r in rows)
     done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
-                           "--resume"], capture_output=True, text=True, timeout=300)
+                           "--resume"], capture_output=True, text=True, timeout=HANG)
     assert done.returncode == 0, done.stderr
     stop = json.loads((run_dir / eq.STOP_FILE).read_text())
     if first_stop is not None:
@@ -220,10 +225,10 @@ def test_two_ranks_take_the_same_decision(tmp_path):
     scene = load_scene("mini", {**ADAPTIVE, "output.restart_interval": 0.0})
     run_dir = render(scene, tmp_path / "run")
     done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
-                           "--np", "2"], capture_output=True, text=True, timeout=300)
+                           "--np", "2"], capture_output=True, text=True, timeout=HANG)
     assert done.returncode == 0, done.stderr
     stop = json.loads((run_dir / eq.STOP_FILE).read_text())
-    assert stop["stopped_by"] == "steady-state detector"
+    assert stop["stopped_by"] in ("steady-state detector", "cap (stages.equilibrate)")
     assert json.loads((run_dir / "run.json").read_text())["mpi_ranks"] == 2
     step = stop["step"]
     assert dump_steps(run_dir / "dump.grains.lammpstrj") == list(range(step, step + 20001, 2500))

@@ -6,6 +6,7 @@ Importing this module is cheap: the analysis itself is imported when a command r
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 
@@ -33,6 +34,9 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     print(f"  plug w {f('plug_w')} d (Eq. 8: {f('plug_w_eq8')} d); mass flux down/up "
           f"{f('mass_flux_down', 3)} / {f('mass_flux_up', 3)} d sqrt(gd), imbalance "
           f"{f('mass_flux_imbalance', 2)}")
+    print(f"  flow regime: {s.get('regime', 'unknown')}")
+    for warning in s.get("warnings", []):
+        print(f"warning: {target}: {warning}", file=sys.stderr)
     return 0
 
 

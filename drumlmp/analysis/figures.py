@@ -61,8 +61,12 @@ def _fmt(v: float, e: float | None = None, digits: int = 1) -> str:
 def _title(result: RunAnalysis) -> str:
     i = result.info
     t0, t1 = result.data.t_span
-    return (f"R = {i.radius:g} d, Omega = {i.omega:g}/tau, A = {i.cohesion_A:g} mgd "
+    text = (f"R = {i.radius:g} d, Omega = {i.omega:g}/tau, A = {i.cohesion_A:g} mgd "
             f"({result.data.source}, t = {t0:g}-{t1:g} tau)")
+    regime = result.summary.get("regime", "unknown")
+    if regime not in ("continuous", "unknown"):
+        text += f"\nWARNING: {regime} flow, not the paper's continuous regime"
+    return text
 
 
 def _save(fig: Figure, path: Path) -> None:

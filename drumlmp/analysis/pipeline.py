@@ -24,6 +24,7 @@ import pandas as pd
 
 from drumlmp.analysis import flow
 from drumlmp.analysis.geometry import jackknife_field_error
+from drumlmp.analysis.instant import FRAME_KEYS
 from drumlmp.analysis.observables import SCALARS, BlockMeasurement, measure_blocks
 from drumlmp.analysis.readers import (
     DataSet,
@@ -33,7 +34,9 @@ from drumlmp.analysis.readers import (
     read_dumps,
     snapshot_from_dump,
 )
+from drumlmp.analysis.regime import classify
 from drumlmp.analysis.surface import SHAPE_THRESHOLD_DEG
+from drumlmp.analysis.uncertainty import inflation
 from drumlmp.errors import DrumlmpError
 from drumlmp.jsonfiles import json_safe
 
@@ -159,24 +162,69 @@ def analyze_dataset(ds: DataSet, shape_threshold: float = SHAPE_THRESHOLD_DEG) -
                   "angle": "deg", "mass_flux": "d sqrt(gd) (solid volume / time / axial "
                   "length)", "shear_rate": "1/tau"},
     })
+    summary.update(_regime_and_errors(ds, summary))
     stop = info.raw.get("equilibrate", {})
     if "stopped_at_step" in stop:  # stages.stop_when_steady: where and why equilibration ended
         summary.update(equilibration_time=stop["stopped_at_step"] * info.dt,
                        equilibration_max_time=stop["max_steps"] * info.dt,
                        equilibration_stopped_by=_stop_reason(info.run_dir))
+        eq_regime = _stop_record(info.run_dir).get("regime")
+        if eq_regime:
+            summary["equilibration_regime"] = eq_regime.get("regime")
     tables = _tables(m, bm, info)
+    if ds.series is not None:
+        tables["frame_series.csv"] = pd.DataFrame(ds.series)
     snapshot = ds.last_frame if ds.last_frame is not None else snapshot_from_dump(info)
     return RunAnalysis(info, ds, bm, summary, tables, snapshot)
 
 
-def _stop_reason(run_dir: Path) -> str | None:
+def _regime_and_errors(ds: DataSet, summary: dict) -> dict:
+    """The production window's flow regime (from the per-frame kinetic energy) and the
+    jackknife errors scaled for correlations between blocks (see
+    :mod:`drumlmp.analysis.uncertainty`); ``summary`` gets the scaled ``*_err``."""
+    info = ds.info
+    out: dict = {}
+    series = ds.series
+    if series is None or len(series["time"]) == 0:
+        out.update(regime="unknown", avalanching=None, error_method="block jackknife "
+                   "(no per-frame series: in-situ averages)")
+        return out
+    reg = classify(series["time"], series["kinetic_energy"], n_grains=info.n_grains,
+                   omega=info.omega, radius=info.radius)
+    out.update(reg.as_dict())
+    out["avalanching"] = None if reg.regime == "unknown" else not reg.continuous
+    if reg.regime not in ("continuous", "unknown"):
+        out.setdefault("warnings", []).append(
+            f"not continuous flow ({reg.describe()}): the averages describe a bed that "
+            "avalanches, not the paper's steady continuous regime")
+    factors, plateaus = {}, {}
+    for key in FRAME_KEYS:
+        factor, rb = inflation(series[key], max(ds.blocks_used, 2))
+        factors[key], plateaus[key] = factor, rb.plateau
+    f_max = max(factors.values())
+    raw = {}
+    for key in SCALARS:
+        raw[key] = summary[key + "_err"]
+        summary[key + "_err"] = raw[key] * factors.get(key, f_max)
+    out.update(errors_jackknife=raw, error_inflation=factors, error_plateau=plateaus,
+               error_method="block jackknife x max(1, reblocked SE / block SE) of the "
+                            "per-frame series; observables without one take the largest "
+                            "factor")
+    return out
+
+
+def _stop_record(run_dir: Path) -> dict:
     from drumlmp.equilibration import load_stop
 
     try:
         stop = load_stop(run_dir)
     except (OSError, ValueError):
-        return None
-    return stop.get("stopped_by") if stop else None
+        return {}
+    return stop if isinstance(stop, dict) else {}
+
+
+def _stop_reason(run_dir: Path) -> str | None:
+    return _stop_record(run_dir).get("stopped_by")
 
 
 def _tables(m, bm: BlockMeasurement, info: RunInfo) -> dict[str, pd.DataFrame]:

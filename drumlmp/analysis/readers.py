@@ -21,12 +21,18 @@ from pathlib import Path
 import numpy as np
 
 from drumlmp.analysis.geometry import FieldBlocks, Grid, drum_to_lab
+from drumlmp.analysis.instant import (
+    FRAME_KEYS,
+    PROFILE_REFINE,
+    drum_frame_kinetic_energy,
+    lab_observables,
+)
 from drumlmp.errors import DrumlmpError
 
-PROFILE_REFINE = 4  # sub-rows per cell for the surface profile from dumps
 MAX_BLOCKS = 10
 ANGLE_BINS = 1440  # lab polar-angle bins of the grain volume (continuity check)
 DUMP_REQUIRED = ("id", "x", "y", "z", "vx", "vy")
+SERIES_KEYS = ("time", "kinetic_energy", *FRAME_KEYS)
 CHUNK_HEADER = ["Chunk", "Ncount", "v_xlab", "v_ylab", "v_vxlab", "v_vylab"]
 
 
@@ -237,6 +243,7 @@ def _dump_analysis_class():
             self.last: dict | None = None
             self.angle_first: np.ndarray | None = None
             self.angle_last: np.ndarray | None = None
+            self.series: dict[str, list[float]] = {k: [] for k in SERIES_KEYS}
 
         def _single_frame(self):
             ts = self._ts
@@ -252,13 +259,18 @@ def _dump_analysis_class():
             if ts.has_velocities:
                 vel = ts.velocities
                 vx, vy = vel[:, 0].astype(np.float64), vel[:, 1].astype(np.float64)
+                vz = vel[:, 2].astype(np.float64)
             else:
-                vx = vy = np.zeros_like(x)
-            if info.frame == "drum":
-                x, y, vx, vy = drum_to_lab(x, y, vx, vy, step * info.dt, info.omega)
+                vx = vy = vz = np.zeros_like(x)
             radius = ts.data.get("radius")
             d = 2.0 * np.asarray(radius, np.float64) if radius is not None else np.ones_like(x)
             d3 = d**3
+            # grains of density 6/pi: mass d^3 (m = 1 for d = 1)
+            ke = (drum_frame_kinetic_energy(x, y, vx, vy, vz, d3, info.omega, info.frame)
+                  if ts.has_velocities else float("nan"))
+            if info.frame == "drum":
+                x, y, vx, vy = drum_to_lab(x, y, vx, vy, step * info.dt, info.omega)
+            self._record_instant(step, x, y, vx, vy, d, ke)
             block = min(self._frame_index * self.nblocks // max(self.n_frames, 1),
                         self.nblocks - 1)
             self.fields.add_frame(block, x, y, vx, vy, d3)
@@ -270,7 +282,21 @@ def _dump_analysis_class():
             if self.angle_first is None:
                 self.angle_first = self.angle_last
 
+        def _record_instant(self, step, x, y, vx, vy, d, ke) -> None:
+            """This frame's own observables: the series behind the regime and the errors."""
+            info = self.info
+            try:
+                obs = lab_observables(x, y, vx, vy, d, radius=info.radius, width=info.width,
+                                      omega=info.omega, A=info.cohesion_A,
+                                      sigma=info.cohesion_sigma)
+            except (ValueError, FloatingPointError):
+                obs = dict.fromkeys(FRAME_KEYS, float("nan"))
+            row = {"time": step * info.dt, "kinetic_energy": ke, **obs}
+            for k in SERIES_KEYS:
+                self.series[k].append(float(row[k]))
+
         def _conclude(self):
+            self.results.series = {k: np.asarray(v) for k, v in self.series.items()}
             self.results.fields = self.fields
             self.results.profile = self.profile
             self.results.steps = np.array(self.steps, dtype=np.int64)
@@ -299,6 +325,8 @@ class DataSet:
     # grain volume [d^3] per lab polar-angle bin in the first and last frame (dumps)
     angle_first: np.ndarray | None = None
     angle_last: np.ndarray | None = None
+    # per-frame series (dumps): time [tau], drum-frame kinetic energy [mgd] and FRAME_KEYS
+    series: dict[str, np.ndarray] | None = None
 
 
 def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = None
@@ -347,7 +375,7 @@ def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = No
     return DataSet(info, "dumps", res.fields, res.profile, PROFILE_REFINE,
                    (float(steps[0] * info.dt), float(steps[-1] * info.dt)), int(steps.size),
                    len(res.fields.used_blocks()), res.last, time.perf_counter() - t0,
-                   res.angle_first, res.angle_last)
+                   res.angle_first, res.angle_last, res.series)
 
 
 def angle_histogram(x: np.ndarray, y: np.ndarray, d3: np.ndarray | float) -> np.ndarray:

@@ -1,0 +1,388 @@
+"""Brewster, Grest & Levine (2009) from our own runs: the table, the error check, the figures.
+
+Two steps, so that the campaign can span machines that are not kept:
+
+    python benchmarks/paper_trends.py harvest RUNS_DIR...   # analysed run directories ->
+                                                            # runs/results/paper_runs/ + table
+    python benchmarks/paper_trends.py report                # committed files -> figures,
+                                                            # state points, error check
+
+``harvest`` copies, for every analysed run directory (a campaign's run folder, e.g.
+runs/campaigns/runs/paper-R24), its summary.json, surface and v_theta profiles, per-frame
+series and (for Fig. 4) the velocity field into runs/results/paper_runs/<run name>/ and
+merges one row per run into runs/results/paper_trends.csv (keyed by the run name, which holds
+the scene hash: a rerun of the same state point replaces its row, a new one adds a row).
+``report`` needs nothing but those committed files and writes:
+
+- runs/results/paper_points.csv: one row per state point (A, Omega, R, W): seed mean of every
+  observable, the error from the seeds' scatter (std / sqrt(n)), the mean quoted error
+  (sqrt(sum sigma_i^2) / n), and the regimes of its runs;
+- runs/results/paper_errors.json: are the quoted errors right? Reduced chi^2 of the seeds of
+  each state point about their mean, pooled per observable over the continuous state points,
+  with its own standard deviation sqrt(2 / dof);
+- the paper's figures as PNG (paper_fig2_surface_profiles.png, paper_fig3_theta_top.png,
+  paper_fig4_velocity_field.png, paper_fig5a_vortex_depth.png, paper_fig5b_plug.png,
+  paper_fig6_vtheta.png) and paper_regime_map.png (regime against Fr and R/l_c).
+
+Scaling (docs/paper.md): a drum of radius R keeps the paper's R/l_c (l_c = 2A/(e sigma mg),
+the cohesive length) and Fr = R Omega^2/g with A' = A R/142 and Omega' = Omega sqrt(142/R);
+the table gives both the simulated values and the paper-equivalent ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "runs" / "results"
+RUNS = RESULTS / "paper_runs"
+TABLE = RESULTS / "paper_trends.csv"
+POINTS = RESULTS / "paper_points.csv"
+ERRORS = RESULTS / "paper_errors.json"
+PAPER_R = 142.0
+SIGMA_E = math.e  # l_c = 2 A / (e sigma)
+COPY = ("summary.json", "surface_profile.csv", "vtheta_profile.csv", "frame_series.csv",
+        "velocity_field.csv")
+OBSERVABLES = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "delta_over_R",
+               "plug_w", "plug_w_eq8", "flowing_layer_thickness", "mass_flux_imbalance")
+CHECKED = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "delta_over_R",
+           "flowing_layer_thickness")
+SCENE_FIELDS = (("cohesion", "A"), ("drum", "omega"), ("drum", "radius"), ("drum", "width"),
+                ("fill", "seed"), ("contact", "kn"), ("numerics", "dt"))
+
+
+def cohesive_length(A: float, sigma: float) -> float:
+    """l_c [d] = pull-off force at contact / mg = 2A / (e sigma) (A in mgd)."""
+    return 2.0 * A / (SIGMA_E * sigma)
+
+
+def row_of(run_dir: Path) -> dict | None:
+    """The table row of one analysed run directory (None if it has no analysis)."""
+    summary_path = run_dir / "analysis" / "summary.json"
+    if not summary_path.exists():
+        return None
+    s = json.loads(summary_path.read_text())
+    scene = tomllib.loads((run_dir / "scene.toml").read_text())
+    row: dict = {"run": run_dir.name}
+    for section, key in SCENE_FIELDS:
+        row[f"{section}.{key}"] = scene.get(section, {}).get(key)
+    sigma = scene["cohesion"].get("sigma", 0.01)
+    R, A, omega = row["drum.radius"], row["cohesion.A"], row["drum.omega"]
+    row["froude"] = R * omega**2
+    lc = cohesive_length(A, sigma)
+    row["R_over_lc"] = R / lc if lc > 0 else math.inf
+    row["paper_A"] = A * PAPER_R / R
+    row["paper_omega"] = omega * math.sqrt(R / PAPER_R)
+    for key in OBSERVABLES:
+        row[key] = s.get(key)
+        row[key + "_err"] = s.get(key + "_err")
+        row[key + "_err_jackknife"] = s.get("errors_jackknife", {}).get(key)
+    row["shape"] = s.get("shape")
+    stop_path = run_dir / "equilibrate.steady.json"
+    stop = json.loads(stop_path.read_text()) if stop_path.exists() else {}
+    row["steady_time"] = stop.get("t_steady")  # detector: steady since (tau of rotation)
+    row["equilibration_time"] = s.get("equilibration_time")
+    row["equilibration_stopped_by"] = s.get("equilibration_stopped_by")
+    row["equilibration_regime"] = (stop.get("regime") or {}).get("regime")
+    for key in ("regime", "avalanching", "regime_swing", "regime_rest_fraction",
+                "regime_ke_mean"):
+        row[key] = s.get(key)
+    row["t0"], row["t1"] = s.get("time_span", [None, None])
+    return row
+
+
+def harvest(run_dirs: list[Path]) -> pd.DataFrame:
+    """Copy the analysed runs' small tables into RUNS and merge their rows into TABLE."""
+    rows = []
+    for top in run_dirs:
+        candidates = [top] if (top / "scene.toml").exists() else sorted(top.iterdir())
+        for d in candidates:
+            row = row_of(d) if d.is_dir() else None
+            if row is None:
+                continue
+            dest = RUNS / d.name
+            dest.mkdir(parents=True, exist_ok=True)
+            for name in COPY:
+                if (d / "analysis" / name).exists():
+                    shutil.copy2(d / "analysis" / name, dest / name)
+            for name in ("scene.toml", "equilibrate.steady.json", "equilibrate.steady.csv"):
+                if (d / name).exists():
+                    shutil.copy2(d / name, dest / name)
+            rows.append(row)
+    new = pd.DataFrame(rows)
+    if TABLE.exists() and len(new):
+        old = pd.read_csv(TABLE)
+        new = pd.concat([old[~old["run"].isin(new["run"])], new], ignore_index=True)
+    elif TABLE.exists():
+        new = pd.read_csv(TABLE)
+    new = new.sort_values(["drum.radius", "drum.width", "cohesion.A", "drum.omega",
+                           "fill.seed"]).reset_index(drop=True)
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    new.to_csv(TABLE, index=False, float_format="%.6g")
+    print(f"{TABLE}: {len(new)} runs ({len(rows)} harvested now)")
+    return new
+
+
+# --------------------------------------------------------------------------- report
+
+POINT_KEYS = ["drum.radius", "drum.width", "contact.kn", "numerics.dt", "cohesion.A",
+              "drum.omega"]
+
+
+def load_table() -> pd.DataFrame:
+    table = pd.read_csv(TABLE)
+    table["continuous"] = table["regime"] == "continuous"
+    return table
+
+
+def state_points(table: pd.DataFrame) -> pd.DataFrame:
+    """Seed means per state point, with the error from the seeds and the quoted error."""
+    out = []
+    for key, g in table.groupby(POINT_KEYS, sort=True):
+        row = dict(zip(POINT_KEYS, key))
+        row.update(froude=g["froude"].iloc[0], R_over_lc=g["R_over_lc"].iloc[0],
+                   paper_A=g["paper_A"].iloc[0], paper_omega=g["paper_omega"].iloc[0],
+                   seeds=len(g), regimes="/".join(sorted(set(g["regime"].astype(str)))),
+                   all_continuous=bool(g["continuous"].all()),
+                   steady_time_mean=g["steady_time"].mean())
+        for k in OBSERVABLES:
+            v, e = g[k].astype(float), g[k + "_err"].astype(float)
+            n = v.notna().sum()
+            row[k] = v.mean()
+            row[k + "_err_seeds"] = v.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
+            row[k + "_err_quoted"] = math.sqrt((e**2).sum()) / n if n else math.nan
+            row[k + "_err"] = np.nanmax([row[k + "_err_seeds"], row[k + "_err_quoted"]])
+        shapes = g["shape"].astype(str)
+        row["shape"] = shapes.iloc[0] if shapes.nunique() == 1 else "/".join(sorted(set(shapes)))
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def error_check(table: pd.DataFrame) -> dict:
+    """Pooled reduced chi^2 of the seeds about their state point's weighted mean."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "uncertainty", ROOT / "drumlmp" / "analysis" / "uncertainty.py")
+    unc = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(unc)
+    result: dict = {"definition": "per observable: sum over continuous state points with >= 2 "
+                    "seeds of sum_i ((x_i - weighted mean) / sigma_i)^2, divided by the summed "
+                    "degrees of freedom (n - 1 per point); 1 if the quoted errors are right, "
+                    "its standard deviation sqrt(2 / dof)", "observables": {}}
+    cont = table[table["continuous"]]
+    for err_kind in ("_err", "_err_jackknife"):
+        for k in CHECKED:
+            chi, dof = 0.0, 0
+            largest = None
+            for key, g in cont.groupby(POINT_KEYS):
+                c, n = unc.reduced_chi2(g[k], g[k + err_kind])
+                if n:
+                    chi += c * n
+                    dof += n
+                    if largest is None or c > largest[1]:
+                        largest = (dict(zip(POINT_KEYS, key)), c, n)
+            entry = result["observables"].setdefault(k, {})
+            name = "quoted" if err_kind == "_err" else "jackknife_only"
+            entry[name] = {"reduced_chi2": chi / dof if dof else None, "dof": dof,
+                           "chi2_sd": math.sqrt(2.0 / dof) if dof else None}
+    return result
+
+
+def _fig(w=6.4, h=4.8, n=1):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, n, figsize=(w * n, h), constrained_layout=True)
+    return fig, np.atleast_1d(axes)
+
+
+def _a_label(A_paper: float) -> str:
+    return f"A = {A_paper:.2g} (paper)"
+
+
+def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
+    written = []
+    cont = points[points["all_continuous"]]
+    As = sorted(points["paper_A"].round(4).unique())
+    colors = {a: f"C{i}" for i, a in enumerate(As)}
+
+    # regime map
+    fig, (ax,) = _fig()
+    marks = {"continuous": "o", "intermittent": "s", "stick-slip": "x"}
+    for regime, mk in marks.items():
+        sub = table[table["regime"] == regime]
+        rl = np.where(np.isfinite(sub["R_over_lc"]), sub["R_over_lc"], 60.0)
+        ax.scatter(sub["froude"], rl, marker=mk, s=60, label=regime,
+                   c=["C0" if regime == "continuous" else "C3"] * len(sub))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("Fr = R Omega^2 / g")
+    ax.set_ylabel("R / l_c (cohesionless drawn at 60)")
+    ax.axvspan(5.5e-5, 3.6e-3, color="0.9", zorder=-1, label="paper's Fr range")
+    ax.legend(fontsize=8)
+    radii = ", ".join(f"{r:g}" for r in sorted(table["drum.radius"].unique()))
+    ax.set_title(f"Flow regime, R = {radii} d")
+    written.append(_save(fig, out / "paper_regime_map.png"))
+
+    # Fig. 3: theta_top against Omega per A, inset delta_theta against A
+    fig, (ax, bx) = _fig(n=2)
+    for a in As:
+        g = points[points["paper_A"].round(4) == a].sort_values("paper_omega")
+        ok = g["all_continuous"]
+        ax.errorbar(g["paper_omega"][ok] * 1e3, g["theta_top"][ok], g["theta_top_err"][ok],
+                    marker="o", color=colors[a], label=_a_label(a), capsize=3)
+        ax.plot(g["paper_omega"][~ok] * 1e3, g["theta_top"][~ok], "x", color=colors[a])
+    ax.set_xlabel("paper-equivalent Omega [1e-3 / tau] (x: not continuous)")
+    ax.set_ylabel("theta_top [deg]")
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 3: upper-surface angle")
+    for om in sorted(cont["paper_omega"].unique()):
+        g = cont[np.isclose(cont["paper_omega"], om)].sort_values("paper_A")
+        bx.errorbar(g["paper_A"], g["delta_theta"], g["delta_theta_err"], marker="o",
+                    capsize=3, label=f"Omega = {om * 1e3:.2g}e-3 (paper)")
+    bx.axhline(0, color="0.5", lw=0.8)
+    bx.set_xlabel("paper-equivalent A [mgd]")
+    bx.set_ylabel("delta_theta = theta_top - theta_bottom [deg] (> 0 concave)")
+    bx.legend(fontsize=8)
+    bx.set_title("Fig. 3 inset: shape")
+    written.append(_save(fig, out / "paper_fig3_theta_top.png"))
+
+    # Fig. 5a: delta/R against A per Omega; Fig. 5b: plug
+    fig, (ax,) = _fig()
+    for om in sorted(cont["paper_omega"].unique()):
+        g = cont[np.isclose(cont["paper_omega"], om)].sort_values("paper_A")
+        ax.errorbar(g["paper_A"], g["delta_over_R"], g["delta_over_R_err"], marker="o",
+                    capsize=3, label=f"Omega = {om * 1e3:.2g}e-3 (paper)")
+    ax.set_xlabel("paper-equivalent A [mgd]")
+    ax.set_ylabel("delta / R")
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 5a: depth of the vortex core")
+    written.append(_save(fig, out / "paper_fig5a_vortex_depth.png"))
+
+    fig, (ax,) = _fig()
+    runs = table[table["continuous"] & (table["cohesion.A"] > 0)]
+    scale = math.e * 0.01 / runs["cohesion.A"]
+    ax.errorbar(runs["overall_angle"], runs["plug_w"] * scale, runs["plug_w_err"] * scale,
+                fmt="o", capsize=3, label="measured w e sigma / A")
+    th = np.linspace(20, 45, 50)
+    ax.plot(th, (math.e - 1) / np.sin(np.radians(th)), "k-", label="Eq. 8: (e - 1) / sin theta")
+    ax.set_xlabel("surface angle [deg]")
+    ax.set_ylabel("w e sigma / A")
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 5b: surface plug")
+    written.append(_save(fig, out / "paper_fig5b_plug.png"))
+
+    # Fig. 2 and Fig. 6: profiles of seed 1 at the continuous Omega common to all A
+    common = None
+    for a in As:
+        oms = set(np.round(cont[cont["paper_A"].round(4) == a]["paper_omega"], 7))
+        common = oms if common is None else common & oms
+    om = max(common) if common else None
+    if om is not None:
+        fig2, (ax2,) = _fig()
+        fig6, (ax6,) = _fig()
+        for a in As:
+            sel = table[(table["paper_A"].round(4) == a)
+                        & np.isclose(table["paper_omega"], om) & table["continuous"]]
+            for i, (_, r) in enumerate(sel.iterrows()):
+                d = RUNS / r["run"]
+                if (d / "surface_profile.csv").exists():
+                    s = pd.read_csv(d / "surface_profile.csv")
+                    ax2.plot(s["x"], s["h"], color=colors[a], lw=1.2,
+                             label=_a_label(a) if i == 0 else None)
+                if (d / "vtheta_profile.csv").exists():
+                    v = pd.read_csv(d / "vtheta_profile.csv")
+                    ax6.plot(v["r"], v["v_theta"] - v["v_solid"], color=colors[a], lw=1.2,
+                             label=_a_label(a) if i == 0 else None)
+        ax2.set_xlabel("x [d]")
+        ax2.set_ylabel("h [d]")
+        ax2.set_aspect("equal")
+        ax2.legend(fontsize=8)
+        ax2.set_title(f"Fig. 2: free surfaces at Omega = {om * 1e3:.2g}e-3 (paper), all seeds")
+        written.append(_save(fig2, out / "paper_fig2_surface_profiles.png"))
+        ax6.axhline(0, color="0.5", lw=0.8)
+        ax6.set_xlabel("r along the line from the axis through the core [d]")
+        ax6.set_ylabel("v_theta + Omega r [sqrt(gd)]")
+        ax6.legend(fontsize=8)
+        ax6.set_title(f"Fig. 6: v_theta minus solid body, Omega = {om * 1e3:.2g}e-3 (paper)")
+        written.append(_save(fig6, out / "paper_fig6_vtheta.png"))
+
+    # Fig. 4: velocity field of the A = 0.1 equivalent at two Omega (seed 1)
+    mid = [a for a in As if 0.05 < a < 0.15]
+    if mid:
+        sel = table[(table["paper_A"].round(4) == mid[0]) & table["continuous"]]
+        sel = sel.sort_values(["paper_omega", "fill.seed"]).drop_duplicates("paper_omega")
+        picks = [sel.iloc[0], sel.iloc[-1]] if len(sel) >= 2 else list(sel.itertuples())[:1]
+        picks = [p for p in picks if (RUNS / p["run"] / "velocity_field.csv").exists()]
+        if picks:
+            fig, axes = _fig(w=5.2, h=5.0, n=len(picks))
+            for ax, p in zip(axes, picks):
+                f = pd.read_csv(RUNS / p["run"] / "velocity_field.csv")
+                f = f[f["in_bed"].astype(bool) | (f["phi"] > 0.05)]
+                s = json.loads((RUNS / p["run"] / "summary.json").read_text())
+                ax.quiver(f["x"], f["y"], f["vx"], f["vy"], f["speed"], scale=None, width=0.004)
+                ax.plot([0], [0], "kx", ms=9)
+                ax.plot([s["vortex_x"]], [s["vortex_y"]], "ko", ms=7)
+                R = p["drum.radius"]
+                tt = np.linspace(0, 2 * np.pi, 200)
+                ax.plot(R * np.cos(tt), R * np.sin(tt), "k-", lw=0.8)
+                ax.set_aspect("equal")
+                ax.set_title(f"A = {p['paper_A']:.2g}, Omega = {p['paper_omega'] * 1e3:.2g}e-3 "
+                             "(paper)\naxis x, vortex core o", fontsize=9)
+            written.append(_save(fig, out / "paper_fig4_velocity_field.png"))
+    return written
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=110)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def report() -> None:
+    table = load_table()
+    points = state_points(table)
+    points.to_csv(POINTS, index=False, float_format="%.6g")
+    check = error_check(table)
+    ERRORS.write_text(json.dumps(check, indent=2, default=float) + "\n")
+    written = figures(table, points, RESULTS)
+    print(f"{POINTS}: {len(points)} state points; {ERRORS}")
+    for k, v in check["observables"].items():
+        q, j = v["quoted"], v["jackknife_only"]
+        if q["dof"]:
+            print(f"  {k:24s} reduced chi2 {q['reduced_chi2']:.2f} +- {q['chi2_sd']:.2f} "
+                  f"(dof {q['dof']}); jackknife alone {j['reduced_chi2']:.2f}")
+    for p in written:
+        print(f"  {p}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="cmd", required=True)
+    h = sub.add_parser("harvest", help="analysed run directories -> committed tables")
+    h.add_argument("runs", nargs="+", type=Path)
+    sub.add_parser("report", help="committed tables -> state points, error check, figures")
+    args = parser.parse_args(argv)
+    if args.cmd == "harvest":
+        harvest(args.runs)
+    else:
+        report()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

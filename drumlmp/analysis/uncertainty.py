@@ -1,0 +1,95 @@
+"""Standard errors of time averages of a correlated series, and how much the block jackknife
+understates them. Pure numpy.
+
+The analysis measures each observable on the mean field of the whole production window and
+its jackknife error over (up to) 10 blocks of consecutive frames. When the flow's
+fluctuations are correlated over times comparable with a block (a surge of the flowing layer
+lasts several tau), neighbouring blocks are not independent and the jackknife error is too
+small. The per-frame series of the same observables (:mod:`drumlmp.analysis.instant`) tell by
+how much: the standard error of their mean from Flyvbjerg-Petersen reblocking (at the
+optimal block size of Lee, Kent & Needs 2011, the criterion pyblock uses: the smallest
+blocking level with B^3 > 2 n (SE_B / SE_1)^4) against the naive 10-block error of the same
+series. Their ratio (at least 1) scales the jackknife error of the field observable.
+
+That the scaled errors are right is checked against the scatter between independent packings
+(benchmarks/paper_trends.py, docs/paper.md): reduced chi^2 of the seed means.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Reblocked:
+    """Standard error of the mean of a series by reblocking."""
+
+    se: float  # at the optimal level (or the last level when no plateau is reached)
+    se_naive: float  # of uncorrelated samples, std / sqrt(n)
+    block: int  # samples per block at that level
+    plateau: bool  # the optimal-block criterion was met before too few blocks were left
+    levels: tuple[float, ...]  # SE at every level (blocks of 1, 2, 4, ... samples)
+
+
+def reblock(y, min_blocks: int = 4) -> Reblocked:
+    """Flyvbjerg-Petersen reblocking of ``y`` (finite samples in time order)."""
+    y = np.asarray(y, float)
+    y = y[np.isfinite(y)]
+    n = y.size
+    if n < 2 * min_blocks:
+        return Reblocked(math.nan, math.nan, 1, False, ())
+    levels, sizes = [], []
+    x, b = y.copy(), 1
+    while x.size >= min_blocks:
+        levels.append(float(x.std(ddof=1) / math.sqrt(x.size)))
+        sizes.append(b)
+        m = x.size // 2
+        x = 0.5 * (x[0:2 * m:2] + x[1:2 * m:2])
+        b *= 2
+    se1 = levels[0]
+    if not se1 > 0:
+        return Reblocked(0.0, 0.0, 1, True, tuple(levels))
+    for se, size in zip(levels, sizes):
+        if size**3 > 2.0 * n * (se / se1) ** 4:
+            return Reblocked(se, se1, size, True, tuple(levels))
+    return Reblocked(max(levels), se1, sizes[int(np.argmax(levels))], False, tuple(levels))
+
+
+def block_error(y, n_blocks: int) -> float:
+    """The error a jackknife over ``n_blocks`` consecutive blocks gives for the mean of
+    ``y`` (for a linear observable: the standard error of the block means)."""
+    y = np.asarray(y, float)
+    y = y[np.isfinite(y)]
+    nb = min(n_blocks, y.size)
+    if nb < 2:
+        return math.nan
+    edges = np.linspace(0, y.size, nb + 1).astype(int)
+    means = np.array([y[a:b].mean() for a, b in zip(edges[:-1], edges[1:]) if b > a])
+    return float(means.std(ddof=1) / math.sqrt(means.size))
+
+
+def inflation(y, n_blocks: int) -> tuple[float, Reblocked]:
+    """max(1, reblocked SE / n_blocks-block SE) of the series ``y``, and the reblocking."""
+    rb = reblock(y)
+    naive = block_error(y, n_blocks)
+    if not (np.isfinite(rb.se) and np.isfinite(naive)) or naive <= 0:
+        return 1.0, rb
+    return max(1.0, rb.se / naive), rb
+
+
+def reduced_chi2(values, errors) -> tuple[float, int]:
+    """Reduced chi^2 of independent estimates of one quantity about their weighted mean,
+    and its degrees of freedom (its own standard deviation is sqrt(2 / dof))."""
+    v = np.asarray(values, float)
+    e = np.asarray(errors, float)
+    ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
+    v, e = v[ok], e[ok]
+    if v.size < 2:
+        return math.nan, 0
+    w = 1.0 / e**2
+    mean = float((w * v).sum() / w.sum())
+    dof = v.size - 1
+    return float((((v - mean) / e) ** 2).sum() / dof), dof
