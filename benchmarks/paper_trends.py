@@ -169,12 +169,8 @@ def state_points(table: pd.DataFrame) -> pd.DataFrame:
 
 def error_check(table: pd.DataFrame) -> dict:
     """Pooled reduced chi^2 of the seeds about their state point's weighted mean."""
-    import importlib.util
+    from drumlmp.analysis import uncertainty as unc
 
-    spec = importlib.util.spec_from_file_location(
-        "uncertainty", ROOT / "drumlmp" / "analysis" / "uncertainty.py")
-    unc = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(unc)
     result: dict = {"definition": "per observable: sum over continuous state points with >= 2 "
                     "seeds of sum_i ((x_i - weighted mean) / sigma_i)^2, divided by the summed "
                     "degrees of freedom (n - 1 per point); 1 if the quoted errors are right, "
@@ -210,6 +206,14 @@ def _fig(w=6.4, h=4.8, n=1):
 
 def _a_label(A_paper: float) -> str:
     return f"A = {A_paper:.2g} (paper)"
+
+
+def _against_A(ax, cont: pd.DataFrame, key: str) -> None:
+    """``key`` against the paper-equivalent A, one line per rotation rate."""
+    for om in sorted(cont["paper_omega"].unique()):
+        g = cont[np.isclose(cont["paper_omega"], om)].sort_values("paper_A")
+        ax.errorbar(g["paper_A"], g[key], g[key + "_err"], marker="o", capsize=3,
+                    label=f"Omega = {om * 1e3:.2g}e-3 (paper)")
 
 
 def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
@@ -248,10 +252,7 @@ def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
     ax.set_ylabel("theta_top [deg]")
     ax.legend(fontsize=8)
     ax.set_title("Fig. 3: upper-surface angle")
-    for om in sorted(cont["paper_omega"].unique()):
-        g = cont[np.isclose(cont["paper_omega"], om)].sort_values("paper_A")
-        bx.errorbar(g["paper_A"], g["delta_theta"], g["delta_theta_err"], marker="o",
-                    capsize=3, label=f"Omega = {om * 1e3:.2g}e-3 (paper)")
+    _against_A(bx, cont, "delta_theta")
     bx.axhline(0, color="0.5", lw=0.8)
     bx.set_xlabel("paper-equivalent A [mgd]")
     bx.set_ylabel("delta_theta = theta_top - theta_bottom [deg] (> 0 concave)")
@@ -261,10 +262,7 @@ def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
 
     # Fig. 5a: delta/R against A per Omega; Fig. 5b: plug
     fig, (ax,) = _fig()
-    for om in sorted(cont["paper_omega"].unique()):
-        g = cont[np.isclose(cont["paper_omega"], om)].sort_values("paper_A")
-        ax.errorbar(g["paper_A"], g["delta_over_R"], g["delta_over_R_err"], marker="o",
-                    capsize=3, label=f"Omega = {om * 1e3:.2g}e-3 (paper)")
+    _against_A(ax, cont, "delta_over_R")
     ax.set_xlabel("paper-equivalent A [mgd]")
     ax.set_ylabel("delta / R")
     ax.legend(fontsize=8)
@@ -291,7 +289,7 @@ def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
         common = oms if common is None else common & oms
     om = max(common) if common else None
     if om is not None:
-        fig2, (ax2,) = _fig()
+        fig2, (ax2, bx2) = _fig(n=2)
         fig6, (ax6,) = _fig()
         for a in As:
             sel = table[(table["paper_A"].round(4) == a)
@@ -302,6 +300,10 @@ def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
                     s = pd.read_csv(d / "surface_profile.csv")
                     ax2.plot(s["x"], s["h"], color=colors[a], lw=1.2,
                              label=_a_label(a) if i == 0 else None)
+                    # the deviation from the chord shows the shape (convex: above it)
+                    x, h = s["x"].to_numpy(), s["h"].to_numpy()
+                    chord = h[0] + (h[-1] - h[0]) * (x - x[0]) / (x[-1] - x[0])
+                    bx2.plot(x, h - chord, color=colors[a], lw=1.2)
                 if (d / "vtheta_profile.csv").exists():
                     v = pd.read_csv(d / "vtheta_profile.csv")
                     ax6.plot(v["r"], v["v_theta"] - v["v_solid"], color=colors[a], lw=1.2,
@@ -311,6 +313,10 @@ def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
         ax2.set_aspect("equal")
         ax2.legend(fontsize=8)
         ax2.set_title(f"Fig. 2: free surfaces at Omega = {om * 1e3:.2g}e-3 (paper), all seeds")
+        bx2.axhline(0, color="0.5", lw=0.8)
+        bx2.set_xlabel("x [d]")
+        bx2.set_ylabel("h - chord [d] (> 0: convex)")
+        bx2.set_title("deviation from the straight chord")
         written.append(_save(fig2, out / "paper_fig2_surface_profiles.png"))
         ax6.axhline(0, color="0.5", lw=0.8)
         ax6.set_xlabel("r along the line from the axis through the core [d]")

@@ -1,0 +1,147 @@
+"""The paper's statements (Brewster, Grest & Levine 2009) tested on our committed campaign table.
+
+No simulation here: runs/results/paper_trends.csv (one row per run, written by
+``benchmarks/paper_trends.py harvest``) and paper_points.csv (seed means per state point,
+``report``) are what the campaign measured. Only state points whose every run flowed
+continuously count (the paper's regime). A trend is claimed when it stands out of the errors:
+slopes at 2 standard errors, differences at 2 combined errors. A statement that our reduced
+drums do not reproduce is marked xfail(strict=True) with its numbers; docs/paper.md says what
+we think is behind it.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
+TABLE = RESULTS / "paper_trends.csv"
+POINTS = RESULTS / "paper_points.csv"
+Z = 2.0  # a trend counts when it is 2 standard errors away from none
+
+pytestmark = pytest.mark.skipif(not POINTS.exists(), reason="no committed campaign table")
+
+
+@pytest.fixture(scope="module")
+def points() -> pd.DataFrame:
+    p = pd.read_csv(POINTS)
+    p = p[p["all_continuous"].astype(bool)].copy()
+    p["A"] = p["paper_A"].round(4)
+    return p
+
+
+@pytest.fixture(scope="module")
+def runs() -> pd.DataFrame:
+    return pd.read_csv(TABLE)
+
+
+def by_A(points: pd.DataFrame, min_points: int):
+    for A, g in points.groupby("A"):
+        g = g.sort_values("paper_omega")
+        if len(g) >= min_points:
+            yield A, g
+
+
+def weighted_slope(x, y, e) -> tuple[float, float]:
+    """Weighted least-squares slope and its standard error."""
+    x, y, e = (np.asarray(a, float) for a in (x, y, e))
+    w = 1.0 / e**2
+    xm = (w * x).sum() / w.sum()
+    sxx = (w * (x - xm) ** 2).sum()
+    slope = (w * (x - xm) * (y - (w * y).sum() / w.sum())).sum() / sxx
+    return float(slope), float(1.0 / math.sqrt(sxx))
+
+
+def test_table_has_the_required_columns(runs):
+    for col in ("cohesion.A", "drum.omega", "drum.radius", "fill.seed", "froude", "R_over_lc",
+                "theta_top", "theta_top_err", "theta_bottom", "delta_theta", "overall_angle",
+                "shape", "delta_over_R", "plug_w", "plug_w_eq8", "flowing_layer_thickness",
+                "mass_flux_imbalance", "steady_time", "regime", "avalanching"):
+        assert col in runs.columns, col
+    # every run's regime is one of the classifier's verdicts, and avalanching says the same
+    assert set(runs["regime"]) <= {"continuous", "intermittent", "stick-slip", "unknown"}
+    assert (runs["avalanching"].astype(bool) == (runs["regime"] != "continuous")).all()
+
+
+def test_theta_top_rises_with_omega_at_every_A(points):
+    checked = 0
+    for A, g in by_A(points, 3):
+        slope, err = weighted_slope(g["paper_omega"], g["theta_top"], g["theta_top_err"])
+        assert slope > Z * err, f"A = {A}: d theta_top / d Omega = {slope:.3g} +- {err:.2g}"
+        checked += 1
+    if not checked:
+        pytest.skip("no A with 3 continuous rotation rates yet")
+
+
+def test_slope_of_theta_top_falls_with_A(points):
+    slopes = [(A, *weighted_slope(g["paper_omega"], g["theta_top"], g["theta_top_err"]))
+              for A, g in by_A(points, 3)]
+    if len(slopes) < 2:
+        pytest.skip("fewer than two A with 3 continuous rotation rates")
+    for (a0, s0, e0), (a1, s1, e1) in zip(slopes, slopes[1:]):
+        assert s0 - s1 > Z * math.hypot(e0, e1), \
+            f"slope at A = {a0}: {s0:.3g} +- {e0:.2g}, at A = {a1}: {s1:.3g} +- {e1:.2g}"
+
+
+def test_lowest_omega_flat_or_convex_for_every_A(points):
+    for A, g in by_A(points, 1):
+        low = g.iloc[0]
+        # flat or convex: delta_theta not above the +2 deg flat band beyond its error
+        assert low["delta_theta"] - Z * low["delta_theta_err"] <= 2.0, \
+            f"A = {A}, Omega = {low['paper_omega']:.3g}: delta_theta = {low['delta_theta']:.2f}"
+
+
+def crossover(g: pd.DataFrame) -> float:
+    """Omega where delta_theta crosses 0 upwards (linear interpolation), inf if never."""
+    om, dth = g["paper_omega"].to_numpy(), g["delta_theta"].to_numpy()
+    for i in range(len(om) - 1):
+        if dth[i] <= 0 < dth[i + 1]:
+            return float(om[i] + (om[i + 1] - om[i]) * -dth[i] / (dth[i + 1] - dth[i]))
+    return 0.0 if dth[0] > 0 else math.inf
+
+
+def test_convex_to_concave_crossover_moves_to_larger_omega_with_A(points):
+    cross = [(A, crossover(g)) for A, g in by_A(points, 3)]
+    if len(cross) < 2:
+        pytest.skip("fewer than two A with 3 continuous rotation rates")
+    assert any(math.isfinite(c) for _, c in cross), f"no crossover at any A: {cross}"
+    for (a0, c0), (a1, c1) in zip(cross, cross[1:]):
+        assert c1 >= c0, f"crossover at A = {a0}: {c0:.3g}, at A = {a1}: {c1:.3g}"
+
+
+def test_vortex_depth_rises_with_A_at_every_omega(points):
+    checked = 0
+    for om, g in points.groupby(points["paper_omega"].round(7)):
+        g = g.sort_values("A")
+        if len(g) < 2:
+            continue
+        slope, err = weighted_slope(g["A"], g["delta_over_R"], g["delta_over_R_err"])
+        assert slope > Z * err, f"Omega = {om:.3g}: d(delta/R)/dA = {slope:.3g} +- {err:.2g}"
+        checked += 1
+    if not checked:
+        pytest.skip("no rotation rate with two continuous cohesion strengths")
+
+
+@pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d: the measured plug w is 0 "
+                   "(the shear rate is largest at the surface) where Eq. 8 predicts 4.0-4.1 d "
+                   "at the A = 0.2 equivalent (docs/paper.md)")
+def test_plug_follows_eq8_within_20_percent(points):
+    cohesive = points[points["A"] > 0]
+    if cohesive.empty:
+        pytest.skip("no continuous cohesive state point")
+    ratio = cohesive["plug_w"] / cohesive["plug_w_eq8"]
+    assert ((ratio - 1.0).abs() <= 0.2).all(), \
+        "w / w_Eq8 = " + ", ".join(f"{r:.2f}" for r in ratio)
+
+
+def test_no_plug_without_cohesion(points):
+    dry = points[points["A"] == 0]
+    if dry.empty:
+        pytest.skip("no continuous cohesionless state point")
+    # "no plug": the shear rate is largest at the surface, w within 2 errors of 0 and < 1 d
+    assert (dry["plug_w"] - Z * dry["plug_w_err"] <= 0.0).all() and (dry["plug_w"] < 1.0).all(), \
+        dry[["paper_omega", "plug_w", "plug_w_err"]].to_string()
