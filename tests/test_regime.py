@@ -3,7 +3,9 @@
 Known answers: synthetic kinetic-energy series built to be continuous (fluctuations of 10 %),
 intermittent (surges between 30 and 400 mgd) and stick-slip (the bed at rest between
 slips); and two recorded beds of the R = 24 d drum at the paper's A = 0.2 equivalent
-(tests/data/), one continuous (Fr = 1e-2) and one intermittent (Fr = 3.6e-3).
+(tests/data/, production dump frames every 0.5 tau): continuous at Fr = 1e-2, intermittent at
+Fr = 3.6e-3 and stick-slip at Fr = 8.9e-4 (the last two called steady by the detector before
+the regime check).
 """
 
 from __future__ import annotations
@@ -20,6 +22,20 @@ from drumlmp.analysis.steady import detect_steady
 
 DATA = Path(__file__).parent / "data"
 FLOW = {"n_grains": 4009, "omega": 0.0122, "radius": 24.0}  # the recorded beds' drum
+
+
+def test_the_recorded_beds_were_called_steady_without_the_regime_check():
+    """The two avalanching beds passed the old rule: their equilibration series (every 0.5 tau
+    of rotation, tests/data/*_equilibrate.csv) satisfy detect_steady at the recorded stop; with
+    the flow regime the decision refuses them."""
+    for name, omega in (("R24_A0.0338_Fr3.6e-3", 0.012162), ("R24_A0.0338_Fr8.9e-4", 0.0060811)):
+        with open(DATA / f"{name}_equilibrate.csv", newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        t = np.array([float(r["time"]) for r in rows])
+        series = {k: (t, np.array([float(r[k]) for r in rows])) for k in eq.SERIES}
+        flow = dict(FLOW, omega=omega)
+        assert eq.steady_decision(series) is not None, name
+        assert eq.steady_decision(series, flow) is None, name
 
 
 def ar1(n: int, rho: float, rng) -> np.ndarray:
@@ -94,6 +110,7 @@ def recorded(name: str) -> tuple[np.ndarray, np.ndarray]:
 @pytest.mark.parametrize("name, expected", [
     ("R24_A0.0338_Fr1e-2_frames.csv", "continuous"),
     ("R24_A0.0338_Fr3.6e-3_frames.csv", "intermittent"),
+    ("R24_A0.0338_Fr8.9e-4_frames.csv", "stick-slip"),
 ])
 def test_recorded_beds(name, expected):
     t, ke = recorded(name)
