@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from drumlmp import rundir
 from drumlmp.analysis import analyze_run, compare_runs
 from drumlmp.analysis.synthetic import make_run, tilted_surface
 from drumlmp.errors import DrumlmpError
@@ -55,7 +56,8 @@ def test_real_run_outputs(real_run):
         assert key in saved, key
     assert saved["source"] == "dumps" and saved["frames_used"] == 101
     assert saved["time_span"] == pytest.approx([20.0, 30.0])  # t = 0 when rotation starts
-    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temp dirs left
+    # no temp dirs left (the run directory's lock file stays: drumlmp.rundir.LOCK)
+    assert not [p for p in out.iterdir() if p.name.startswith(".") and p.name != rundir.LOCK]
 
 
 @pytest.mark.slow
