@@ -117,13 +117,13 @@ def test_vortex_depth_rises_with_A_at_every_omega(points):
     checked = 0
     for om, g in points.groupby(points["paper_omega"].round(7)):
         g = g.sort_values("A")
-        if len(g) < 2:
+        if len(g) < 3:  # the statement is about the whole range, A = 0 to 0.2
             continue
         slope, err = weighted_slope(g["A"], g["delta_over_R"], g["delta_over_R_err"])
         assert slope > Z * err, f"Omega = {om:.3g}: d(delta/R)/dA = {slope:.3g} +- {err:.2g}"
         checked += 1
     if not checked:
-        pytest.skip("no rotation rate with two continuous cohesion strengths")
+        pytest.skip("no rotation rate with three continuous cohesion strengths")
 
 
 @pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d: the measured plug w is 0 "

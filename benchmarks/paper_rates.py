@@ -1,0 +1,110 @@
+"""What the paper's drum costs here: atom-step rates measured on its own configuration.
+
+    python benchmarks/paper_rates.py [--steps 300] [--ranks 1 2] [--A 0.2]
+
+Renders ``paper-periodic`` (R = 142 d, W = 20 d, 579 266 atoms with the rough wall) with
+cohesion A, runs a short rotation of it at each rank count (the lammps wheel, mpirun of the
+mpich wheel for 2 ranks) and reads the loop time of that run from log.lammps. The deck's
+settle stage is replaced by ``--steps`` steps of rotation from the poured lattice: a bed that
+has not settled has fewer contacts than a flowing one, so the script also reads the
+production-stage rates of the settled, flowing R = 24 d beds of the paper-R24 campaign from
+the run directories given with ``--campaign-runs`` (their log.lammps), and reports both.
+Writes runs/results/paper_rates.json, which docs/paper.md quotes and passes to
+``drumlmp estimate --rate``. Run it on a quiet machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "runs" / "results" / "paper_rates.json"
+LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms",
+                  re.M)
+
+
+def loop_rates(log: Path) -> list[tuple[float, int, int, int]]:
+    """(seconds, procs, steps, atoms) of every run in a LAMMPS log."""
+    return [(float(s), int(p), int(n), int(a)) for s, p, n, a in LOOP.findall(log.read_text())]
+
+
+def paper_deck_rate(A: float, steps: int, ranks: int) -> dict:
+    from drumlmp.render import render
+    from drumlmp.scene import load_scene
+
+    with tempfile.TemporaryDirectory(prefix="paper-rate-") as tmp:
+        scene = load_scene("paper-periodic", {"cohesion.A": A, "fill.settle_time": 0.0,
+                                              "stages.equilibrate": steps * 1e-4,
+                                              "stages.production": 1e-4,
+                                              "output.dump_interval": 0.0,
+                                              "output.restart_interval": 0.0,
+                                              "output.average_interval": 0.0,
+                                              "output.thermo_interval": steps * 1e-4})
+        run_dir = render(scene, Path(tmp) / "run")
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
+                        "--np", str(ranks)], check=True)
+        wall = time.perf_counter() - t0
+        runs = loop_rates(run_dir / "log.lammps")
+        seconds, procs, n, atoms = max(runs, key=lambda r: r[2])  # the rotation stage
+        return {"ranks": procs, "steps": n, "atoms": atoms, "loop_seconds": seconds,
+                "atom_steps_per_second": n * atoms / seconds,
+                "atom_steps_per_core_second": n * atoms / seconds / procs,
+                "wall_seconds_with_setup": wall}
+
+
+def campaign_rates(dirs: list[Path]) -> dict:
+    """Production-stage rates of finished reduced-drum runs, cohesive and dry."""
+    rates: dict[str, list[float]] = {"cohesive": [], "dry": []}
+    for top in dirs:
+        for log in sorted(top.glob("*/log.lammps")):
+            scene = (log.parent / "scene.toml").read_text()
+            kind = "dry" if re.search(r"^A = 0\.0$", scene, re.M) else "cohesive"
+            runs = loop_rates(log)
+            if runs:
+                seconds, procs, n, atoms = runs[-1]  # production
+                if n >= 10000:
+                    rates[kind].append(n * atoms / seconds / procs)
+    out = {}
+    for kind, values in rates.items():
+        if values:
+            values.sort()
+            out[kind] = {"runs": len(values), "median": values[len(values) // 2],
+                         "min": values[0], "max": values[-1]}
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--steps", type=int, default=300)
+    p.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
+    p.add_argument("--A", type=float, default=0.2)
+    p.add_argument("--campaign-runs", type=Path, nargs="*", default=[])
+    args = p.parse_args(argv)
+    result = {"what": "atom-steps per second, loop time of LAMMPS (set-up excluded)",
+              "paper_periodic": [paper_deck_rate(args.A, args.steps, r) for r in args.ranks],
+              "paper_periodic_A": args.A,
+              "reduced_R24_production": campaign_rates(args.campaign_runs)}
+    OUT.write_text(json.dumps(result, indent=2) + "\n")
+    for r in result["paper_periodic"]:
+        print(f"paper-periodic A = {args.A}: {r['ranks']} rank(s) "
+              f"{r['atom_steps_per_second']:.3g} atom-steps/s "
+              f"({r['atom_steps_per_core_second']:.3g} per core), {r['steps']} steps in "
+              f"{r['loop_seconds']:.1f} s")
+    for kind, r in result["reduced_R24_production"].items():
+        print(f"reduced R = 24 d, {kind}, settled and flowing: median "
+              f"{r['median']:.3g} atom-steps/s/core ({r['min']:.3g}-{r['max']:.3g}, "
+              f"{r['runs']} runs)")
+    print(OUT)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
