@@ -34,12 +34,12 @@ import csv
 import json
 import os
 import re
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from drumlmp.analysis import steady as analysis_steady
 from drumlmp.analysis.instant import bed_observables, kinetic_energy
 from drumlmp.jsonfiles import json_safe, write_json_atomic
 
@@ -56,53 +56,13 @@ CHUNKED_RUN = re.compile(r"^run\s+(\d+)\s+pre\s+no\s+every\s+(\d+)\s+NULL\s*$")
 
 def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]],
                     flow: dict | None = None) -> dict | None:
-    """detect_steady's verdict on the series so far, or None while any has fewer than
-    MIN_SAMPLES finite values or any is not steady (a constant series counts as not steady:
-    the run then goes on to the cap).
-
-    ``flow`` (n_grains, omega, radius): the bed must also flow continuously over the window
-    the detector calls steady, [t_steady, now], judged from the kinetic-energy series by
-    :func:`drumlmp.analysis.regime.classify`. An intermittent or stick-slip bed has steady
-    *averages* over a long enough window, but it is not the paper's regime: it is never
-    called steady, and such a run goes on to the cap (the verdict then says why)."""
-    from drumlmp.analysis.regime import classify
-    from drumlmp.analysis.steady import detect_steady
-
-    finite = {}
-    for name, (t, y) in series.items():
-        t, y = np.asarray(t, float), np.asarray(y, float)
-        ok = np.isfinite(t) & np.isfinite(y)  # an instant without a surface measures NaN
-        if ok.sum() < MIN_SAMPLES:
-            return None
-        finite[name] = (t[ok], y[ok])
-    with warnings.catch_warnings(), np.errstate(all="ignore"):
-        warnings.simplefilter("ignore", RuntimeWarning)  # a constant series: 0/0, not steady
-        res = detect_steady(finite)
-    if not res["steady"]:
-        return None
-    if flow is not None and "kinetic_energy" in finite:
-        t, ke = finite["kinetic_energy"]
-        window = t >= res["t_steady"]
-        regime = classify(t[window], ke[window], **flow)
-        res["regime"] = regime.as_dict()
-        if not regime.continuous:
-            return None
-    return res
+    """The online rule's verdict (:func:`drumlmp.analysis.steady.steady_decision` with
+    MIN_SAMPLES): a dict when the run may stop, else None."""
+    return analysis_steady.steady_decision(series, flow, min_samples=MIN_SAMPLES)
 
 
-def flow_of(info: dict) -> dict:
-    """What :func:`steady_decision` needs of drum.json to judge the flow regime."""
-    return {"n_grains": int(info["n_grains"]), "omega": float(info["omega"]),
-            "radius": float(info["radius"])}
-
-
-def last_regime(series: dict[str, tuple[np.ndarray, np.ndarray]], flow: dict) -> dict:
-    """The regime of the second half of the kinetic-energy series (recorded at the cap)."""
-    from drumlmp.analysis.regime import classify
-
-    t, ke = (np.asarray(a, float) for a in series["kinetic_energy"])
-    half = t >= t[0] + 0.5 * (t[-1] - t[0]) if t.size else np.zeros(0, bool)
-    return classify(t[half], ke[half], **flow).as_dict()
+flow_of = analysis_steady.flow_of
+last_regime = analysis_steady.last_regime
 
 
 # --- the run-time side ------------------------------------------------------------------------

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from drumlmp import rundir
 from drumlmp.analysis import flow
 from drumlmp.analysis.geometry import jackknife_field_error
 from drumlmp.analysis.instant import FRAME_KEYS
@@ -214,11 +215,13 @@ def _regime_and_errors(ds: DataSet, summary: dict) -> dict:
 
 
 def _stop_record(run_dir: Path) -> dict:
-    from drumlmp.equilibration import load_stop
-
+    """equilibrate.steady.json (stages.stop_when_steady), {} when absent or unreadable."""
+    path = Path(run_dir) / rundir.STEADY_STOP
+    if not path.exists():
+        return {}
     try:
-        stop = load_stop(run_dir)
-    except (OSError, ValueError):
+        stop = rundir.read_json(path)
+    except DrumlmpError:
         return {}
     return stop if isinstance(stop, dict) else {}
 

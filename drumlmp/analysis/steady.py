@@ -31,9 +31,12 @@ their errors). Units are the caller's (drumlmp: tau for t).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass
 
 import numpy as np
+
+from drumlmp.analysis.regime import classify
 
 Z_MAX = 3.5  # window means: disagreement in combined standard errors (false alarms: 0.5 % for
 #               white noise, 6-8 % for noise correlated over 10-20 samples, 161-sample series)
@@ -290,3 +293,52 @@ def mser(t, y, batch: int = 5) -> float:
 __all__ = ["Relaxation", "Steady", "fit_relaxation", "relaxation_steady_time", "window_scan",
            "steady_time", "detect_steady", "window_drift", "mser", "batch_standard_error",
            "inefficiency"]
+
+
+# --- the online rule of stages.stop_when_steady (drumlmp.equilibration) -------------------
+
+def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]],
+                    flow: dict | None = None, *, min_samples: int = 64) -> dict | None:
+    """detect_steady's verdict on the series so far, or None while any has fewer than
+    ``min_samples`` finite values or any is not steady (a constant series counts as not steady:
+    the run then goes on to the cap).
+
+    ``flow`` (n_grains, omega, radius): the bed must also flow continuously over the window
+    the detector calls steady, [t_steady, now], judged from the kinetic-energy series by
+    :func:`drumlmp.analysis.regime.classify`. An intermittent or stick-slip bed has steady
+    *averages* over a long enough window, but it is not the paper's regime: it is never
+    called steady, and such a run goes on to the cap (the verdict then says why)."""
+
+    finite = {}
+    for name, (t, y) in series.items():
+        t, y = np.asarray(t, float), np.asarray(y, float)
+        ok = np.isfinite(t) & np.isfinite(y)  # an instant without a surface measures NaN
+        if ok.sum() < min_samples:
+            return None
+        finite[name] = (t[ok], y[ok])
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)  # a constant series: 0/0, not steady
+        res = detect_steady(finite)
+    if not res["steady"]:
+        return None
+    if flow is not None and "kinetic_energy" in finite:
+        t, ke = finite["kinetic_energy"]
+        window = t >= res["t_steady"]
+        regime = classify(t[window], ke[window], **flow)
+        res["regime"] = regime.as_dict()
+        if not regime.continuous:
+            return None
+    return res
+
+
+def flow_of(info: dict) -> dict:
+    """What :func:`steady_decision` needs of drum.json to judge the flow regime."""
+    return {"n_grains": int(info["n_grains"]), "omega": float(info["omega"]),
+            "radius": float(info["radius"])}
+
+
+def last_regime(series: dict[str, tuple[np.ndarray, np.ndarray]], flow: dict) -> dict:
+    """The regime of the second half of the kinetic-energy series (recorded at the cap)."""
+    t, ke = (np.asarray(a, float) for a in series["kinetic_energy"])
+    half = t >= t[0] + 0.5 * (t[-1] - t[0]) if t.size else np.zeros(0, bool)
+    return classify(t[half], ke[half], **flow).as_dict()
