@@ -24,7 +24,7 @@ from drumlmp.resume import newest_checkpoint
 from drumlmp.scene import load_scene
 from tests.killing import last_thermo_step, wait_until
 
-HANG = 3600  # s: subprocess timeouts guard against hangs only (these runs take ~30 s here)
+HANG = 900  # s: subprocess timeouts guard against hangs only (these runs take ~30 s here)
 
 # a small drum, checked every 0.25 tau: over 8 packings (fill.seed 1-8) it stopped at 25-29 tau
 # (steady since 12.5-14 tau); the tests accept a stop at the 60 tau cap too (another machine's
