@@ -81,6 +81,35 @@ def campaign_rates(dirs: list[Path]) -> dict:
     return out
 
 
+def full_scale_estimate(rate_per_core: float, table: Path) -> dict:
+    """Core-hours per state point of the paper's grid at ``rate_per_core`` atom-steps/s/core:
+    the paper's protocol (60 tau settle + 2000 + 200 tau), and with stop_when_steady ending
+    equilibration after the rotation angle at which the continuous reduced-drum runs stopped
+    (the largest Omega' t_stop of runs/results/paper_trends.csv, an assumption: the relaxation
+    of the R = 142 d drum is not measured), at most 2000 tau."""
+    import csv
+
+
+    angle = 0.0
+    with open(table, newline="") as fh:
+        for row in csv.DictReader(fh):
+            if row["regime"] == "continuous" and row["equilibration_time"]:
+                angle = max(angle, float(row["equilibration_time"]) * float(row["drum.omega"]))
+    atoms = 579266  # rendered paper-periodic with its rough wall (tests/test_estimate.py)
+    dt = 1e-4
+    rows = []
+    for omega in (6.25e-4, 1.25e-3, 2.0e-3, 2.5e-3, 5.0e-3):
+        equil = min(2000.0, angle / omega)
+        full = (60 + 2000 + 200) / dt * atoms / rate_per_core / 3600
+        adaptive = (60 + equil + 200) / dt * atoms / rate_per_core / 3600
+        rows.append({"omega": omega, "equilibrate_tau": equil, "core_hours_paper": full,
+                     "core_hours_adaptive": adaptive})
+    return {"stop_angle_rad": angle, "atoms": atoms, "rate_per_core": rate_per_core,
+            "per_omega": rows,
+            "grid_core_hours_paper": 5 * sum(r["core_hours_paper"] for r in rows),
+            "grid_core_hours_adaptive": 5 * sum(r["core_hours_adaptive"] for r in rows)}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--steps", type=int, default=300)
@@ -92,6 +121,10 @@ def main(argv: list[str] | None = None) -> int:
               "paper_periodic": [paper_deck_rate(args.A, args.steps, r) for r in args.ranks],
               "paper_periodic_A": args.A,
               "reduced_R24_production": campaign_rates(args.campaign_runs)}
+    flowing = result["reduced_R24_production"].get("cohesive", {}).get("median")
+    if flowing:
+        result["full_scale"] = full_scale_estimate(
+            flowing, ROOT / "runs" / "results" / "paper_trends.csv")
     OUT.write_text(json.dumps(result, indent=2) + "\n")
     for r in result["paper_periodic"]:
         print(f"paper-periodic A = {args.A}: {r['ranks']} rank(s) "
@@ -102,6 +135,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"reduced R = 24 d, {kind}, settled and flowing: median "
               f"{r['median']:.3g} atom-steps/s/core ({r['min']:.3g}-{r['max']:.3g}, "
               f"{r['runs']} runs)")
+    if "full_scale" in result:
+        f = result["full_scale"]
+        print(f"full grid (25 points) at the flowing cohesive rate: paper protocol "
+              f"{f['grid_core_hours_paper']:.3g} core-hours, stop_when_steady after "
+              f"{f['stop_angle_rad']:.2f} rad of rotation {f['grid_core_hours_adaptive']:.3g}")
     print(OUT)
     return 0
 
