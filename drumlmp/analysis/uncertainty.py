@@ -9,7 +9,10 @@ small. The per-frame series of the same observables (:mod:`drumlmp.analysis.inst
 how much: the standard error of their mean from Flyvbjerg-Petersen reblocking (at the
 optimal block size of Lee, Kent & Needs 2011, the criterion pyblock uses: the smallest
 blocking level with B^3 > 2 n (SE_B / SE_1)^4) against the naive 10-block error of the same
-series. Their ratio (at least 1) scales the jackknife error of the field observable.
+series, and the AR(1) estimate with a bias-corrected lag-1 autocorrelation (which still sees a
+correlation time of ~10 samples in an 80-frame window, where reblocking has no plateau yet);
+the larger of the two over the 10-block error (at least 1) scales the jackknife error of the
+field observable.
 
 That the scaled errors are right is checked against the scatter between independent packings
 (benchmarks/paper_trends.py, docs/paper.md): reduced chi^2 of the seed means.
@@ -71,13 +74,36 @@ def block_error(y, n_blocks: int) -> float:
     return float(means.std(ddof=1) / math.sqrt(means.size))
 
 
+def ar1_error(y) -> float:
+    """Standard error of the mean of ``y`` if it were a first-order autoregressive process:
+    sqrt(g var / n) with g = (1 + rho)/(1 - rho), rho the lag-1 autocorrelation corrected
+    for its small-sample bias (E[rho_hat] ~ rho - (1 + 3 rho)/n, Kendall 1954) and kept in
+    [0, 0.98]. Unlike reblocking it still sees a correlation time of ~10 samples in 80."""
+    y = np.asarray(y, float)
+    y = y[np.isfinite(y)]
+    n = y.size
+    if n < 8:
+        return math.nan
+    x = y - y.mean()
+    var = float(x @ x)
+    if var <= 0:
+        return 0.0
+    rho = float(x[:-1] @ x[1:]) / var
+    rho = min(max((n * rho + 1.0) / (n - 3.0), 0.0), 0.98)
+    g = (1.0 + rho) / (1.0 - rho)
+    return math.sqrt(g * var / (n - 1) / n)
+
+
 def inflation(y, n_blocks: int) -> tuple[float, Reblocked]:
-    """max(1, reblocked SE / n_blocks-block SE) of the series ``y``, and the reblocking."""
+    """max(1, SE / n_blocks-block SE) of the series ``y`` with SE the larger of the reblocked
+    and the AR(1) estimates (reblocking needs n >> g samples to reach its plateau, an 80-frame
+    production window rarely has them), and the reblocking."""
     rb = reblock(y)
     naive = block_error(y, n_blocks)
-    if not (np.isfinite(rb.se) and np.isfinite(naive)) or naive <= 0:
+    se = np.nanmax([rb.se, ar1_error(y), 0.0])
+    if not np.isfinite(naive) or naive <= 0:
         return 1.0, rb
-    return max(1.0, rb.se / naive), rb
+    return max(1.0, float(se) / naive), rb
 
 
 def reduced_chi2(values, errors) -> tuple[float, int]:
