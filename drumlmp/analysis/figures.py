@@ -305,9 +305,38 @@ def _label(row) -> str:
     return f"{row['run']}: R={row['radius']:g}, Omega={row['omega']:g}, A={row['cohesion_A']:g}"
 
 
+COMPARE_NUMBERS = ("radius", "omega", "cohesion_A", "cohesion_sigma", "theta_top",
+                   "theta_top_err", "delta_theta", "delta_theta_err", "delta_over_R",
+                   "delta_over_R_err", "theta_local", "overall_angle", "plug_w")
+
+
+def _numeric(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` with the plotted columns as floats: a value summary.json holds as null (an
+    error a short run cannot estimate) becomes NaN, and so does a negative error."""
+    import pandas as pd
+
+    table = table.copy()
+    for key in COMPARE_NUMBERS:
+        col = (pd.to_numeric(table[key], errors="coerce") if key in table
+               else pd.Series(np.nan, index=table.index))
+        table[key] = col.astype(float)
+        if key.endswith("_err"):
+            table.loc[~(table[key] >= 0), key] = np.nan
+    return table
+
+
+def _errorbar(ax, x, y, err, **kw) -> None:
+    """``ax.errorbar`` that draws the points without bars where the error is NaN."""
+    err = np.asarray(err, float)
+    ax.errorbar(np.asarray(x, float), np.asarray(y, float),
+                yerr=None if np.isnan(err).all() else err, **kw)
+
+
 def compare_figures(table: pd.DataFrame, surfaces: list[pd.DataFrame],
                     profiles: list[pd.DataFrame], out: Path) -> None:
-    """Overlays of several runs: Figs. 2, 3, 5 and 6 of the paper."""
+    """Overlays of several runs: Figs. 2, 3, 5 and 6 of the paper. A missing value or error
+    (NaN, or null in summary.json) is drawn without a point or without an error bar."""
+    table = _numeric(table)
     rows = [table.iloc[k] for k in range(len(table))]
     fig, (ax,) = _figure(6.8, 5.0)
     for row, surf in zip(rows, surfaces, strict=True):
@@ -322,16 +351,16 @@ def compare_figures(table: pd.DataFrame, surfaces: list[pd.DataFrame],
     fig, (ax, bx) = _figure(11.0, 4.6, ncols=2)
     for A, grp in table.groupby("cohesion_A"):
         grp = grp.sort_values("omega")
-        ax.errorbar(grp["omega"], grp["theta_top"], yerr=grp["theta_top_err"], marker="o",
-                    capsize=3, label=f"A = {A:g} mgd")
+        _errorbar(ax, grp["omega"], grp["theta_top"], grp["theta_top_err"], marker="o",
+                  capsize=3, label=f"A = {A:g} mgd")
     ax.set_xlabel("Omega [1/tau]")
     ax.set_ylabel("theta_top [deg]")
     ax.legend(fontsize=8)
     ax.set_title("Fig. 3: upper-section angle", fontsize=10)
     for om, grp in table.groupby("omega"):
         grp = grp.sort_values("cohesion_A")
-        bx.errorbar(grp["cohesion_A"], grp["delta_theta"], yerr=grp["delta_theta_err"],
-                    marker="s", capsize=3, label=f"Omega = {om:g}/tau")
+        _errorbar(bx, grp["cohesion_A"], grp["delta_theta"], grp["delta_theta_err"],
+                  marker="s", capsize=3, label=f"Omega = {om:g}/tau")
     bx.axhline(0, color="0.6", lw=0.8)
     bx.set_xlabel("A [mgd]")
     bx.set_ylabel("delta_theta = theta_top - theta_bottom [deg]")
@@ -342,8 +371,8 @@ def compare_figures(table: pd.DataFrame, surfaces: list[pd.DataFrame],
     fig, (ax, bx) = _figure(11.0, 4.6, ncols=2)
     for om, grp in table.groupby("omega"):
         grp = grp.sort_values("cohesion_A")
-        ax.errorbar(grp["cohesion_A"], grp["delta_over_R"], yerr=grp["delta_over_R_err"],
-                    marker="o", capsize=3, label=f"Omega = {om:g}/tau")
+        _errorbar(ax, grp["cohesion_A"], grp["delta_over_R"], grp["delta_over_R_err"],
+                  marker="o", capsize=3, label=f"Omega = {om:g}/tau")
     ax.set_xlabel("A [mgd]")
     ax.set_ylabel("delta / R")
     ax.legend(fontsize=8)
@@ -355,7 +384,7 @@ def compare_figures(table: pd.DataFrame, surfaces: list[pd.DataFrame],
                     label=f"A = {A:g}, local angle")
             bx.plot(grp["overall_angle"], grp["plug_w"] / A, "o", label=f"A = {A:g}, overall")
         th = np.linspace(10, 45, 100)
-        for sigma in sorted(set(coh["cohesion_sigma"])):
+        for sigma in sorted(set(coh["cohesion_sigma"].dropna())):
             bx.plot(th, (math.e - 1) / (math.e * sigma * np.sin(np.radians(th))), "k-",
                     lw=1, label=f"Eq. 8, sigma = {sigma:g} d")
         bx.legend(fontsize=8)

@@ -276,9 +276,45 @@ def _replace_dir(tmp: Path, target: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
+PSEUDO_FILE_SYSTEMS = ("/proc", "/sys", "/dev")
+
+
+def check_writable_place(out_dir: Path, *, inside: bool = False) -> None:
+    """Refuse, before any work, an output directory that cannot be written: under /proc, /sys
+    or /dev, below a file, or where this process cannot write (permissions, a read-only file
+    system). Checked is the nearest existing folder holding ``out_dir`` (``inside``: holding
+    or being it, for outputs written into an existing ``out_dir``)."""
+    out_dir = Path(out_dir)
+    rundir.check_text(out_dir, "output directory")
+    try:
+        resolved = Path(os.path.abspath(out_dir)).resolve()
+    except (OSError, RuntimeError):
+        raise DrumlmpError(f"output directory {out_dir}: cannot resolve it (a loop of "
+                           "symbolic links?)") from None
+    for top in map(Path, PSEUDO_FILE_SYSTEMS):
+        if resolved == top or top in resolved.parents:
+            raise DrumlmpError(f"output directory {out_dir}: is under {top}, a kernel file "
+                               "system, not a place for results; choose another -o")
+    place = resolved if inside else resolved.parent
+    while not place.exists() and place != place.parent:
+        place = place.parent
+    if not place.is_dir():
+        raise DrumlmpError(f"output directory {out_dir}: " + (
+            "exists and is not a directory" if place == resolved else
+            f"{place} is not a directory"))
+    try:
+        read_only = bool(os.statvfs(place).f_flag & os.ST_RDONLY)
+    except OSError:
+        read_only = False
+    if read_only or not os.access(place, os.W_OK | os.X_OK):
+        why = "a read-only file system" if read_only else "permission denied"
+        raise DrumlmpError(f"output directory {out_dir}: cannot write in {place} ({why})")
+
+
 def check_output_dir(out_dir: Path) -> None:
     """An existing output directory is replaced only if it is empty or a previous analysis
-    (holds summary.json), never an unrelated directory."""
+    (holds summary.json), never an unrelated directory; the place must be writable."""
+    check_writable_place(out_dir)
     if out_dir.exists():
         if not out_dir.is_dir():
             raise DrumlmpError(f"{out_dir}: exists and is not a directory")
@@ -342,26 +378,64 @@ def analyze_run(run_dir: Path, *, source: str = "auto", out_dir: Path | None = N
 
 # --------------------------------------------------------------------------- compare
 
+COMPARE_TABLE = "compare_summary.csv"
+COMPARE_KEYS = ("omega", "cohesion_A", "radius", "theta_top", "delta_theta", "delta_over_R")
+
+
+def _read_previous(ana: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame] | None:
+    """Summary and profiles of an earlier analysis in ``ana``, None when it is incomplete,
+    damaged or from a drumlmp that wrote other keys (then the run is analysed again)."""
+    try:
+        summary = rundir.read_summary(ana.parent) if ana.name == rundir.ANALYSIS else None
+        if summary is None:
+            summary = rundir.read_json(ana / "summary.json")
+        if not isinstance(summary, dict) or any(k not in summary for k in COMPARE_KEYS):
+            return None
+        return (summary, pd.read_csv(ana / "surface_profile.csv"),
+                pd.read_csv(ana / "vtheta_profile.csv"))
+    except (DrumlmpError, OSError, ValueError):  # pandas' parser errors are ValueErrors
+        return None
+
+
 def _load_or_analyze(run_dir: Path, out_dir: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
     """Summary and profiles of a run: from RUNDIR/analysis when it is newer than the run's
     data files, else analysed afresh (into RUNDIR/analysis, or into OUT/<run name>/ when the
     run directory is not writable)."""
     run_dir = Path(run_dir)
-    ana = run_dir / "analysis"
-    data_files = [run_dir / n for n in ("drum.json", "dump.grains.lammpstrj",
-                                        "averages.chunks.txt") if (run_dir / n).exists()]
+    ana = run_dir / rundir.ANALYSIS
+    data_files = [run_dir / n for n in (rundir.INFO, rundir.DUMP, rundir.AVERAGES)
+                  if (run_dir / n).exists()]
     newest = max((p.stat().st_mtime for p in data_files), default=0.0)
     fresh = (ana / "summary.json").exists() and all((ana / t).exists() for t in TABLES) and \
         (ana / "summary.json").stat().st_mtime >= newest
-    if not fresh:
+    previous = _read_previous(ana) if fresh else None
+    if previous is not None:
+        return previous
+    if os.access(run_dir, os.W_OK | os.X_OK):
         try:
             analyze_run(run_dir)
         except PermissionError:
-            ana = out_dir / run_dir.name
-            analyze_run(run_dir, out_dir=ana)
-    summary = json.loads((ana / "summary.json").read_text())
-    return (summary, pd.read_csv(ana / "surface_profile.csv"),
-            pd.read_csv(ana / "vtheta_profile.csv"))
+            ana = None
+    else:
+        ana = None
+    if ana is None:
+        ana = out_dir / run_dir.name
+        analyze_run(run_dir, out_dir=ana)
+    result = _read_previous(ana)
+    if result is None:
+        raise DrumlmpError(f"{ana}: the analysis just written cannot be read back")
+    return result
+
+
+def check_compare_output(out_dir: Path) -> None:
+    """``compare -o``: missing, an empty directory or an earlier compare output (holds
+    compare_summary.csv), in a writable place; never a file or somebody else's directory."""
+    check_writable_place(out_dir, inside=True)
+    if out_dir.is_symlink() or (out_dir.exists() and not out_dir.is_dir()):
+        raise DrumlmpError(f"-o {out_dir}: exists and is not a directory")
+    if out_dir.is_dir() and any(out_dir.iterdir()) and not (out_dir / COMPARE_TABLE).exists():
+        raise DrumlmpError(f"-o {out_dir}: exists and is not a compare output (no "
+                           f"{COMPARE_TABLE}); choose another -o")
 
 
 def compare_runs(run_dirs: list[Path], out_dir: Path) -> pd.DataFrame:
@@ -370,26 +444,37 @@ def compare_runs(run_dirs: list[Path], out_dir: Path) -> pd.DataFrame:
     Each run is analysed (or its up-to-date RUNDIR/analysis is reused). Writes into
     ``out_dir``: compare_summary.csv (one row per run, the summary scalars), and
     fig2_compare_surface.png, fig3_compare_angles.png, fig5_compare_vortex_plug.png,
-    fig6_compare_vtheta.png. Returns the summary table.
+    fig6_compare_vtheta.png. Returns the summary table. Every run directory (its drum.json)
+    and ``out_dir`` are checked before anything is analysed or written.
     """
     if not run_dirs:
         raise DrumlmpError("compare: give at least one run directory")
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    check_compare_output(out_dir)
+    for rd in run_dirs:
+        rundir.check_text(rd, "run directory")
+        load_run_info(Path(rd))  # missing or damaged: refused before any write
     rows, surfaces, profiles = [], [], []
     for rd in run_dirs:
         summary, surf, prof = _load_or_analyze(Path(rd), out_dir)
         row = {"run": Path(rd).name, "run_dir": str(rd)}
         row.update({k: v for k, v in summary.items()
                     if not isinstance(v, (dict, list))})
-        row["t0"], row["t1"] = summary.get("time_span", [None, None])
+        span = summary.get("time_span")
+        row["t0"], row["t1"] = span if isinstance(span, list) and len(span) == 2 else (None,
+                                                                                       None)
         rows.append(row)
         surfaces.append(surf)
         profiles.append(prof)
     table = pd.DataFrame(rows)
-    tmp = Path(tempfile.mkdtemp(prefix=".compare.", dir=out_dir))
     try:
-        table.to_csv(tmp / "compare_summary.csv", index=False, float_format="%.6g")
+        out_dir.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=".compare.", dir=out_dir))
+    except OSError as exc:
+        raise DrumlmpError(f"-o {out_dir}: cannot write the comparison ({exc.strerror})"
+                           ) from None
+    try:
+        table.to_csv(tmp / COMPARE_TABLE, index=False, float_format="%.6g")
         from drumlmp.analysis import figures as figs
 
         figs.compare_figures(table, surfaces, profiles, tmp)

@@ -12,7 +12,7 @@ first (header, atom count, box, and total line count = frames * (N + 9)).
 
 from __future__ import annotations
 
-import json
+import math
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drumlmp import rundir
 from drumlmp.analysis.geometry import FieldBlocks, Grid, drum_to_lab
 from drumlmp.analysis.instant import (
     FRAME_KEYS,
@@ -75,43 +76,115 @@ class RunInfo:
         return Grid.for_drum(self.radius, self.width, 1.0)
 
     def run_status(self) -> str | None:
+        """run.json's status, None when it is missing or unreadable (not needed to analyse)."""
         try:
-            return json.loads((self.run_dir / "run.json").read_text()).get("status")
-        except (OSError, ValueError):
+            meta = rundir.read_json(self.run_dir / rundir.META)
+        except DrumlmpError:
             return None
+        status = meta.get("status") if isinstance(meta, dict) else None
+        return status if isinstance(status, str) else None
 
 
 def load_run_info(run_dir: Path) -> RunInfo:
-    """Read and check ``run_dir/drum.json``."""
+    """Read and check ``run_dir/drum.json`` (through :class:`drumlmp.rundir.DrumInfo`, plus
+    what the analysis needs beyond its types: finite positive lengths and time step, a finite
+    Omega >= 0, a 3 x 2 box, consistent production steps and a complete averages grid)."""
     run_dir = Path(run_dir)
-    path = run_dir / "drum.json"
+    path = run_dir / rundir.INFO
     if not run_dir.is_dir():
         raise DrumlmpError(f"run directory {run_dir}: no such directory")
-    try:
-        raw = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DrumlmpError(f"{path}: missing (not a drumlmp run directory?)") from None
-    except (OSError, ValueError) as exc:
-        raise DrumlmpError(f"{path}: cannot be read as JSON ({exc})") from None
-    keys = ("radius", "width", "omega", "frame", "box", "dt", "n_grains",
-            "production_start_step", "production_end_step")
-    missing = [k for k in keys if k not in raw]
-    if missing:
-        raise DrumlmpError(f"{path}: missing {', '.join(missing)}")
-    if raw["frame"] not in ("drum", "lab"):
-        raise DrumlmpError(f"{path}: frame must be 'drum' or 'lab', not {raw['frame']!r}")
+    if not path.exists():
+        raise DrumlmpError(f"{path}: missing (not a drumlmp run directory?)")
+    raw = rundir.read_json(path)
+    _check_numbers(raw, path)
+    drum = rundir.DrumInfo.from_dict(raw, str(path))
+    _check_shape(drum, path)
+    raw = dict(raw)
+    if raw.get("equilibrate") is None:
+        raw.pop("equilibrate", None)  # the pipeline reads it as a dict when present
     info = RunInfo(
-        run_dir=run_dir, radius=float(raw["radius"]), width=float(raw["width"]),
-        omega=float(raw["omega"]), frame=raw["frame"], box=raw["box"], dt=float(raw["dt"]),
-        n_grains=int(raw["n_grains"]), cohesion_A=float(raw.get("cohesion_A", 0.0)),
-        cohesion_sigma=float(raw.get("cohesion_sigma", 0.01)),
-        production_start_step=int(raw["production_start_step"]),
-        production_end_step=int(raw["production_end_step"]),
-        dump_file=raw.get("dump_file"), dump_interval_steps=raw.get("dump_interval_steps"),
-        averages_file=raw.get("averages_file"), averages_grid=raw.get("averages_grid"),
-        raw=raw)
+        run_dir=run_dir, radius=drum.radius, width=drum.width, omega=drum.omega,
+        frame=drum.frame, box=drum.box, dt=drum.dt, n_grains=drum.n_grains,
+        cohesion_A=drum.cohesion_A,
+        cohesion_sigma=drum.cohesion_sigma if drum.cohesion_sigma is not None else 0.01,
+        production_start_step=drum.production_start_step,
+        production_end_step=drum.production_end_step,
+        dump_file=drum.dump_file, dump_interval_steps=drum.dump_interval_steps,
+        averages_file=drum.averages_file, averages_grid=drum.averages_grid, raw=raw)
     info.d3_mean = _mean_cubed_diameter(run_dir)
     return info
+
+
+POSITIVE = ("radius", "width", "dt")  # finite and > 0
+NON_NEGATIVE = ("omega", "cohesion_A")  # finite and >= 0
+GRID_KEYS = ("xlo", "ylo", "bin", "nx", "ny", "depth")
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _bad(path: Path, key: str, value, problem: str) -> DrumlmpError:
+    return DrumlmpError(f"{path}: {key} = {rundir.one_line(repr(value))[:80]} {problem}")
+
+
+def _check_numbers(raw, path: Path) -> None:
+    """The values the analysis divides by or turns with: a number that is NaN, infinite, zero
+    or negative is named here (a wrong type or a missing key is DrumInfo's message)."""
+    if not isinstance(raw, dict):
+        return
+    for key in (*POSITIVE, *NON_NEGATIVE, "cohesion_sigma"):
+        value = raw.get(key)
+        if not _is_number(value):
+            continue
+        if not math.isfinite(value):
+            raise _bad(path, key, value, "is not a finite number")
+        if key in NON_NEGATIVE and value < 0:
+            raise _bad(path, key, value, "is negative")
+        if key not in NON_NEGATIVE and value <= 0:
+            raise _bad(path, key, value, "must be > 0")
+
+
+def _check_shape(drum: rundir.DrumInfo, path: Path) -> None:
+    """What the analysis reads beyond the record's types."""
+    box = drum.box
+    if (box is None or len(box) != 3 or any(len(b) != 2 for b in box)
+            or not all(math.isfinite(v) for b in box for v in b)
+            or any(b[0] >= b[1] for b in box)):
+        raise _bad(path, "box", box, "is not [[xlo, xhi], [ylo, yhi], [zlo, zhi]] with finite "
+                   "lo < hi")
+    if drum.n_grains < 1:
+        raise _bad(path, "n_grains", drum.n_grains, "must be at least 1")
+    if not 0 <= drum.production_start_step <= drum.production_end_step:
+        raise DrumlmpError(f"{path}: production steps {drum.production_start_step}.."
+                           f"{drum.production_end_step} are not 0 <= start <= end")
+    if drum.dump_interval_steps is not None and drum.dump_interval_steps < 1:
+        raise _bad(path, "dump_interval_steps", drum.dump_interval_steps, "must be at least 1")
+    grid = drum.averages_grid
+    if grid is not None:
+        missing = [k for k in GRID_KEYS if k not in grid]
+        if missing:
+            raise DrumlmpError(f"{path}: averages_grid lacks {', '.join(missing)}")
+        for k in GRID_KEYS:
+            v = grid[k]
+            if not _is_number(v) or not math.isfinite(v):
+                raise _bad(path, f"averages_grid.{k}", v, "is not a finite number")
+        for k in ("nx", "ny"):
+            if not isinstance(grid[k], int) or grid[k] < 1:
+                raise _bad(path, f"averages_grid.{k}", grid[k], "is not a whole number >= 1")
+        for k in ("bin", "depth"):
+            if grid[k] <= 0:
+                raise _bad(path, f"averages_grid.{k}", grid[k], "must be > 0")
+        interval = grid.get("interval_steps")
+        if interval is not None and (not isinstance(interval, int) or interval < 0):
+            raise _bad(path, "averages_grid.interval_steps", interval,
+                       "is not a whole number >= 0")
+    stop = drum.equilibrate
+    if stop is not None and "stopped_at_step" in stop:
+        for k in ("stopped_at_step", "max_steps"):
+            v = stop.get(k)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+                raise _bad(path, f"equilibrate.{k}", v, "is not a whole number >= 0")
 
 
 def _mean_cubed_diameter(run_dir: Path) -> float:
@@ -193,26 +266,106 @@ def check_dump(path: Path, info: RunInfo) -> DumpHeader:
         if any(abs(a - b) > 1e-6 * max(1.0, abs(b)) for a, b in pairs):
             raise DrumlmpError(f"{path}: box {axis} bounds {box[k]} differ from drum.json's "
                                f"{tuple(info.box[k])} (a dump of another run?)")
-    lines, frames, last = 0, 0, b"\n"
-    with path.open("rb") as f:
-        prev = b""
-        while True:
-            chunk = f.read(1 << 24)
-            if not chunk:
-                break
-            lines += chunk.count(b"\n")
-            frames += (prev[-20:] + chunk).count(b"ITEM: TIMESTEP") - prev[-20:].count(
-                b"ITEM: TIMESTEP")
-            last = chunk[-1:]
-            prev = chunk
-    if last != b"\n":
-        lines += 1
+    lines, heads, items = _scan_dump(path)
+    frames = len(heads)
     if lines != frames * (n_atoms + 9):
         expected = frames * (n_atoms + 9)
         raise DrumlmpError(f"{path}: truncated or inconsistent: {lines} lines for {frames} "
                            f"frame headers, expected {expected} ({n_atoms} atoms + 9 header "
                            f"lines per frame)")
+    if items != 4 * frames:
+        raise DrumlmpError(f"{path}: {items} 'ITEM:' lines for {frames} frames, expected "
+                           f"{4 * frames} (a damaged or hand-edited dump)")
+    _check_frame_headers(path, heads, head, n_atoms, len(columns), info)
     return DumpHeader(n_atoms, columns, box, frames)
+
+
+FRAME_MARK = b"ITEM: TIMESTEP"
+
+
+def _scan_dump(path: Path) -> tuple[int, list[tuple[int, int]], int]:
+    """One pass over the dump in large chunks: its line count, the (byte offset, line number)
+    of every line starting with ``ITEM: TIMESTEP``, and the number of lines starting with
+    ``ITEM:``."""
+    lines, items, base, carry = 0, 0, 0, b""
+    heads: list[tuple[int, int]] = []
+    with path.open("rb") as f:
+        while True:
+            chunk = f.read(1 << 24)
+            buf = carry + chunk
+            cut = len(buf) if not chunk else buf.rfind(b"\n") + 1
+            part, carry = buf[:cut], buf[cut:]
+            prev, line = 0, lines
+            i = part.find(b"ITEM:")
+            while i >= 0:
+                if i == 0 or part[i - 1] == 0x0A:
+                    items += 1
+                    if part.startswith(FRAME_MARK, i):
+                        line += part.count(b"\n", prev, i)
+                        prev = i
+                        heads.append((base + i, line))
+                i = part.find(b"ITEM:", i + 5)
+            lines += part.count(b"\n") + (1 if not chunk and part and part[-1] != 0x0A else 0)
+            base += len(part)
+            if not chunk:
+                break
+    return lines, heads, items
+
+
+def _check_frame_headers(path: Path, heads: list[tuple[int, int]], first: list[str],
+                         n_atoms: int, n_columns: int, info: RunInfo) -> None:
+    """Every frame's header must say what the first one says: its place (every N + 9 lines),
+    the atom count, the box of drum.json, the same columns, and a first atom line with as
+    many values as there are columns. MDAnalysis reads the later headers only in part and
+    would silently shift positions by a later frame's different box."""
+    per_frame = n_atoms + 9
+    with path.open("rb") as f:
+        for k, (offset, line) in enumerate(heads):
+            where = f"{path}: frame {k + 1}"
+            if line != k * per_frame:
+                raise DrumlmpError(f"{where} starts at line {line + 1}, not {k * per_frame + 1}:"
+                                   f" the frame before it does not hold {n_atoms} atom lines "
+                                   "(its header lies)")
+            f.seek(offset)
+            head = [f.readline().decode("ascii", "replace").strip() for _ in range(10)]
+            try:
+                step = int(head[1])
+            except ValueError:
+                raise DrumlmpError(f"{where}: timestep {head[1][:40]!r} is not a whole number"
+                                   ) from None
+            where = f"{where} (step {step})"
+            if head[0] != "ITEM: TIMESTEP" or head[2] != "ITEM: NUMBER OF ATOMS":
+                raise DrumlmpError(f"{where}: bad frame header")
+            if head[3] != str(n_atoms):
+                raise DrumlmpError(f"{where}: header says {head[3][:40]!r} atoms, the first "
+                                   f"frame {n_atoms}")
+            if head[4] != first[4] or head[8] != first[8]:
+                raise DrumlmpError(f"{where}: its box or column header differs from the first "
+                                   f"frame's ({head[4][:60]!r}, {head[8][:80]!r})")
+            try:
+                bounds = [[float(v) for v in head[j].split()[:2]] for j in (5, 6, 7)]
+            except ValueError:
+                bounds = []
+            if len(bounds) != 3 or any(len(b) != 2 for b in bounds) or any(
+                    abs(a - b) > 1e-6 * max(1.0, abs(b))
+                    for j in (0, 1) for a, b in zip(bounds[j], info.box[j], strict=True)):
+                said = " / ".join(" ".join(h.split()[:2])[:40] for h in head[5:7])
+                raise DrumlmpError(f"{where}: box x / y bounds {said} differ from drum.json's "
+                                   f"{info.box[0]} / {info.box[1]} (a dump of another run?)")
+            if len(head[9].split()) != n_columns:
+                raise DrumlmpError(f"{where}: its first atom line has {len(head[9].split())} "
+                                   f"values for {n_columns} columns")
+
+
+def _non_finite(**arrays: np.ndarray | None) -> str | None:
+    """The first array holding NaN or inf, said as "x of 3 atoms is not finite"."""
+    for name, values in arrays.items():
+        if values is None:
+            continue
+        bad = ~np.isfinite(np.asarray(values, np.float64))
+        if bad.any():
+            return f"{name} of {int(bad.sum())} atom(s) is not finite (nan or inf)"
+    return None
 
 
 def _dump_analysis_class():
@@ -263,6 +416,15 @@ def _dump_analysis_class():
             else:
                 vx = vy = vz = np.zeros_like(x)
             radius = ts.data.get("radius")
+            bad = _non_finite(x=pos[:, 0], y=pos[:, 1], z=pos[:, 2],
+                              **({"vx": ts.velocities[:, 0], "vy": ts.velocities[:, 1],
+                                  "vz": ts.velocities[:, 2]} if ts.has_velocities else {}),
+                              radius=radius)
+            if bad is None and radius is not None and not (np.asarray(radius) > 0).all():
+                bad = "a radius is not positive"
+            if bad is not None:
+                raise DrumlmpError(f"{info.dump_path}: frame at step {step}: {bad} (did the "
+                                   "run blow up? see its log)")
             d = 2.0 * np.asarray(radius, np.float64) if radius is not None else np.ones_like(x)
             d3 = d**3
             # grains of density 6/pi: mass d^3 (m = 1 for d = 1)
@@ -354,6 +516,11 @@ def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = No
     except Exception as exc:  # MDAnalysis raises many kinds for a bad file
         raise DrumlmpError(f"{path}: MDAnalysis cannot read it ({type(exc).__name__}: "
                            f"{' '.join(str(exc).split())})") from None
+    ids = np.asarray(universe.atoms.ids)
+    if np.unique(ids).size != ids.size:
+        universe.trajectory.close()
+        raise DrumlmpError(f"{path}: the first frame holds {ids.size - np.unique(ids).size} "
+                           "repeated atom id(s)")
     n_frames = universe.trajectory.n_frames
     if n_frames != header.n_frames:
         raise DrumlmpError(f"{path}: MDAnalysis reads {n_frames} of {header.n_frames} frames")
@@ -431,6 +598,9 @@ def read_averages(info: RunInfo) -> DataSet:
         values = np.array(body.split(), dtype=np.float64)
     except ValueError:
         raise DrumlmpError(f"{path}: holds non-numeric data") from None
+    if not np.isfinite(values).all():
+        raise DrumlmpError(f"{path}: holds {int((~np.isfinite(values)).sum())} value(s) that "
+                           "are not finite (nan or inf; did the run blow up? see its log)")
     n = grid.ncells
     per_block = 3 + 6 * n
     by_step: dict[int, np.ndarray] = {}
@@ -510,9 +680,14 @@ def snapshot_from_dump(info: RunInfo) -> dict | None:
     if k < 0:
         return None
     lines = tail[k:].splitlines()
-    step = int(lines[1])
-    cols = lines[8].split()[2:]
-    data = np.array(" ".join(lines[9:9 + n]).split(), dtype=np.float64).reshape(n, len(cols))
+    try:
+        step = int(lines[1])
+        cols = lines[8].split()[2:]
+        data = np.array(" ".join(lines[9:9 + n]).split(), dtype=np.float64).reshape(n, len(cols))
+    except (ValueError, IndexError):
+        return None
+    if not np.isfinite(data).all():
+        return None
     c = {name: data[:, i] for i, name in enumerate(cols)}
     x, y = c["x"], c["y"]
     vx, vy = c.get("vx", np.zeros(n)), c.get("vy", np.zeros(n))
