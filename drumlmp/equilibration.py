@@ -31,7 +31,6 @@ writes the files.
 from __future__ import annotations
 
 import csv
-import json
 import os
 import re
 from dataclasses import dataclass, field
@@ -39,12 +38,13 @@ from pathlib import Path
 
 import numpy as np
 
+from drumlmp import rundir
 from drumlmp.analysis import steady as analysis_steady
 from drumlmp.analysis.instant import bed_observables, kinetic_energy
 from drumlmp.jsonfiles import json_safe, write_json_atomic
 
-SERIES_FILE = "equilibrate.steady.csv"
-STOP_FILE = "equilibrate.steady.json"
+SERIES_FILE = rundir.STEADY_SERIES
+STOP_FILE = rundir.STEADY_STOP
 SERIES = ("overall_angle", "flowing_layer_thickness", "kinetic_energy")
 COLUMNS = ("step", "time", *SERIES)
 MIN_SAMPLES = 64
@@ -159,8 +159,6 @@ def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None,
                 regime: dict | None = None) -> dict:
     """Write the decision, rewrite in.drum's chunked run line and drum.json's production
     steps (rank 0, before production starts). ``verdict`` None: ran to the cap."""
-    from drumlmp.render import DECK
-
     run_dir = Path(run_dir)
     plan = info["equilibrate"]
     dt = float(info["dt"])
@@ -182,7 +180,7 @@ def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None,
                             for name, s in verdict["series"].items()})
     write_json_atomic(run_dir / STOP_FILE, json_safe(stop))
     # in.drum: the chunked line with the steps actually run, and why
-    deck = run_dir / DECK
+    deck = run_dir / rundir.DECK
     lines = deck.read_text(encoding="ascii").splitlines(keepends=True)
     for i, ln in enumerate(lines):
         m = CHUNKED_RUN.match(ln.strip())
@@ -199,7 +197,7 @@ def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None,
     production = int(info["production_end_step"]) - int(info["production_start_step"])
     info.update(production_start_step=step, production_end_step=step + production)
     info["equilibrate"] = {**plan, "stopped_at_step": step}
-    write_json_atomic(run_dir / "drum.json", info)
+    write_json_atomic(run_dir / rundir.INFO, info)
     return stop
 
 
@@ -208,7 +206,11 @@ def load_stop(run_dir: Path) -> dict | None:
     path = Path(run_dir) / STOP_FILE
     if not path.exists():
         return None
-    return json.loads(path.read_text())
+    stop = rundir.read_json(path)
+    if not isinstance(stop, dict):
+        raise rundir.StateFileError(f"{path}: expected a JSON object, found "
+                                    f"{type(stop).__name__}")
+    return stop
 
 
 def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None, report=None) -> int:
@@ -222,7 +224,7 @@ def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None, report
     if m is None:
         raise ValueError(f"not a chunked run command: {text!r}")
     total, every = int(m.group(1)), int(m.group(2))
-    info = json.loads((Path(run_dir) / "drum.json").read_text())
+    info = rundir.read_json(Path(run_dir) / rundir.INFO)
     start = int(lmp.extract_global("ntimestep"))
     end = start + total
     watch = SteadyWatch.open(run_dir, info, writer, start)

@@ -297,3 +297,199 @@ def test_resume_without_a_readable_checkpoint_says_so_and_records_it(tmp_path):
     meta = json.loads((run_dir / "run.json").read_text())
     assert meta["status"] == "done" and meta["resumed"]["checkpoint"] is None
     assert "unreadable" in meta["resumed"]["from_scratch"]
+
+
+# --- the analysis: drum.json, dumps, output places, compare ----------------------------------
+
+def synthetic_run(where: Path, **kw) -> Path:
+    """A small synthetic run directory (drumlmp.analysis.synthetic): no simulation."""
+    from drumlmp.analysis.synthetic import make_run, tilted_surface
+
+    kw.setdefault("n_frames", 4)
+    kw.setdefault("frames_per_block", 2)
+    return make_run(where, tilted_surface(25.0), None, radius=8.0, width=3.0, **kw)
+
+
+@pytest.fixture
+def syn_run(tmp_path):
+    return synthetic_run(tmp_path / "syn")
+
+
+DRUM_JSON = [
+    ({"radius": "abc"}, "radius = 'abc' is not float"),
+    ({"radius": float("nan")}, "radius = nan is not a finite number"),
+    ({"radius": -3.0}, "radius = -3.0 must be > 0"),
+    ({"radius": None}, "radius = None is not float"),
+    ({"omega": "fast"}, "omega = 'fast' is not float"),
+    ({"omega": float("nan")}, "omega = nan is not a finite number"),
+    ({"omega": -0.01}, "omega = -0.01 is negative"),
+    ({"dt": 0}, "dt = 0 must be > 0"),
+    ({"dt": float("inf")}, "dt = inf is not a finite number"),
+    ({"box": "x"}, "box = 'x' is not"),
+    ({"box": [[0, 1]]}, "box = [[0, 1]] is not [[xlo, xhi]"),
+    ({"n_grains": "5"}, "n_grains = '5' is not int"),
+    ({"averages_grid": {"nx": 3}}, "averages_grid lacks"),
+    ({"equilibrate": "x"}, "equilibrate = 'x' is not"),
+    ({"production_start_step": 10, "production_end_step": 5}, "production steps 10..5"),
+    ({"dump_file": "../elsewhere"}, "is not a file name"),
+]
+
+
+@pytest.mark.parametrize("change, words", DRUM_JSON)
+def test_damaged_drum_json_is_named_by_analyze(tmp_path, capsys, syn_run, change, words):
+    info = json.loads((syn_run / rundir.INFO).read_text())
+    info.update(change)
+    (syn_run / rundir.INFO).write_text(json.dumps(info))
+    line = refused_cleanly(capsys, tmp_path, "analyze", syn_run, words=words)
+    assert rundir.INFO in line
+
+
+def test_drum_json_of_the_wrong_shape_is_named_by_analyze(tmp_path, capsys, syn_run):
+    path = syn_run / rundir.INFO
+    good = json.loads(path.read_text())
+    for text, words in (("[1, 2]", "expected a JSON object"), ("{nope", "not valid JSON"),
+                        (json.dumps({k: v for k, v in good.items() if k != "omega"}),
+                         "key 'omega' is missing")):
+        path.write_text(text)
+        refused_cleanly(capsys, tmp_path, "analyze", syn_run, words=words)
+
+
+def frame_line(lines: list[str], frame: int, k: int) -> int:
+    """Index of line ``k`` of frame ``frame`` (0-based) in a dump's lines."""
+    return frame * (int(lines[3]) + 9) + k
+
+
+def lie(value: str, k: int):
+    def change(lines):
+        lines[frame_line(lines, 1, k)] = value + "\n"
+    return change
+
+
+def atom(text: str):
+    return lie(text, 9)  # the first atom line of frame 2
+
+
+def shift_frames(lines):
+    """Frame 2 one atom short and frame 3 one atom long: the total line count holds."""
+    lines.insert(frame_line(lines, 2, 10), lines.pop(frame_line(lines, 1, 10)))
+
+
+DUMPS = [
+    (atom("1 1 nan -5 1 0 0 0 0.5"), "x of 1 atom(s) is not finite"),
+    (atom("1 1 0 -5 1 inf 0 0 0.5"), "vx of 1 atom(s) is not finite"),
+    (atom("1 1 0 -5 1 0 0 0 nan"), "radius of 1 atom(s) is not finite"),
+    (lie("175", 3), "frame 2 (step 1005000): header says '175' atoms"),
+    (lie("-20 20", 5), "frame 2 (step 1005000): box x / y bounds -20 20"),
+    (lie("ITEM: ATOMS id type x y z vx vy vz", 8), "column header differs"),
+    (lie("ITEM: TIMESTEPS", 0), "frame 2 (step 1005000): bad frame header"),
+    (lie("soon", 1), "frame 2: timestep 'soon' is not a whole number"),
+    (shift_frames, "frame 3 starts at line"),
+]
+
+
+@pytest.mark.parametrize("change, words", DUMPS)
+def test_bad_dump_frames_are_named_by_analyze(tmp_path, capsys, syn_run, change, words):
+    path = syn_run / rundir.DUMP
+    lines = path.read_text().splitlines(keepends=True)
+    change(lines)
+    path.write_text("".join(lines))
+    line = refused_cleanly(capsys, tmp_path, "analyze", syn_run, "--source", "dumps",
+                           words=words)
+    assert rundir.DUMP in line
+
+
+def test_non_finite_averages_are_named(tmp_path, capsys, syn_run):
+    path = syn_run / rundir.AVERAGES
+    lines = path.read_text().splitlines(keepends=True)
+    lines[4] = "  1 nan 0 0 0 0\n"
+    path.write_text("".join(lines))
+    refused_cleanly(capsys, tmp_path, "analyze", syn_run, "--source", "averages",
+                    words="not finite")
+
+
+def test_analysis_output_places_are_checked_first(tmp_path, capsys, syn_run):
+    (tmp_path / "afile").write_text("mine")
+    for out, words in (("/proc/drumlmp-test/analysis", "is under /proc"),
+                       ("/sys/drumlmp-test", "is under /sys"),
+                       (tmp_path / "afile", "exists and is not a directory"),
+                       (tmp_path / "afile" / "sub", "afile is not a directory")):
+        refused_cleanly(capsys, tmp_path, "analyze", syn_run, "-o", out, words=words)
+        refused_cleanly(capsys, tmp_path, "compare", syn_run, "-o", out, words=words)
+
+
+def test_compare_refuses_before_writing_anything(tmp_path, capsys, syn_run):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    refused_cleanly(capsys, tmp_path, "compare", syn_run, "-o", mine,
+                    words="is not a compare output")
+    # a missing run after a valid one: the valid one is not analysed, OUT not made
+    refused_cleanly(capsys, tmp_path, "compare", syn_run, tmp_path / "gone", "-o",
+                    tmp_path / "cmp", words="gone: no such directory")
+    (tmp_path / "empty").mkdir()
+    refused_cleanly(capsys, tmp_path, "compare", syn_run, tmp_path / "empty", "-o",
+                    tmp_path / "cmp", words="drum.json: missing")
+
+
+def test_compare_of_two_short_runs_draws_missing_error_bars(tmp_path, capsys):
+    """One frame each: no block errors (null in summary.json), plotted without bars."""
+    runs = [synthetic_run(tmp_path / f"short{k}", n_frames=1, frames_per_block=1,
+                          averages=False, omega=om, seed=k)
+            for k, om in enumerate((0.01, 0.02))]
+    assert main(["compare", *map(str, runs), "-o", str(tmp_path / "cmp")]) == 0, \
+        capsys.readouterr().err
+    summary = json.loads((runs[0] / rundir.SUMMARY).read_text())
+    assert summary["theta_top_err"] is None and summary["delta_over_R_err"] is None
+    for name in ("compare_summary.csv", "fig3_compare_angles.png",
+                 "fig5_compare_vortex_plug.png"):
+        assert (tmp_path / "cmp" / name).stat().st_size > 0
+
+
+# --- the LIGGGHTS engine holds its run directory ---------------------------------------------
+
+@pytest.fixture
+def liggghts_run(tmp_path):
+    from drumlmp.engines import liggghts
+
+    if not liggghts.available():
+        pytest.skip(liggghts.NOT_FOUND)
+    return liggghts.render(load_scene(small_drum()), tmp_path / "lig")
+
+
+def test_liggghts_runs_hold_their_run_directory(tmp_path, capsys, monkeypatch, liggghts_run):
+    from drumlmp.engines import liggghts
+    from drumlmp.runner import RunResult
+
+    holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(liggghts_run)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        refused_cleanly(capsys, tmp_path, "run", liggghts_run, "-q", words=f"pid {holder.pid}")
+        with pytest.raises(rundir.RunDirBusy, match=f"pid {holder.pid}"):
+            liggghts.run(liggghts_run, progress=False)  # the engine itself, not only the CLI
+    finally:
+        holder.kill()
+        holder.wait()
+    seen = []
+
+    def fake_execute(run_dir, np=1, progress=True):  # no simulation: who holds it meanwhile?
+        seen.append(rundir.lock_holder(run_dir))
+        return RunResult(Path(run_dir), 1.0, 1, {})
+
+    monkeypatch.setattr(liggghts, "execute", fake_execute)
+    assert main(["run", "mini", "--set", "drum.radius=8", "--set", "drum.width=3",
+                 "--engine", "liggghts", "-o", str(tmp_path / "new"), "-q"]) == 0
+    assert main(["run", str(liggghts_run), "-q"]) == 0
+    assert len(seen) == 2 and all(h and h.startswith(f"pid {os.getpid()} ") for h in seen)
+    assert rundir.lock_holder(tmp_path / "new") is None  # released at the end
+
+
+def test_damaged_steady_stop_record_is_named(tmp_path):
+    from drumlmp import equilibration
+
+    (tmp_path / rundir.STEADY_STOP).write_text("[1]")
+    with pytest.raises(rundir.StateFileError, match="equilibrate.steady.json: expected a JSON"):
+        equilibration.load_stop(tmp_path)
+    (tmp_path / rundir.STEADY_STOP).write_text("{nope")
+    with pytest.raises(rundir.StateFileError, match="equilibrate.steady.json: not valid JSON"):
+        equilibration.load_stop(tmp_path)

@@ -48,6 +48,7 @@ LAMMPS deck is not available.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -62,7 +63,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from drumlmp import __version__
+from drumlmp import __version__, rundir
 from drumlmp.errors import DrumlmpError, LammpsRunError
 from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.packing import build_configuration, data_file_text
@@ -524,4 +525,16 @@ def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int
     else:
         resolved = scene if isinstance(scene, Scene) else load_scene(scene)
         run_dir = render(resolved, out_dir, overwrite=overwrite)
-    return execute(run_dir, np=np, progress=progress)
+    # one process per run directory, as drumlmp.runner.run: another holder is refused (one
+    # line, nothing changed); a caller of this process that holds it already keeps its hold
+    held = contextlib.nullcontext() if _held_by_this_process(run_dir) else rundir.hold(run_dir)
+    with held:
+        return execute(run_dir, np=np, progress=progress)
+
+
+def _held_by_this_process(run_dir: Path) -> bool:
+    """Whether this process holds ``run_dir``'s lock already (rundir.hold names its holder
+    "pid N on HOST: ..."; a second hold by the same process would refuse itself)."""
+    holder = rundir.lock_holder(run_dir)
+    me = re.escape(f"pid {os.getpid()} on {socket.gethostname()}")
+    return holder is not None and re.match(me + "[:,]", holder) is not None
