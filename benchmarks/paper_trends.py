@@ -71,6 +71,10 @@ def row_of(run_dir: Path) -> dict | None:
     if not summary_path.exists():
         return None
     s = json.loads(summary_path.read_text())
+    if "regime" not in s:  # analysed by a drumlmp without the regime: analyse it again
+        print(f"{run_dir}: its analysis has no flow regime (older drumlmp): skipped",
+              file=sys.stderr)
+        return None
     scene = tomllib.loads((run_dir / "scene.toml").read_text())
     row: dict = {"run": run_dir.name}
     for section, key in SCENE_FIELDS:
@@ -96,6 +100,10 @@ def row_of(run_dir: Path) -> dict | None:
     for key in ("regime", "avalanching", "regime_swing", "regime_rest_fraction",
                 "regime_ke_mean"):
         row[key] = s.get(key)
+    # the run counts as the paper's regime only if production and (when recorded) the last
+    # half of equilibration both flowed continuously
+    row["continuous_throughout"] = row["regime"] == "continuous" and \
+        row["equilibration_regime"] in (None, "continuous")
     row["t0"], row["t1"] = s.get("time_span", [None, None])
     return row
 
@@ -140,7 +148,7 @@ POINT_KEYS = ["drum.radius", "drum.width", "contact.kn", "numerics.dt", "cohesio
 
 def load_table() -> pd.DataFrame:
     table = pd.read_csv(TABLE)
-    table["continuous"] = table["regime"] == "continuous"
+    table["continuous"] = table["continuous_throughout"].astype(bool)
     return table
 
 
@@ -151,7 +159,9 @@ def state_points(table: pd.DataFrame) -> pd.DataFrame:
         row = dict(zip(POINT_KEYS, key))
         row.update(froude=g["froude"].iloc[0], R_over_lc=g["R_over_lc"].iloc[0],
                    paper_A=g["paper_A"].iloc[0], paper_omega=g["paper_omega"].iloc[0],
-                   seeds=len(g), regimes="/".join(sorted(set(g["regime"].astype(str)))),
+                   seeds=len(g), regimes="/".join(sorted(set(g["regime"].astype(str)) | {
+                       f"{e} (equilibration)" for e in g["equilibration_regime"].dropna()
+                       if e != "continuous"})),
                    all_continuous=bool(g["continuous"].all()),
                    steady_time_mean=g["steady_time"].mean())
         for k in OBSERVABLES:
@@ -359,12 +369,59 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+def _pm(v: float, e: float, digits: int) -> str:
+    if not np.isfinite(v):
+        return "n/a"
+    return f"{v:.{digits}f} ± {e:.{digits}f}" if np.isfinite(e) else f"{v:.{digits}f}"
+
+
+def _g(v: float) -> str:
+    return f"{v:.3g}" if np.isfinite(v) else "not steady"
+
+
+def markdown(table: pd.DataFrame, points: pd.DataFrame, check: dict) -> str:
+    """The tables docs/paper.md quotes, as markdown (runs/results/paper_summary.md)."""
+    lines = ["# paper-R24: state points (written by benchmarks/paper_trends.py report)", "",
+             "Seed means; errors: the larger of the seeds' scatter (std/sqrt(n)) and the "
+             "quoted errors combined (sqrt(sum sigma^2)/n). Angles in degrees, w in d.", "",
+             "| R, W | A (paper) | Omega (paper) | Fr | R/l_c | seeds | regime | theta_top | "
+             "delta_theta | overall | shape | delta/R | flowing layer | w (Eq. 8) | "
+             "steady at (tau) |", "|" + "---|" * 15]
+    for _, r in points.iterrows():
+        lines.append(
+            f"| {r['drum.radius']:g}, {r['drum.width']:g} | {r['paper_A']:.2g} | "
+            f"{r['paper_omega'] * 1e3:.3g}e-3 | {r['froude']:.2g} | {r['R_over_lc']:.3g} | "
+            f"{int(r['seeds'])} | {r['regimes']} | {_pm(r['theta_top'], r['theta_top_err'], 1)}"
+            f" | {_pm(r['delta_theta'], r['delta_theta_err'], 1)} | "
+            f"{_pm(r['overall_angle'], r['overall_angle_err'], 1)} | {r['shape']} | "
+            f"{_pm(r['delta_over_R'], r['delta_over_R_err'], 3)} | "
+            f"{_pm(r['flowing_layer_thickness'], r['flowing_layer_thickness_err'], 1)} | "
+            f"{r['plug_w']:.1f} ({r['plug_w_eq8']:.1f}) | {_g(r['steady_time_mean'])} |")
+    lines += ["", "## Regime of every run", "",
+              "| run | regime | K90/K10 | at rest | equilibration ended (tau) | steady since |",
+              "|---|---|---|---|---|---|"]
+    for _, r in table.iterrows():
+        lines.append(f"| {r['run']} | {r['regime']} | {r['regime_swing']:.3g} | "
+                     f"{100 * r['regime_rest_fraction']:.0f} % | {r['equilibration_time']:g} "
+                     f"({r['equilibration_stopped_by']}) | {_g(r['steady_time'])} |")
+    lines += ["", "## Are the errors right? (seeds of the continuous state points)", "",
+              "| observable | reduced chi^2 (quoted errors) | reduced chi^2 (jackknife alone) "
+              "| dof |", "|---|---|---|---|"]
+    for k, v in check["observables"].items():
+        q, j = v["quoted"], v["jackknife_only"]
+        if q["dof"]:
+            lines.append(f"| {k} | {q['reduced_chi2']:.2f} ± {q['chi2_sd']:.2f} | "
+                         f"{j['reduced_chi2']:.2f} | {q['dof']} |")
+    return "\n".join(lines) + "\n"
+
+
 def report() -> None:
     table = load_table()
     points = state_points(table)
     points.to_csv(POINTS, index=False, float_format="%.6g")
     check = error_check(table)
     ERRORS.write_text(json.dumps(check, indent=2, default=float) + "\n")
+    (RESULTS / "paper_summary.md").write_text(markdown(table, points, check))
     written = figures(table, points, RESULTS)
     print(f"{POINTS}: {len(points)} state points; {ERRORS}")
     for k, v in check["observables"].items():
