@@ -19,10 +19,10 @@ mobile grains, the thermo column ``ke`` or the same sum over a dump frame:
 - ``swing``: K_90 / K_10 of the series.
 
 stick-slip if rest_fraction > ``STICK_SLIP_REST``; otherwise intermittent if swing >
-``SWING_MAX``; otherwise continuous. The thresholds are documented in docs/paper.md with the
-series they were set on: cohesionless drums (which flow continuously at these Froude numbers)
-swing by 1.3-2.2 over 40 tau, the intermittent beds by 5 and more, the stick-slip beds rest
-for 15-60 % of the time. Pure numpy; times in tau, energies in mgd.
+``SWING_MAX``; otherwise continuous. The thresholds sit in the gap between the beds of the
+paper-R24 campaign (docs/paper.md, runs/results/paper_summary.md): over 40 tau of production
+the continuous beds swing by 1.2-2.9, the intermittent ones by 5.2-9.8, and the stick-slip
+beds rest 49-54 % of the time. Pure numpy; times in tau, energies in mgd.
 """
 
 from __future__ import annotations
