@@ -211,7 +211,7 @@ def info_rows(scene: Scene, results: Path = RESULTS) -> list[tuple[str, str]]:
 
 def _steady_stop_text(scene: Scene, results: Path) -> str:
     """When a stop_when_steady scene may end equilibration, and where the study's drums did."""
-    from drumlmp.equilibration import MIN_SAMPLES
+    from drumlmp.scene import MIN_SAMPLES
 
     check = scene.stages.steady_check
     text = f"ends when steady (checked every {check:g} tau, not before {MIN_SAMPLES * check:g} tau)"

@@ -42,12 +42,12 @@ from drumlmp import rundir
 from drumlmp.analysis import steady as analysis_steady
 from drumlmp.analysis.instant import bed_observables, kinetic_energy
 from drumlmp.jsonfiles import json_safe, write_json_atomic
+from drumlmp.scene import MIN_SAMPLES
 
 SERIES_FILE = rundir.STEADY_SERIES
 STOP_FILE = rundir.STEADY_STOP
 SERIES = ("overall_angle", "flowing_layer_thickness", "kinetic_energy")
 COLUMNS = ("step", "time", *SERIES)
-MIN_SAMPLES = 64
 # "every" takes the rest of the line as commands between chunks, so it comes last
 CHUNKED_RUN = re.compile(r"^run\s+(\d+)\s+pre\s+no\s+every\s+(\d+)\s+NULL\s*$")
 

@@ -2,7 +2,7 @@
 
 The wheel's liblammps.so needs libmpi.so.12 from the mpich wheel but its RPATH does not
 point there; loading libmpi globally before ``import lammps`` lets the dynamic linker
-resolve it (see the project README, "Toolchain facts").
+resolve it (see docs/engines.md, "Toolchain facts").
 """
 
 from __future__ import annotations

@@ -165,6 +165,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
 del F
 
 PRESETS = ("mini", "paper-periodic", "paper-endwalls")
+# stages.stop_when_steady: the online rule's shortest series (checks of stages.steady_check)
+# before it may stop; why 64: drumlmp/equilibration.py
+MIN_SAMPLES = 64
 
 
 class Scene:
@@ -331,10 +334,18 @@ def _check_consistency(scene: Scene) -> None:
                              f"= {scene.numerics.dt!r}, more than LAMMPS runs at once "
                              f"(allowed: at most {MAX_RUN_STEPS} steps, i.e. "
                              f"{MAX_RUN_STEPS * scene.numerics.dt:.4g} tau)")
+    c = scene.contact
+    if c.gamma_t > 0.0 and scene.kt == 0.0:
+        raise SceneError(f"scene fields contact.gamma_t = {c.gamma_t!r} and contact.kt = 0 "
+                         "contradict each other: tangential damping needs a tangential spring "
+                         "(allowed: gamma_t = 0, or kt > 0)")
+    if c.gamma_t > 0.0 and c.gamma_n == 0.0 and (d.wall == "smooth" or d.axis == "endwalls"):
+        raise SceneError(f"scene field contact.gamma_t = {c.gamma_t!r} needs contact.gamma_n > 0 "
+                         "with smooth or end walls: LAMMPS's granular wall takes the tangential "
+                         "damping as a fraction of the normal one (allowed: gamma_t = 0, or "
+                         "gamma_n > 0)")
     st = scene.stages
     if st.stop_when_steady:
-        from drumlmp.equilibration import MIN_SAMPLES
-
         if st.equilibrate < MIN_SAMPLES * st.steady_check * (1 - 1e-9):
             raise SceneError(
                 f"scene field stages.equilibrate = {st.equilibrate!r} is too short for "

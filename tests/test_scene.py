@@ -130,3 +130,17 @@ def test_liggghts_section_defaults_and_the_sjkr_gaussian_contradiction():
         load_scene("mini", {"liggghts.cohesion": "jkr"})
     with pytest.raises(SceneError, match=r"cohesion_energy_density = -1\.0 is out of range"):
         load_scene("mini", {"liggghts.cohesion_energy_density": -1.0})
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"contact.gamma_t": 20.0, "contact.kt": 0.0}, "tangential spring"),
+    ({"contact.gamma_t": 20.0, "contact.gamma_n": 0.0, "drum.wall": "smooth"}, "fraction"),
+    ({"contact.gamma_t": 20.0, "contact.gamma_n": 0.0, "drum.axis": "endwalls"}, "fraction"),
+])
+def test_tangential_damping_that_cannot_act_is_refused(overrides, words):
+    """gran/hooke/history divides by kt for gamma_t (NaN with kt = 0), and the granular walls
+    take gamma_t as a fraction of gamma_n: both combinations would run wrong physics."""
+    with pytest.raises(SceneError, match=words):
+        load_scene("mini", overrides)
+    # the same damping between grains of a rough-walled periodic drum is fine
+    load_scene("mini", {"contact.gamma_t": 20.0, "contact.gamma_n": 0.0})
