@@ -106,3 +106,7 @@ def test_local_sweep_status_collect(tmp_path, capsys):
         pytest.skip("drumlmp.analysis not importable: analysis columns not checked")
     assert all(r["analysed"] for r in rows)
     assert len(table.columns) > 6
+    # every collected run carries its flow regime (continuous, intermittent, stick-slip or
+    # unknown for too few frames) and the avalanching flag that goes with it
+    assert set(table["regime"]) <= {"continuous", "intermittent", "stick-slip", "unknown"}
+    assert "avalanching" in table.columns
