@@ -67,6 +67,9 @@ def test_table_has_the_required_columns(runs):
     assert (runs["avalanching"].astype(bool) == (runs["regime"] != "continuous")).all()
 
 
+@pytest.mark.xfail(strict=True, reason="holds at A = 0 and 0.1 (slopes 2.5-7 standard errors), "
+                   "not at A = 0.2: theta_top 26.9, 28.3, 28.0 deg at Fr 1e-2, 1.6e-2, 2.5e-2, "
+                   "slope 1.4 standard errors (docs/paper.md)")
 def test_theta_top_rises_with_omega_at_every_A(points):
     checked = 0
     for A, g in by_A(points, 3):
@@ -77,6 +80,9 @@ def test_theta_top_rises_with_omega_at_every_A(points):
         pytest.skip("no A with 3 continuous rotation rates yet")
 
 
+@pytest.mark.xfail(strict=True, reason="the slopes fall with A (410 +- 54, 308 +- 121, 196 +- "
+                   "143 deg per 1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but not by "
+                   "2 combined errors (docs/paper.md)")
 def test_slope_of_theta_top_falls_with_A(points):
     slopes = [(A, *weighted_slope(g["paper_omega"], g["theta_top"], g["theta_top_err"]))
               for A, g in by_A(points, 3)]
@@ -104,6 +110,10 @@ def crossover(g: pd.DataFrame) -> float:
     return 0.0 if dth[0] > 0 else math.inf
 
 
+@pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d, W = 5 d: every continuous bed "
+                   "is convex (delta_theta -4.6 to -9.7 deg), no crossover at any A; delta_theta "
+                   "rises toward 0 with Omega (A = 0: -6.8 -> -4.6) and falls with A "
+                   "(docs/paper.md)")
 def test_convex_to_concave_crossover_moves_to_larger_omega_with_A(points):
     cross = [(A, crossover(g)) for A, g in by_A(points, 3)]
     if len(cross) < 2:
@@ -113,9 +123,6 @@ def test_convex_to_concave_crossover_moves_to_larger_omega_with_A(points):
         assert c1 >= c0, f"crossover at A = {a0}: {c0:.3g}, at A = {a1}: {c1:.3g}"
 
 
-@pytest.mark.xfail(strict=False, reason="seed 1 alone: at Fr = 2.5e-2 delta/R rises 0.314 -> "
-                   "0.320 -> 0.325 over A = 0-0.2, 1.4 standard errors; at Fr = 1e-2 it is "
-                   "significant (0.288 -> 0.295 -> 0.310); seed 2 decides")
 def test_vortex_depth_rises_with_A_at_every_omega(points):
     checked = 0
     for om, g in points.groupby(points["paper_omega"].round(7)):
