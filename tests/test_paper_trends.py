@@ -80,7 +80,7 @@ def test_theta_top_rises_with_omega_at_every_A(points):
         pytest.skip("no A with 3 continuous rotation rates yet")
 
 
-@pytest.mark.xfail(strict=True, reason="the slopes fall with A (410 +- 54, 308 +- 121, 196 +- "
+@pytest.mark.xfail(strict=True, reason="the slopes fall with A (389 +- 53, 308 +- 121, 196 +- "
                    "143 deg per 1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but not by "
                    "2 combined errors (docs/paper.md)")
 def test_slope_of_theta_top_falls_with_A(points):
@@ -123,6 +123,9 @@ def test_convex_to_concave_crossover_moves_to_larger_omega_with_A(points):
         assert c1 >= c0, f"crossover at A = {a0}: {c0:.3g}, at A = {a1}: {c1:.3g}"
 
 
+@pytest.mark.xfail(strict=True, reason="holds at Fr = 1e-2 and 2.5e-2 (two seeds each: 3.5 and 3.2 "
+                   "standard errors); at Fr = 1.6e-2 (one seed) delta/R = 0.308, 0.310, 0.329 "
+                   "over A = 0-0.2, 1.8 standard errors (docs/paper.md)")
 def test_vortex_depth_rises_with_A_at_every_omega(points):
     checked = 0
     for om, g in points.groupby(points["paper_omega"].round(7)):
