@@ -60,6 +60,28 @@ def paper_deck_rate(A: float, steps: int, ranks: int) -> dict:
                 "wall_seconds_with_setup": wall}
 
 
+def reduced_drum_rate(A: float, omega: float, ranks: int, tau: float = 5.0) -> dict:
+    """The settled, flowing reduced drum (runs/campaigns/reduced-R24.toml), measured alone:
+    settle, then ``tau`` of rotation from the 35 deg tilt (the bed flows within 2 tau); the
+    rate of that rotation stage."""
+    from drumlmp.render import render
+    from drumlmp.scene import load_scene
+
+    with tempfile.TemporaryDirectory(prefix="reduced-rate-") as tmp:
+        scene = load_scene(str(ROOT / "runs" / "campaigns" / "reduced-R24.toml"), {
+            "cohesion.A": A, "drum.omega": omega, "stages.stop_when_steady": False,
+            "stages.equilibrate": tau, "stages.production": 0.5, "output.dump_interval": 0.0,
+            "output.average_interval": 0.0})
+        run_dir = render(scene, Path(tmp) / "run")
+        subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
+                        "--np", str(ranks)], check=True)
+        runs = loop_rates(run_dir / "log.lammps")
+        seconds, procs, n, atoms = runs[-2]  # equilibrate: the flowing bed
+        return {"ranks": procs, "steps": n, "atoms": atoms, "loop_seconds": seconds,
+                "atom_steps_per_second": n * atoms / seconds,
+                "atom_steps_per_core_second": n * atoms / seconds / procs}
+
+
 def campaign_rates(dirs: list[Path]) -> dict:
     """Production-stage rates of finished reduced-drum runs, cohesive and dry."""
     rates: dict[str, list[float]] = {"cohesive": [], "dry": []}
@@ -120,8 +142,12 @@ def main(argv: list[str] | None = None) -> int:
     result = {"what": "atom-steps per second, loop time of LAMMPS (set-up excluded)",
               "paper_periodic": [paper_deck_rate(args.A, args.steps, r) for r in args.ranks],
               "paper_periodic_A": args.A,
-              "reduced_R24_production": campaign_rates(args.campaign_runs)}
-    flowing = result["reduced_R24_production"].get("cohesive", {}).get("median")
+              "reduced_R24_production_in_campaign": campaign_rates(args.campaign_runs),
+              "reduced_R24_flowing_alone": [reduced_drum_rate(0.033803, 0.020412, r)
+                                            for r in args.ranks]}
+    # the estimate: the flowing cohesive bed measured alone on one rank (the paper deck's
+    # first steps, from a lattice with few contacts, run faster than a flowing bed)
+    flowing = result["reduced_R24_flowing_alone"][0]["atom_steps_per_core_second"]
     if flowing:
         result["full_scale"] = full_scale_estimate(
             flowing, ROOT / "runs" / "results" / "paper_trends.csv")
@@ -131,8 +157,11 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['atom_steps_per_second']:.3g} atom-steps/s "
               f"({r['atom_steps_per_core_second']:.3g} per core), {r['steps']} steps in "
               f"{r['loop_seconds']:.1f} s")
-    for kind, r in result["reduced_R24_production"].items():
-        print(f"reduced R = 24 d, {kind}, settled and flowing: median "
+    for r in result["reduced_R24_flowing_alone"]:
+        print(f"reduced R = 24 d, A = 0.2 equivalent, flowing, alone: {r['ranks']} rank(s) "
+              f"{r['atom_steps_per_core_second']:.3g} atom-steps/s/core")
+    for kind, r in result["reduced_R24_production_in_campaign"].items():
+        print(f"reduced R = 24 d, {kind}, in the campaign (two runs side by side): median "
               f"{r['median']:.3g} atom-steps/s/core ({r['min']:.3g}-{r['max']:.3g}, "
               f"{r['runs']} runs)")
     if "full_scale" in result:
