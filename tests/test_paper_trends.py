@@ -29,7 +29,9 @@ pytestmark = pytest.mark.skipif(not POINTS.exists(), reason="no committed campai
 @pytest.fixture(scope="module")
 def points() -> pd.DataFrame:
     p = pd.read_csv(POINTS)
-    p = p[p["all_continuous"].astype(bool)].copy()
+    # the grid's drum only (the W = 10 d and time-step checks are other drums)
+    base = (p["drum.radius"] == 24.0) & (p["drum.width"] == 5.0) & (p["numerics.dt"] == 2.5e-4)
+    p = p[base & p["all_continuous"].astype(bool)].copy()
     p["A"] = p["paper_A"].round(4)
     return p
 
@@ -67,9 +69,9 @@ def test_table_has_the_required_columns(runs):
     assert (runs["avalanching"].astype(bool) == (runs["regime"] != "continuous")).all()
 
 
-@pytest.mark.xfail(strict=True, reason="holds at A = 0 and 0.1 (slopes 2.5-7 standard errors), "
+@pytest.mark.xfail(strict=True, reason="holds at A = 0 and 0.1 (slopes 7 and 2.7 standard errors), "
                    "not at A = 0.2: theta_top 26.9, 28.3, 28.0 deg at Fr 1e-2, 1.6e-2, 2.5e-2, "
-                   "slope 1.4 standard errors (docs/paper.md)")
+                   "slope 1.3 standard errors (docs/paper.md)")
 def test_theta_top_rises_with_omega_at_every_A(points):
     checked = 0
     for A, g in by_A(points, 3):
@@ -80,7 +82,7 @@ def test_theta_top_rises_with_omega_at_every_A(points):
         pytest.skip("no A with 3 continuous rotation rates yet")
 
 
-@pytest.mark.xfail(strict=True, reason="the slopes fall with A (389 +- 53, 308 +- 121, 196 +- "
+@pytest.mark.xfail(strict=True, reason="the slopes fall with A (373 +- 53, 327 +- 119, 191 +- "
                    "143 deg per 1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but not by "
                    "2 combined errors (docs/paper.md)")
 def test_slope_of_theta_top_falls_with_A(points):
@@ -123,9 +125,6 @@ def test_convex_to_concave_crossover_moves_to_larger_omega_with_A(points):
         assert c1 >= c0, f"crossover at A = {a0}: {c0:.3g}, at A = {a1}: {c1:.3g}"
 
 
-@pytest.mark.xfail(strict=True, reason="holds at Fr = 1e-2 and 2.5e-2 (two seeds each: 3.5 and 3.2 "
-                   "standard errors); at Fr = 1.6e-2 (one seed) delta/R = 0.308, 0.310, 0.329 "
-                   "over A = 0-0.2, 1.8 standard errors (docs/paper.md)")
 def test_vortex_depth_rises_with_A_at_every_omega(points):
     checked = 0
     for om, g in points.groupby(points["paper_omega"].round(7)):
