@@ -89,7 +89,7 @@ def row_of(run_dir: Path) -> dict | None:
     for key in OBSERVABLES:
         row[key] = s.get(key)
         row[key + "_err"] = s.get(key + "_err")
-        row[key + "_err_jackknife"] = s.get("errors_jackknife", {}).get(key)
+        row[key + "_err_scaled"] = s.get("errors_correlation_scaled", {}).get(key)
     row["shape"] = s.get("shape")
     stop_path = run_dir / "equilibrate.steady.json"
     stop = json.loads(stop_path.read_text()) if stop_path.exists() else {}
@@ -186,7 +186,7 @@ def error_check(table: pd.DataFrame) -> dict:
                     "degrees of freedom (n - 1 per point); 1 if the quoted errors are right, "
                     "its standard deviation sqrt(2 / dof)", "observables": {}}
     cont = table[table["continuous"]]
-    for err_kind in ("_err", "_err_jackknife"):
+    for err_kind in ("_err", "_err_scaled"):
         for k in CHECKED:
             chi, dof = 0.0, 0
             largest = None
@@ -198,7 +198,7 @@ def error_check(table: pd.DataFrame) -> dict:
                     if largest is None or c > largest[1]:
                         largest = (dict(zip(POINT_KEYS, key)), c, n)
             entry = result["observables"].setdefault(k, {})
-            name = "quoted" if err_kind == "_err" else "jackknife_only"
+            name = "quoted" if err_kind == "_err" else "correlation_scaled"
             entry[name] = {"reduced_chi2": chi / dof if dof else None, "dof": dof,
                            "chi2_sd": math.sqrt(2.0 / dof) if dof else None}
     return result
@@ -405,10 +405,11 @@ def markdown(table: pd.DataFrame, points: pd.DataFrame, check: dict) -> str:
                      f"{100 * r['regime_rest_fraction']:.0f} % | {r['equilibration_time']:g} "
                      f"({r['equilibration_stopped_by']}) | {_g(r['steady_time'])} |")
     lines += ["", "## Are the errors right? (seeds of the continuous state points)", "",
-              "| observable | reduced chi^2 (quoted errors) | reduced chi^2 (jackknife alone) "
+              "| observable | reduced chi^2 (quoted: block jackknife) | reduced chi^2 "
+              "(correlation-scaled) "
               "| dof |", "|---|---|---|---|"]
     for k, v in check["observables"].items():
-        q, j = v["quoted"], v["jackknife_only"]
+        q, j = v["quoted"], v["correlation_scaled"]
         if q["dof"]:
             lines.append(f"| {k} | {q['reduced_chi2']:.2f} ± {q['chi2_sd']:.2f} | "
                          f"{j['reduced_chi2']:.2f} | {q['dof']} |")
@@ -425,10 +426,10 @@ def report() -> None:
     written = figures(table, points, RESULTS)
     print(f"{POINTS}: {len(points)} state points; {ERRORS}")
     for k, v in check["observables"].items():
-        q, j = v["quoted"], v["jackknife_only"]
+        q, j = v["quoted"], v["correlation_scaled"]
         if q["dof"]:
             print(f"  {k:24s} reduced chi2 {q['reduced_chi2']:.2f} +- {q['chi2_sd']:.2f} "
-                  f"(dof {q['dof']}); jackknife alone {j['reduced_chi2']:.2f}")
+                  f"(dof {q['dof']}); correlation-scaled errors {j['reduced_chi2']:.2f}")
     for p in written:
         print(f"  {p}")
 

@@ -203,14 +203,15 @@ def _regime_and_errors(ds: DataSet, summary: dict) -> dict:
         factor, rb = inflation(series[key], max(ds.blocks_used, 2))
         factors[key], plateaus[key] = factor, rb.plateau
     f_max = max(factors.values())
-    raw = {}
-    for key in SCALARS:
-        raw[key] = summary[key + "_err"]
-        summary[key + "_err"] = raw[key] * factors.get(key, f_max)
-    out.update(errors_jackknife=raw, error_inflation=factors, error_plateau=plateaus,
-               error_method="block jackknife x max(1, reblocked SE / block SE) of the "
-                            "per-frame series; observables without one take the largest "
-                            "factor")
+    # The quoted *_err stay the block jackknife's: against the scatter of independent
+    # packings (paper-R24, docs/paper.md) its reduced chi^2 is 0.3-1.4 +- 0.5 for the angles
+    # and delta/R, while the correlation-scaled errors below come out 2-3x too large.
+    scaled = {key: summary[key + "_err"] * factors.get(key, f_max) for key in SCALARS}
+    out.update(errors_correlation_scaled=scaled, error_inflation=factors,
+               error_plateau=plateaus,
+               error_method="block jackknife over consecutive frames (errors_correlation_"
+                            "scaled: x max(1, correlated SE / block SE) of the per-frame "
+                            "series, a diagnostic)")
     return out
 
 

@@ -11,11 +11,16 @@ optimal block size of Lee, Kent & Needs 2011, the criterion pyblock uses: the sm
 blocking level with B^3 > 2 n (SE_B / SE_1)^4) against the naive 10-block error of the same
 series, and the AR(1) estimate with a bias-corrected lag-1 autocorrelation (which still sees a
 correlation time of ~10 samples in an 80-frame window, where reblocking has no plateau yet);
-the larger of the two over the 10-block error (at least 1) scales the jackknife error of the
-field observable.
+the larger of the two over the 10-block error (at least 1) would scale the jackknife error of
+the field observable.
 
-That the scaled errors are right is checked against the scatter between independent packings
-(benchmarks/paper_trends.py, docs/paper.md): reduced chi^2 of the seed means.
+Which errors are right was checked against the scatter between independent packings
+(benchmarks/paper_trends.py, docs/paper.md: reduced chi^2 of the seeds about their state
+point's mean): the block jackknife alone gives 0.3-1.4 +- 0.5 for the angles and delta/R,
+the scaled errors 0.1-0.4, too large. The analysis therefore quotes the jackknife and records
+the scaled errors as a diagnostic (summary.json ``errors_correlation_scaled``). Neither holds
+for the flowing-layer thickness (reduced chi^2 ~5): its packings differ by more than any
+within-run error, so only the seeds' scatter measures its error.
 """
 
 from __future__ import annotations
