@@ -27,7 +27,7 @@ def demo(out_dir: Path, np: int = 1) -> int:
     summary = analyze_run(result.run_dir)
     analysis = result.run_dir / rundir.ANALYSIS
     keys = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "shape",
-            "delta_over_R", "flowing_layer_thickness", "mass_flux_imbalance")
+            "delta_over_R", "flowing_layer_thickness", "mass_flux_imbalance", "regime")
     print("measured (lab frame, production stage):")
     for key in keys:
         if key in summary:
