@@ -105,6 +105,9 @@ def row_of(run_dir: Path) -> dict | None:
     row["continuous_throughout"] = row["regime"] == "continuous" and \
         row["equilibration_regime"] in (None, "continuous")
     row["t0"], row["t1"] = s.get("time_span", [None, None])
+    meta_path = run_dir / "run.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    row["wall_time_s"] = meta.get("wall_time")  # one core (two runs side by side here)
     return row
 
 
