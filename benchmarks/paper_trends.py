@@ -229,8 +229,21 @@ def _against_A(ax, cont: pd.DataFrame, key: str) -> None:
                     label=f"Omega = {om * 1e3:.2g}e-3 (paper)")
 
 
+GRID = {"drum.radius": 24.0, "drum.width": 5.0, "numerics.dt": 2.5e-4}  # the grid's drum
+
+
+def on_grid(frame: pd.DataFrame) -> pd.DataFrame:
+    """Rows of the grid's drum (the W = 10 d and time-step checks are other drums)."""
+    keep = np.ones(len(frame), bool)
+    for key, value in GRID.items():
+        keep &= np.isclose(frame[key].astype(float), value)
+    return frame[keep]
+
+
 def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
+    """The paper's figures from the grid's drum; the regime map from every run."""
     written = []
+    all_runs, table, points = table, on_grid(table), on_grid(points)
     cont = points[points["all_continuous"]]
     As = sorted(points["paper_A"].round(4).unique())
     colors = {a: f"C{i}" for i, a in enumerate(As)}
@@ -239,7 +252,7 @@ def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
     fig, (ax,) = _fig()
     marks = {"continuous": "o", "intermittent": "s", "stick-slip": "x"}
     for regime, mk in marks.items():
-        sub = table[table["regime"] == regime]
+        sub = all_runs[all_runs["regime"] == regime]
         rl = np.where(np.isfinite(sub["R_over_lc"]), sub["R_over_lc"], 60.0)
         ax.scatter(sub["froude"], rl, marker=mk, s=60, label=regime,
                    c=["C0" if regime == "continuous" else "C3"] * len(sub))
@@ -249,7 +262,7 @@ def figures(table: pd.DataFrame, points: pd.DataFrame, out: Path) -> list[Path]:
     ax.set_ylabel("R / l_c (cohesionless drawn at 60)")
     ax.axvspan(5.5e-5, 3.6e-3, color="0.9", zorder=-1, label="paper's Fr range")
     ax.legend(fontsize=8)
-    radii = ", ".join(f"{r:g}" for r in sorted(table["drum.radius"].unique()))
+    radii = ", ".join(f"{r:g}" for r in sorted(all_runs["drum.radius"].unique()))
     ax.set_title(f"Flow regime, R = {radii} d")
     written.append(_save(fig, out / "paper_regime_map.png"))
 

@@ -139,8 +139,8 @@ def test_vortex_depth_rises_with_A_at_every_omega(points):
 
 
 @pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d: the measured plug w is 0 "
-                   "(the shear rate is largest at the surface) where Eq. 8 predicts 4.0-4.1 d "
-                   "at the A = 0.2 equivalent (docs/paper.md)")
+                   "where Eq. 8 predicts 1.9-2.2 d (A = 0.1) and 3.7-4.0 d (A = 0.2), 2-4 "
+                   "grains, about the width of the free surface itself (docs/paper.md)")
 def test_plug_follows_eq8_within_20_percent(points):
     cohesive = points[points["A"] > 0]
     if cohesive.empty:
