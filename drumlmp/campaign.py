@@ -21,7 +21,6 @@ Everything is validated before anything is written.
 from __future__ import annotations
 
 import itertools
-import json
 import math
 import os
 import re
@@ -29,10 +28,11 @@ import socket
 import subprocess
 import sys
 import tomllib
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from drumlmp import rundir
 from drumlmp.errors import DrumlmpError, SceneError
@@ -45,6 +45,13 @@ LABEL_CHARS = re.compile(r"[^A-Za-z0-9_.+-]")
 # State points of one campaign: each is a run directory and a Slurm array task (Slurm's
 # MaxArraySize defaults to 1001; 10 000 is the most drumlmp plans, checks and lists at once)
 MAX_POINTS = 10_000
+# [slurm]: what may reach a job script, matched whole (fullmatch)
+SLURM_KEYS = ("nodes", "ntasks", "time", "partition", "account", "modules", "setup", "launcher")
+WORD = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
+MODULE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+/-]{0,127}")
+TIME = re.compile(r"(\d+-)?\d{1,3}(:\d{2}){0,2}")
+ENV = re.compile(r"([A-Za-z_][A-Za-z0-9_]{0,63})=([^\x00-\x1f\x7f]*)")
+MAX_TASKS = 100_000
 
 
 class CampaignError(DrumlmpError):
@@ -77,6 +84,15 @@ class Campaign:
     @property
     def fields(self) -> list[str]:
         return [name for name, _ in self.axes]
+
+
+class Scheduler(Protocol):
+    """What a campaign needs of a batch system (drumlmp.slurm is one)."""
+
+    def render_job(self, name: str, runs: Sequence[Path], resources: Mapping[str, Any],
+                   log_dir: Path, np: int | None = None) -> str: ...
+
+    def sbatch(self, script: Path, cwd: Path) -> str: ...
 
 
 # --- loading ---------------------------------------------------------------------------------
@@ -120,6 +136,41 @@ def _axis_values(where: str, key: str, spec: Any) -> list[Any]:
     if len(set(map(repr, values))) != len(values):
         raise CampaignError(f"{where} {key}: repeated values {values}")
     return values
+
+
+def _whole(pattern: re.Pattern, value: object) -> bool:
+    return isinstance(value, str) and pattern.fullmatch(value) is not None
+
+
+def check_resources(slurm: dict, where: str) -> None:
+    """Check a campaign's [slurm] table (``where`` names the file in the message)."""
+    unknown = set(slurm) - set(SLURM_KEYS)
+    if unknown:
+        raise DrumlmpError(f"{where} [slurm]: unknown key(s) {', '.join(sorted(unknown))} "
+                           f"(known: {', '.join(SLURM_KEYS)})")
+    for key in ("nodes", "ntasks"):
+        if key in slurm and (not isinstance(slurm[key], int) or isinstance(slurm[key], bool)
+                             or not 1 <= slurm[key] <= MAX_TASKS):
+            raise DrumlmpError(f"{where} [slurm] {key} = {slurm[key]!r}: a whole number from 1 "
+                               f"to {MAX_TASKS}")
+    if "time" in slurm and not _whole(TIME, slurm["time"]):
+        raise DrumlmpError(f"{where} [slurm] time = {slurm['time']!r}: expected [D-]HH:MM:SS")
+    for key in ("partition", "account"):
+        if key in slurm and not _whole(WORD, slurm[key]):
+            raise DrumlmpError(f"{where} [slurm] {key} = {slurm[key]!r}: not a valid name "
+                               "(letters, digits, '_', '.', '+', '-')")
+    for key, pattern, what, example in (
+            ("modules", MODULE, "a module name", '"gcc/12"'),
+            ("setup", ENV, "NAME=value (no control characters)", '"OMP_NUM_THREADS=1"')):
+        lines = slurm.get(key, [])
+        if not isinstance(lines, list):
+            raise DrumlmpError(f"{where} [slurm] {key} = {lines!r}: expected a list of "
+                               f"strings, e.g. {key} = [{example}]")
+        for line in lines:
+            if not _whole(pattern, line):
+                raise DrumlmpError(f"{where} [slurm] {key}: {line!r} is not {what}")
+    if slurm.get("launcher", "srun") not in ("srun", "mpirun"):
+        raise DrumlmpError(f"{where} [slurm] launcher = {slurm['launcher']!r}: srun or mpirun")
 
 
 def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
@@ -171,8 +222,6 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
                             f"{' x '.join(str(len(v)) for _, v in axes)}) is more than a "
                             f"campaign may have (at most {MAX_POINTS}); split it")
     if slurm:
-        from drumlmp.slurm import check_resources
-
         check_resources(slurm, where)
     root = Path(root) if root is not None else path.parent.absolute() / "runs"
     # the campaign's paths reach its job script and its runs' decks' directories
@@ -322,13 +371,15 @@ def run_status(run_dir: Path, queue: dict[str, str] | None = None) -> dict[str, 
     return info
 
 
-def campaign_status(campaign: Campaign, use_slurm: bool = True) -> list[dict[str, Any]]:
+def campaign_status(campaign: Campaign,
+                    queue_states: Callable[[], dict[str, str] | None] | None = None
+                    ) -> list[dict[str, Any]]:
+    """One row per state point (:func:`run_status`). ``queue_states`` (e.g.
+    drumlmp.slurm.squeue_states) is asked once the campaign has submitted jobs."""
     points = state_points(campaign)
     queue = None
-    if use_slurm and read_index(campaign).get("slurm_jobs"):
-        from drumlmp.slurm import squeue_states
-
-        queue = squeue_states()
+    if queue_states is not None and read_index(campaign).get("slurm_jobs"):
+        queue = queue_states()
     rows = []
     for p in points:
         row = {"label": p.label, "dir": str(p.run_dir), **run_status(p.run_dir, queue)}
@@ -370,7 +421,7 @@ def run_pending(campaign: Campaign, jobs: int = 1, np: int = 1, *, retry: bool =
     """Run every pending run (and stale/failed ones with ``retry``), ``jobs`` at a time."""
     if jobs < 1 or np < 1:
         raise CampaignError("--jobs and --np must be at least 1")
-    rows = campaign_status(campaign, use_slurm=False)
+    rows = campaign_status(campaign)
     todo = [(Path(r["dir"]), r["status"] != "pending") for r in rows
             if r["status"] == "pending" or (retry and r["status"] in ("failed", "stale"))]
     results = []
@@ -417,101 +468,33 @@ def collect(campaign: Campaign, out: Path | None = None):
     return table, out
 
 
-# --- command line ----------------------------------------------------------------------------
+# --- batch submission ----------------------------------------------------------------------
 
-def _campaign(args) -> Campaign:
-    return load_campaign(args.campaign, getattr(args, "root", None))
-
-
-def cmd_sweep(args) -> int:
-    campaign = _campaign(args)
-    points, created = sweep(campaign)
-    print(f"{campaign.dir}: {len(points)} state points, {len(created)} new run directories")
-    if args.run:
-        results = run_pending(campaign, args.jobs, args.np, retry=args.retry)
-        failed = sum(1 for _, rc, _ in results if rc)
-        print(f"{len(results) - failed} runs done, {failed} failed")
-        return 1 if failed else 0
-    return 0
-
-
-def cmd_status(args) -> int:
-    campaign = _campaign(args)
-    rows = campaign_status(campaign)
-    if args.json:
-        print(json.dumps(rows, indent=2, default=str))
-        return 0
-    width = max([len(r["label"]) for r in rows] + [5])
-    counts: dict[str, int] = {}
-    for r in rows:
-        counts[r["status"]] = counts.get(r["status"], 0) + 1
-        extra = []
-        if r.get("job_id"):
-            extra.append(f"job {r['job_id']}" + (f" {r['slurm_state']}"
-                                                 if r.get("slurm_state") else ""))
-        if r.get("analysed"):
-            extra.append("analysed")
-        if r.get("error"):
-            extra.append(str(r["error"])[:100])
-        print(f"{r['label']:<{width}}  {r['status']:<9}  {'  '.join(extra)}".rstrip())
-    print(", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
-    return 0
+def submit(campaign: Campaign, points: list[StatePoint], scheduler: Scheduler, *,
+           dry_run: bool = False, np: int | None = None) -> str:
+    """Submit every run not done yet as one job array of ``scheduler``; record each task in
+    its run directory (slurm.json) and the array in campaign.json. Returns what was done, or
+    the script's path with ``dry_run``."""
+    todo = [p for p in points if run_status(p.run_dir)["status"] not in ("done",)]
+    if not todo:
+        return f"{campaign.dir}: every run is done, nothing to submit"
+    folder = campaign.dir / "slurm"
+    folder.mkdir(parents=True, exist_ok=True)
+    script = folder / "job.sh"
+    script.write_text(scheduler.render_job(campaign.name, [p.run_dir.absolute() for p in todo],
+                                           campaign.slurm, folder, np), encoding="utf-8")
+    script.chmod(0o755)
+    if dry_run:
+        return str(script)
+    job_id = scheduler.sbatch(script, campaign.dir)
+    for i, p in enumerate(todo):
+        SlurmJob(job_id=f"{job_id}_{i}", array_job=job_id, script=str(script)).save(p.run_dir)
+    jobs = read_index(campaign).get("slurm_jobs", []) + [job_id]
+    write_index(campaign, points, {"slurm_jobs": jobs})
+    return f"{campaign.dir}: submitted job array {job_id} ({len(todo)} runs)"
 
 
-def cmd_collect(args) -> int:
-    campaign = _campaign(args)
-    table, out = collect(campaign, args.output)
-    print(f"{out}: {len(table)} runs")
-    return 0
-
-
-def cmd_submit(args) -> int:
-    from drumlmp import slurm
-
-    campaign = _campaign(args)
-    points, _ = sweep(campaign)
-    result = slurm.submit(campaign, points, dry_run=args.dry_run, np=args.np)
-    print(result)
-    return 0
-
-
-def add_cli(subparsers) -> None:
-    from drumlmp.cli import count, path_text
-
-    def common(p):
-        p.add_argument("campaign", type=path_text,
-                       help="campaign TOML file (or its runs/<name> folder)")
-        p.add_argument("--root", type=path_text,
-                       help="folder holding runs/<name> (default: <campaign dir>/runs)")
-
-    p = subparsers.add_parser("sweep", help="create the run directories of a campaign "
-                                            "(--run: and run them locally)")
-    common(p)
-    p.add_argument("--run", action="store_true", help="run pending runs locally")
-    p.add_argument("--jobs", type=lambda t: count(t, MAX_POINTS), default=1,
-                   help="runs at a time (with --run)")
-    p.add_argument("--np", type=count, default=1, help="MPI ranks per run (with --run)")
-    p.add_argument("--retry", action="store_true", help="also rerun failed runs and resume "
-                                                        "stale ones")
-    p.set_defaults(func=cmd_sweep)
-
-    p = subparsers.add_parser("status", help="pending/queued/running/done/failed per run")
-    common(p)
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_status)
-
-    p = subparsers.add_parser("collect", help="every run's analysis summary in one CSV")
-    common(p)
-    p.add_argument("-o", "--output", type=path_text,
-                   help="CSV file (default runs/<name>/collect.csv)")
-    p.set_defaults(func=cmd_collect)
-
-    p = subparsers.add_parser("submit", help="submit a campaign to Slurm as one job array")
-    common(p)
-    p.add_argument("--dry-run", action="store_true", help="write the job script, do not submit")
-    p.add_argument("--np", type=count, default=None, help="MPI ranks (default [slurm] ntasks)")
-    p.set_defaults(func=cmd_submit)
-
+# --- python -m drumlmp.campaign (the job script's analysis step) -----------------------------
 
 def _main(argv: list[str]) -> int:
     """``python -m drumlmp.campaign analyze RUNDIR``: analyse if the analysis is installed."""

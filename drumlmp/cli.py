@@ -8,16 +8,22 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
+from drumlmp.arguments import (  # noqa: F401 (re-exported: drumlmp.cli.count, ...)
+    MAX_RANKS,
+    count,
+    path_text,
+    plain_text,
+    positive_number,
+    set_text,
+)
 from drumlmp.errors import DrumlmpError
-from drumlmp.rundir import check_text, is_run_dir, one_line
+from drumlmp.rundir import is_run_dir, one_line
 
 EXIT_USER_ERROR = 2
-MAX_RANKS = 100_000  # as [slurm] ntasks
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -29,46 +35,7 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(EXIT_USER_ERROR, f"drumlmp: {one_line(message)} (see {see})\n")
 
 
-# --- argument types: every argument is checked while parsing, before anything is written ---
-
-def count(text: str, hi: int = MAX_RANKS) -> int:
-    """A whole number in [1, hi] (MPI ranks, parallel jobs)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if not 1 <= value <= hi:
-        raise argparse.ArgumentTypeError(f"{value} is out of range (allowed: at least 1, at "
-                                         f"most {hi})")
-    return value
-
-
-def positive_number(text: str) -> float:
-    """A finite number > 0 (a rate)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return value
-
-
-def plain_text(what: str) -> Callable[[str], str]:
-    """An argument type: the text, refused if it holds a control character (a path or a
-    --set value may reach a deck or a job script)."""
-    def parse(text: str) -> str:
-        try:
-            return check_text(text, what)
-        except DrumlmpError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
-
-    parse.__name__ = what
-    return parse
-
-
-path_text = plain_text("path")
-set_text = plain_text("--set")
+# argument types live in drumlmp.arguments (the campaign and estimate commands use them too)
 
 
 def _overrides(pairs: list[str] | None) -> dict:
@@ -269,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _extensions() -> list[Callable]:
     """Subcommands defined next to the code they drive (analysis, campaigns, ...)."""
     found = []
-    for module, name in (("drumlmp.analysis", "add_cli"), ("drumlmp.campaign", "add_cli"),
+    for module, name in (("drumlmp.analysis", "add_cli"), ("drumlmp.campaign_cli", "add_cli"),
                          ("drumlmp.estimate", "add_cli")):
         try:
             mod = __import__(module, fromlist=[name])

@@ -204,7 +204,7 @@ def cmd_estimate(args) -> int:
 
 
 def add_cli(subparsers) -> None:
-    from drumlmp.cli import count, path_text, positive_number, set_text
+    from drumlmp.arguments import count, path_text, positive_number, set_text
 
     p = subparsers.add_parser("estimate", help="core-hours and disk of a scene or campaign, "
                                                "from a calibration run on this machine")

@@ -13,7 +13,7 @@ import pytest
 
 from drumlmp.campaign import campaign_status, load_campaign
 from drumlmp.cli import main
-from drumlmp.slurm import render_job
+from drumlmp.slurm import render_job, squeue_states
 
 from .test_campaign import write_campaign
 
@@ -66,7 +66,7 @@ def slurm_cluster():
 def wait_for(campaign, states, timeout=150):
     deadline = time.time() + timeout
     while time.time() < deadline:
-        rows = campaign_status(campaign)
+        rows = campaign_status(campaign, squeue_states)
         finished = "running" in states or not any(r.get("slurm_state") for r in rows)
         if finished and all(r["status"] in states for r in rows):
             return rows
@@ -81,7 +81,8 @@ def test_job_script_quotes_and_validates(tmp_path, capsys):
     campaign = load_campaign(path)
     from drumlmp.campaign import state_points
 
-    script = render_job(campaign, state_points(campaign))
+    runs = [p.run_dir.absolute() for p in state_points(campaign)]
+    script = render_job(campaign.name, runs, campaign.slurm, campaign.dir / "slurm")
     assert "#SBATCH --partition=debug" in script and "module load gcc/12" in script
     assert "export OMP_NUM_THREADS='1; rm -rf /'" in script
     assert "--account" not in script and "--nodes" not in script
