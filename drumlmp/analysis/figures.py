@@ -17,11 +17,10 @@ from matplotlib.collections import EllipseCollection
 from matplotlib.figure import Figure
 
 from drumlmp.analysis import flow, surface
+from drumlmp.analysis.results import RunAnalysis
 
 if TYPE_CHECKING:
     import pandas as pd
-
-    from drumlmp.analysis.pipeline import RunAnalysis
 
 DPI = 110
 

@@ -16,7 +16,6 @@ import os
 import shutil
 import tempfile
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +35,7 @@ from drumlmp.analysis.readers import (
     snapshot_from_dump,
 )
 from drumlmp.analysis.regime import classify
+from drumlmp.analysis.results import RunAnalysis
 from drumlmp.analysis.surface import SHAPE_THRESHOLD_DEG
 from drumlmp.analysis.uncertainty import inflation
 from drumlmp.errors import DrumlmpError
@@ -82,18 +82,6 @@ def load_dataset(info: RunInfo, source: str = "auto") -> DataSet:
             raise DrumlmpError(f"run directory {info.run_dir}: no production data (neither a "
                                f"dump nor in-situ averages; run status: {status or 'unknown'})")
     return read_dumps(info) if source == "dumps" else read_averages(info)
-
-
-@dataclass
-class RunAnalysis:
-    """Everything analyze_run computes: the data set, the measurements, tables and summary."""
-
-    info: RunInfo
-    data: DataSet
-    blocks: BlockMeasurement
-    summary: dict
-    tables: dict[str, pd.DataFrame]
-    snapshot: dict | None
 
 
 def _mass_rate(ds: DataSet, line_angle: float) -> float:
