@@ -1,4 +1,5 @@
-"""The ``analyze`` and ``compare`` subcommands (registered by drumlmp.cli through add_cli).
+"""The ``analyze``, ``compare`` and ``export`` subcommands (registered by drumlmp.cli through
+add_cli).
 
 Importing this module is cheap: the analysis itself is imported when a command runs.
 """
@@ -15,7 +16,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     from drumlmp.analysis.pipeline import analyze_run
 
     out = Path(args.output) if args.output else None
-    s = analyze_run(Path(args.run_dir), source=args.source, out_dir=out)
+    s = analyze_run(Path(args.run_dir), source=args.source, out_dir=out, movie=args.movie)
     target = out or Path(args.run_dir) / "analysis"
 
     def f(key: str, digits: int = 2) -> str:
@@ -35,6 +36,8 @@ def cmd_analyze(args: argparse.Namespace) -> int:
           f"{f('mass_flux_down', 3)} / {f('mass_flux_up', 3)} d sqrt(gd), imbalance "
           f"{f('mass_flux_imbalance', 2)}")
     print(f"  flow regime: {s.get('regime', 'unknown')}")
+    if s.get("movie"):
+        print(f"  movie: {target / s['movie']} ({s['movie_frames']} frames)")
     for warning in s.get("warnings", []):
         print(f"warning: {target}: {warning}", file=sys.stderr)
     return 0
@@ -52,8 +55,22 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    """``drumlmp export RUNDIR [--vtk] [--movie] [-o DIR] [-q]``."""
+    from drumlmp.analysis.export import export_run
+
+    r = export_run(Path(args.run_dir), Path(args.output) if args.output else None,
+                   vtk=args.vtk, movie=args.movie, progress=not args.quiet)
+    if r.frames:
+        print(f"{r.out_dir}: {r.frames} frames as VTK points (grains.pvd), "
+              f"{', '.join(f for f in r.files if f.endswith(('.vtu', '.vtk')))}")
+    if r.movie is not None:
+        print(f"{r.movie}: {r.movie_frames} frames")
+    return 0
+
+
 def add_cli(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``analyze`` and ``compare`` to an argparse subparsers object."""
+    """Add ``analyze``, ``compare`` and ``export`` to an argparse subparsers object."""
     p = subparsers.add_parser("analyze", help="analyse a finished run: surface, angles, "
                               "velocity field, vortex core, plug (paper Figs. 1-6)")
     p.add_argument("run_dir", metavar="RUNDIR", help="run directory (holds drum.json)")
@@ -62,6 +79,8 @@ def add_cli(subparsers: argparse._SubParsersAction) -> None:
                         "auto: dumps if present")
     p.add_argument("-o", "--output", metavar="OUT", help="output directory "
                    "(default RUNDIR/analysis)")
+    p.add_argument("--movie", action="store_true", help="also fig1_movie.gif: Fig. 1 over "
+                   "the production stage (one more pass over the dump)")
     p.set_defaults(func=cmd_analyze)
 
     p = subparsers.add_parser("compare", help="overlay several analysed runs (an Omega or A "
@@ -69,3 +88,15 @@ def add_cli(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("run_dirs", metavar="RUNDIR", nargs="+", help="run directories")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="output directory")
     p.set_defaults(func=cmd_compare)
+
+    p = subparsers.add_parser("export", help="a run for ParaView (VTK points, grid, wall; "
+                              "lab frame) and as a moving Fig. 1 (GIF)")
+    p.add_argument("run_dir", metavar="RUNDIR", help="run directory (holds drum.json)")
+    p.add_argument("--vtk", action="store_true", help="every production frame as VTK points "
+                   "with a .pvd time series, the grid averages and the drum wall")
+    p.add_argument("--movie", action="store_true", help="fig1_movie.gif: Fig. 1 over the "
+                   "production stage")
+    p.add_argument("-o", "--output", metavar="DIR", help="output directory (default "
+                   "RUNDIR/export; an earlier export there is replaced, nothing else)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no frame counter")
+    p.set_defaults(func=cmd_export)

@@ -313,9 +313,10 @@ def check_output_dir(out_dir: Path) -> None:
 
 
 def write_outputs(result: RunAnalysis, out_dir: Path, figures: bool = True,
-                  started: float | None = None) -> None:
+                  started: float | None = None, movie: bool = False) -> None:
     """Write tables, summary.json and figures into ``out_dir`` (atomically replaced).
-    ``started`` (a time.perf_counter() value) sets summary["analysis_seconds"]."""
+    ``started`` (a time.perf_counter() value) sets summary["analysis_seconds"]; ``movie``
+    adds fig1_movie.gif (:mod:`drumlmp.analysis.movie`, one more pass over the dump)."""
     out_dir = Path(out_dir)
     check_output_dir(out_dir)
     parent = out_dir.absolute().parent
@@ -331,6 +332,8 @@ def write_outputs(result: RunAnalysis, out_dir: Path, figures: bool = True,
             from drumlmp.analysis import figures as figs
 
             figs.run_figures(result, tmp)
+        if movie:
+            _write_movie(result, tmp)
         if started is not None:
             result.summary["analysis_seconds"] = time.perf_counter() - started
         (tmp / "summary.json").write_text(json.dumps(json_safe(result.summary), indent=2)
@@ -341,8 +344,21 @@ def write_outputs(result: RunAnalysis, out_dir: Path, figures: bool = True,
         raise
 
 
+def _write_movie(result: RunAnalysis, tmp: Path) -> None:
+    """Fig. 1 over the production stage, its grains coloured by this analysis's surface."""
+    from drumlmp.analysis.frames import FreeSurface
+    from drumlmp.analysis.movie import MOVIE_NAME, write_movie
+
+    m = result.blocks.full
+    t0 = time.perf_counter()
+    frames = write_movie(result.info, FreeSurface(m.x, m.h, m.angles, "analysis"),
+                         tmp / MOVIE_NAME)
+    result.summary.update(movie=MOVIE_NAME, movie_frames=frames,
+                          movie_seconds=time.perf_counter() - t0)
+
+
 def analyze_run(run_dir: Path, *, source: str = "auto", out_dir: Path | None = None,
-                figures: bool = True) -> dict:
+                figures: bool = True, movie: bool = False) -> dict:
     """Analyse one run directory and write ``out_dir`` (default ``RUNDIR/analysis/``).
 
     Writes surface_profile.csv (x, h [d]), velocity_field.csv (lab-frame grid: x, y [d],
@@ -350,18 +366,23 @@ def analyze_run(run_dir: Path, *, source: str = "auto", out_dir: Path | None = N
     through the vortex core), summary.json (scalars with ``_err`` jackknife errors; see
     :mod:`drumlmp.analysis.flow` and :mod:`drumlmp.analysis.surface` for the definitions)
     and the figures fig1_snapshot.png ... fig6_vtheta.png. ``source``: "dumps", "averages"
-    or "auto" (dumps if present). Everything is written to a temporary directory first, so
-    a failure leaves ``out_dir`` as it was. Returns the summary dict.
+    or "auto" (dumps if present). ``movie``: also fig1_movie.gif, Fig. 1 over the
+    production stage (needs the dumps). Everything is written to a temporary directory
+    first, so a failure leaves ``out_dir`` as it was. Returns the summary dict.
     """
     started = time.perf_counter()
     run_dir = Path(run_dir)
     info = load_run_info(run_dir)
     target = Path(out_dir) if out_dir is not None else run_dir / "analysis"
     check_output_dir(target)
+    if movie:
+        from drumlmp.analysis.frames import check_frames
+
+        check_frames(info)  # a run without (good) dumps has no movie: refused before work
     ds = load_dataset(info, source)
     result = analyze_dataset(ds)
     result.summary["run_dir"] = str(run_dir)
-    write_outputs(result, target, figures, started)
+    write_outputs(result, target, figures, started, movie=movie)
     return json_safe(result.summary)
 
 

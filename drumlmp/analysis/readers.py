@@ -491,6 +491,21 @@ class DataSet:
     series: dict[str, np.ndarray] | None = None
 
 
+def open_dump(path: Path, info: RunInfo):
+    """The MDAnalysis Universe of a checked dump (:func:`check_dump`), with the ``radius``
+    column; its positions start at the box origin (see the module docstring)."""
+    try:
+        import MDAnalysis as mda
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return mda.Universe(str(path), topology_format="LAMMPSDUMP", format="LAMMPSDUMP",
+                                additional_columns=["radius"], dt=info.dt)
+    except Exception as exc:  # MDAnalysis raises many kinds for a bad file
+        raise DrumlmpError(f"{path}: MDAnalysis cannot read it ({type(exc).__name__}: "
+                           f"{' '.join(str(exc).split())})") from None
+
+
 def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = None
                ) -> DataSet:
     """Fields from the run's dump file through MDAnalysis (see module docstring)."""
@@ -503,19 +518,7 @@ def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = No
     header = check_dump(path, info)
     grid = grid or info.default_grid()
     t0 = time.perf_counter()
-    try:
-        import MDAnalysis as mda
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            universe = mda.Universe(str(path), topology_format="LAMMPSDUMP",
-                                    format="LAMMPSDUMP", additional_columns=["radius"],
-                                    dt=info.dt)
-    except DrumlmpError:
-        raise
-    except Exception as exc:  # MDAnalysis raises many kinds for a bad file
-        raise DrumlmpError(f"{path}: MDAnalysis cannot read it ({type(exc).__name__}: "
-                           f"{' '.join(str(exc).split())})") from None
+    universe = open_dump(path, info)
     ids = np.asarray(universe.atoms.ids)
     if np.unique(ids).size != ids.size:
         universe.trajectory.close()
@@ -702,5 +705,5 @@ def production_time(info: RunInfo) -> float:
     return (info.production_end_step - info.production_start_step) * info.dt
 
 
-__all__ = ["RunInfo", "DataSet", "load_run_info", "read_dumps", "read_averages",
+__all__ = ["RunInfo", "DataSet", "load_run_info", "open_dump", "read_dumps", "read_averages",
            "check_dump", "snapshot_from_dump", "production_time", "angle_histogram"]
