@@ -39,3 +39,27 @@ def read_dump(path):
         n = int(lines[2])
         frames.append((int(lines[0]), np.array([ln.split() for ln in lines[8:8 + n]], float)))
     return frames
+
+
+# A tiny real drum for the exporters (tests/test_export.py, tests/test_ovito.py): R = 8 d,
+# W = 3 d, 267 grains, Omega = 0.05/tau, 1 tau of production dumped every 0.25 tau (5 frames)
+# with in-situ averages; about 1.5 s each.
+TINY_RUN = {"drum.radius": 8.0, "drum.width": 3.0, "drum.omega": 0.05,
+            "fill.settle_time": 0.5, "fill.tilt": 24.0, "stages.equilibrate": 1.0,
+            "stages.production": 1.0, "output.thermo_interval": 0.1,
+            "output.dump_interval": 0.25, "output.average_interval": 0.5}
+
+
+@pytest.fixture(scope="session")
+def tiny_runs(tmp_path_factory) -> dict:
+    """Finished tiny runs, one periodic and one with end walls: {"periodic": dir,
+    "endwalls": dir}. Shared by the session: copy one before changing it."""
+    from drumlmp.runner import run
+    from drumlmp.scene import load_scene
+
+    root = tmp_path_factory.mktemp("tiny")
+    runs = {}
+    for axis in ("periodic", "endwalls"):
+        runs[axis] = run(load_scene("mini", {**TINY_RUN, "drum.axis": axis}), root / axis,
+                         progress=False).run_dir
+    return runs
