@@ -1,4 +1,5 @@
-"""The mini-drum demo: run the ``mini`` preset, analyse it, show its picture and numbers."""
+"""The mini-drum demo: run the ``mini`` preset, analyse it, show its pictures, its movie and
+its numbers."""
 
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ def demo(out_dir: Path, np: int = 1) -> int:
           f"{nums.total_steps} steps (about {nums.core_hours * 3600:.0f} s on one core)")
     result = run(scene, out_dir, np=np, overwrite=True)
     print(f"simulated {result.steps} steps in {result.wall_time:.1f} s")
-    summary = analyze_run(result.run_dir)
+    summary = analyze_run(result.run_dir, movie=True)
     analysis = result.run_dir / rundir.ANALYSIS
     keys = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "shape",
             "delta_over_R", "flowing_layer_thickness", "mass_flux_imbalance", "regime")
@@ -39,6 +40,9 @@ def demo(out_dir: Path, np: int = 1) -> int:
     print(f"tables and figures: {analysis}")
     for png in sorted(analysis.glob("*.png")):
         print(f"  {png}")
+    print(f"movie (Fig. 1 over the production stage, {summary['movie_frames']} frames, "
+          f"{(analysis / summary['movie']).stat().st_size / 1e6:.1f} MB): "
+          f"{analysis / summary['movie']}")
     write_json_atomic(analysis / "demo.json", {"wall_time": result.wall_time,
                                                "steps": result.steps})
     return 0

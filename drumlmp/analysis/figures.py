@@ -23,6 +23,9 @@ if TYPE_CHECKING:
     import pandas as pd
 
 DPI = 110
+# Fig. 1's grains (also the movie's, drumlmp.analysis.movie): surface blue, interior red
+SURFACE_RGBA = (0.15, 0.3, 0.9, 1.0)
+INTERIOR_RGBA = (0.85, 0.15, 0.1, 1.0)
 
 
 def _figure(w: float = 6.4, h: float = 5.2, ncols: int = 1) -> tuple[Figure, list]:
@@ -92,7 +95,7 @@ def fig1_snapshot(result: RunAnalysis, path: Path) -> None:
         order = np.argsort(snap["z"])
         x, y, d = snap["x"][order], snap["y"][order], snap["d"][order]
         blue = surface.surface_grains(x, y, m.x, m.h, m.angles, 1.5)
-        colors = np.where(blue[:, None], [[0.15, 0.3, 0.9, 1.0]], [[0.85, 0.15, 0.1, 1.0]])
+        colors = np.where(blue[:, None], [SURFACE_RGBA], [INTERIOR_RGBA])
         coll = EllipseCollection(d, d, np.zeros_like(d), units="xy",
                                  offsets=np.column_stack([x, y]),
                                  offset_transform=ax.transData, facecolors=colors,

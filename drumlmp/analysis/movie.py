@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drumlmp.analysis.figures import INTERIOR_RGBA, SURFACE_RGBA
 from drumlmp.analysis.frames import FreeSurface, check_frames, counted_frames
 from drumlmp.analysis.readers import DumpHeader, RunInfo
 
@@ -23,9 +24,6 @@ MAX_FRAMES = 200
 FPS = 8
 SIZE_INCHES, DPI = 4.4, 80  # 352 x 352 pixels
 COLOURS = 16  # per frame: blue, red, black edges, white, grey, text and their blends
-# Fig. 1's colours (drumlmp.analysis.figures.fig1_snapshot)
-SURFACE_RGBA = (0.15, 0.3, 0.9, 1.0)
-INTERIOR_RGBA = (0.85, 0.15, 0.1, 1.0)
 
 
 def _writer_class():
