@@ -46,6 +46,9 @@ SOURCES = (
     "gauss_well_tables.h",
     "pair_gran_hooke_history_gauss.h",
     "pair_gran_hooke_history_gauss.cpp",
+    "fast_exp.h",
+    "gauss_well_kernel.h",
+    "gauss_well_kernel.cpp",
 )
 COMPILERS = ("c++", "g++", "clang++")
 _MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")

@@ -39,14 +39,13 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -fno-math-errno")
 set(DRUMLMP_PLUGIN_SOURCES
   gausscohesionplugin.cpp
   pair_gauss_cohesion.cpp
-  fix_wall_gauss_cohesion.cpp)
-# fused gran/hooke/history + Gaussian cohesion pair style (registered only if
-# present: gausscohesionplugin.cpp tests for its header with __has_include)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/pair_gran_hooke_history_gauss.cpp")
-  list(APPEND DRUMLMP_PLUGIN_SOURCES pair_gran_hooke_history_gauss.cpp)
-  # sqrt() without the errno branch; results are unchanged (sqrt is exact-rounded either way)
-  set_source_files_properties(pair_gran_hooke_history_gauss.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
-endif()
+  fix_wall_gauss_cohesion.cpp
+  pair_gran_hooke_history_gauss.cpp
+  gauss_well_kernel.cpp)
+# the well's batch loop vectorises only when GCC may turn the clamp of fast_exp.h into a max
+# instruction; its inputs are finite distances, so these flags change no result there
+set_source_files_properties(gauss_well_kernel.cpp PROPERTIES
+  COMPILE_OPTIONS "-ffinite-math-only;-fno-signed-zeros")
 add_library(gausscohesionplugin MODULE ${DRUMLMP_PLUGIN_SOURCES})
 set_target_properties(gausscohesionplugin PROPERTIES
   PREFIX ""

@@ -17,12 +17,7 @@
 #include "fix_wall_gauss_cohesion.h"
 #include "pair_gauss_cohesion.h"
 
-// the fused contact + cohesion style; optional so that a source set without
-// it (an older file list) still builds the two styles above
-#if __has_include("pair_gran_hooke_history_gauss.h")
 #include "pair_gran_hooke_history_gauss.h"
-#define DRUMLMP_HAVE_FUSED_PAIR 1
-#endif
 
 #include <cstdio>
 #include <cstring>
@@ -71,12 +66,10 @@ static Pair *gauss_cohesion_creator(LAMMPS *lmp)
   return new PairGaussCohesion(lmp);
 }
 
-#ifdef DRUMLMP_HAVE_FUSED_PAIR
 static Pair *gran_hooke_history_gauss_creator(LAMMPS *lmp)
 {
   return new PairGranHookeHistoryGauss(lmp);
 }
-#endif
 
 static Fix *wall_gauss_cohesion_creator(LAMMPS *lmp, int argc, char **argv)
 {
@@ -112,12 +105,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.creator.v1 = (lammpsplugin_factory1 *) &gauss_cohesion_creator;
   (*register_plugin)(&plugin, lmp);
 
-#ifdef DRUMLMP_HAVE_FUSED_PAIR
   plugin.name = "gran/hooke/history/gauss";
   plugin.info = "drumlmp fused Hookean-history contact + Gaussian cohesion pair style v" DRUMLMP_PLUGIN_VERSION;
   plugin.creator.v1 = (lammpsplugin_factory1 *) &gran_hooke_history_gauss_creator;
   (*register_plugin)(&plugin, lmp);
-#endif
 
   plugin.style = "fix";
   plugin.name = "wall/gauss/cohesion";

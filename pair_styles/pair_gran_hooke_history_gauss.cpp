@@ -24,6 +24,7 @@
 ------------------------------------------------------------------------- */
 
 #include "pair_gran_hooke_history_gauss.h"
+#include "gauss_well_kernel.h"
 #include "gauss_well_tables.h"
 
 #include "fix_neigh_history_abi.h"
@@ -47,6 +48,7 @@
 using namespace LAMMPS_NS;
 
 static const char STYLE[] = "gran/hooke/history/gauss";
+static constexpr double CUT_EXTRA_MAX = 26.0;
 
 /* ---------------------------------------------------------------------- */
 
@@ -79,6 +81,8 @@ PairGranHookeHistoryGauss::PairGranHookeHistoryGauss(LAMMPS *lmp) : Pair(lmp)
   onerad_dynamic = onerad_frozen = maxrad_dynamic = maxrad_frozen = nullptr;
   a = sigma = cut_extra = reach = coef_f = inv_sig2 = offset = nullptr;
   cohesive = nullptr;
+  any_cohesive = 0;
+  well.grow(WellBatch::CHUNK);
 
   // placeholder fix, replaced by FixNeighHistory in init_style(), so that the
   // history fix keeps this position in the fix list (as gran styles do)
@@ -121,81 +125,31 @@ PairGranHookeHistoryGauss::~PairGranHookeHistoryGauss()
   }
 }
 
-/* ----------------------------------------------------------------------
-   exp(x) for x <= 0, inlined into compute()
-
-   A call to libm's exp() in the middle of the contact loop costs more than
-   the exponential itself (every live xmm register is caller-saved and is
-   spilled around the call).  Settled mini drum, A = 0.1, 5000 steps, 1 core:
-   Pair 1.36 s with libm's exp(), 1.15 s with this one (A = 0: 0.55 s; most
-   of the remaining gap is the cohesive bed's doubled contact count).
-   This is the textbook scheme of libm:
-     x = (k + j/256) ln2 + r,  |r| <= ln2/512,
-     exp(x) = 2^k * 2^(j/256) * p(r),  p = Taylor polynomial of degree 4
-   (truncation < 4e-17 relative), 2^(j/256) from a 256-entry table (2 KB, in
-   L1) rounded from long double, Cody-Waite reduction with a 28-bit ln2/256.
-   The short polynomial, split in two chains, shortens the latency of the
-   near-contact branch, where the exponential sits between sqrt and the
-   force: with it and the division moved off that chain, the settled mini bed
-   at A = 1e-12 (every Gaussian evaluated) ran 20000 steps in 4.00 s instead
-   of 4.29 s (median of 3; A = 0: 2.65 s).  Measured on 2e7 points of
-   [-40, 0] against expl() (x87 long double): max relative error 4.3e-16
-   (under 2 ulp); against glibc exp(): max relative difference 4.5e-16.
-   single() keeps libm's exp().
-------------------------------------------------------------------------- */
-
-namespace {
-
-constexpr int EXP2_BITS = 8;    // table of 2^(j/256)
-constexpr int EXP2_N = 1 << EXP2_BITS;
-double exp2_tab[EXP2_N];
-bool exp2_tab_ready = false;
-
-void init_exp2_tab()
-{
-  if (exp2_tab_ready) return;
-  for (int j = 0; j < EXP2_N; j++)
-    exp2_tab[j] = (double) exp2l((long double) j / (long double) EXP2_N);
-  exp2_tab_ready = true;
-}
-
-inline double exp_nonpos(double x)
-{
-  if (x < -708.0) return 0.0;    // below: 2^k would be subnormal; the Gaussian is 0 anyway
-  const double inv_ln2_n = 0x1.71547652b82fep+8;    // 256 / ln2
-  const double ln2_n_hi = 0x1.62e42ff000000p-9;     // ln2 / 256, 28 significant bits
-  const double ln2_n_lo = -0x1.718432a1b0e26p-43;   // ln2 / 256 - ln2_n_hi
-  const double shift = 0x1.8p52;                    // round to nearest integer by addition
-
-  const double kd_shifted = x * inv_ln2_n + shift;
-  uint64_t ki;
-  memcpy(&ki, &kd_shifted, sizeof(ki));
-  const double kd = kd_shifted - shift;
-  const double r = (x - kd * ln2_n_hi) - kd * ln2_n_lo;
-
-  const int64_t n = (int64_t) ki;    // low bits hold the integer k*256 + j (two's complement)
-  const int j = (int) (n & (EXP2_N - 1));
-  const int64_t k = (n - j) / EXP2_N;    // exact: n - j is a multiple of 256
-
-  double scale;
-  uint64_t sbits;
-  memcpy(&sbits, &exp2_tab[j], sizeof(sbits));
-  sbits += (uint64_t) k << 52;
-  memcpy(&scale, &sbits, sizeof(scale));
-
-  // degree 4, evaluated as (1 + r) + r^2 (1/2 + r/6 + r^2/24): two short dependency chains
-  const double r2 = r * r;
-  const double p = (1.0 + r) + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * (1.0 / 24.0));
-  return scale * p;
-}
-
-}    // namespace
-
 /* ---------------------------------------------------------------------- */
 
 void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
 {
-  double fx, fy, fz, fcoh, evdwl;
+  ev_init(eflag, vflag);
+
+  // the plain list is cut at the radii seen at init: catch growth
+  if (neighbor->ago == 0) check_radii();
+
+  if (any_cohesive)
+    eval<1>(eflag);
+  else
+    eval<0>(eflag);
+}
+
+/* ----------------------------------------------------------------------
+   the contact loop of gran/hooke/history; with COH, every pair inside the
+   Gaussian well (touching or not) also joins a batch that flush_well()
+   evaluates and applies (the cohesion is a central force, so it adds to
+   the contact force of a touching pair wherever it is summed)
+------------------------------------------------------------------------- */
+
+template <int COH> void PairGranHookeHistoryGauss::eval(int eflag)
+{
+  double fx, fy, fz, evdwl;
   double r, rinv, rsqinv;
   double vr1, vr2, vr3, vnnr, vn1, vn2, vn3, vt1, vt2, vt3;
   double wr1, wr2, wr3;
@@ -205,13 +159,8 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
   double shrmag, rsht;
   double *shear;
 
-  ev_init(eflag, vflag);
-
   int shearupdate = 1;
   if (update->setupflag) shearupdate = 0;
-
-  // the plain list is cut at the radii seen at init: catch growth
-  if (neighbor->ago == 0) check_radii();
 
   double **x = atom->x;
   double **v = atom->v;
@@ -242,17 +191,29 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
 
   evdwl = 0.0;
 
+  // the well's batch, filled branch-free: each pair writes the next slot, kept only if the
+  // pair lies inside the well
+  int nwell = 0;
+  WellBatch::Slots w = well.slots();
+
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const double xtmp = x[i][0];
     const double ytmp = x[i][1];
     const double ztmp = x[i][2];
     const double radi = radius[i];
-    const CohParam *const cp_i = cpar + type[i] * ntp;
+    [[maybe_unused]] const CohParam *const cp_i = cpar + type[i] * ntp;
     int *touch = firsttouch[i];
     double *allshear = firstshear[i];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
+
+    if (COH && nwell + jnum > well.capacity()) {
+      flush_well(nwell, eflag);
+      nwell = 0;
+      if (jnum > well.capacity()) well.grow(jnum);
+      w = well.slots();
+    }
 
     for (int jj = 0; jj < jnum; jj++) {
       int j = jlist[jj];
@@ -264,7 +225,22 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double radj = radius[j];
       const double radsum = radi + radj;
-      const CohParam &cp = cp_i[type[j]];
+
+      if (COH) {
+        const CohParam &cp = cp_i[type[j]];
+        const double cut = radsum + cp.reach;
+        w.i[nwell] = i;
+        w.j[nwell] = j;
+        w.p[nwell] = (int) (&cp - cpar);
+        w.dx[nwell] = delx;
+        w.dy[nwell] = dely;
+        w.dz[nwell] = delz;
+        w.rsq[nwell] = rsq;
+        w.rc[nwell] = radsum - cp.sigma;
+        w.inv_sig2[nwell] = cp.inv_sig2;
+        w.coef_f[nwell] = cp.coef_f;
+        nwell += cp.coh & (rsq < cut * cut);
+      }
 
       if (rsq >= radsum * radsum) {
 
@@ -275,34 +251,6 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
         shear[0] = 0.0;
         shear[1] = 0.0;
         shear[2] = 0.0;
-
-        // cohesion alone, between contact and rc + k sigma (cp.reach = 0 if A = 0)
-
-        const double cut = radsum + cp.reach;
-        if (rsq >= cut * cut) continue;
-
-        r = sqrt(rsq);
-        const double dr = r - (radsum - cp.sigma);    // r - rc
-        // the division runs alongside the exponential, not after it
-        const double pull = -cp.coef_f * dr / r;
-        const double g = exp_nonpos(-dr * dr * cp.inv_sig2);
-        fcoh = pull * g;    // force on i = del * fcoh
-
-        fx = delx * fcoh;
-        fy = dely * fcoh;
-        fz = delz * fcoh;
-        f[i][0] += fx;
-        f[i][1] += fy;
-        f[i][2] += fz;
-        if (newton_pair || j < nlocal) {
-          f[j][0] -= fx;
-          f[j][1] -= fy;
-          f[j][2] -= fz;
-        }
-        if (evflag) {
-          if (eflag) evdwl = -cp.a * g - cp.offset;
-          ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, fz, delx, dely, delz);
-        }
 
       } else {
         r = sqrt(rsq);
@@ -407,21 +355,6 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
             fs1 = fs2 = fs3 = 0.0;
         }
 
-        // Gaussian cohesion on the normal force, after the Coulomb limit (skipped
-        // for A = 0: bitwise gran/hooke/history there); the range test only
-        // matters for cutoff_extra < 1 (cut inside contact)
-
-        if (cp.coh) {
-          const double cut = radsum + cp.reach;
-          if (rsq < cut * cut) {
-            const double dr = r - (radsum - cp.sigma);    // r - rc
-            const double g = exp_nonpos(-dr * dr * cp.inv_sig2);
-            ccel += (-cp.coef_f * dr * rinv) * g;
-            if (eflag) evdwl = -cp.a * g - cp.offset;
-          } else if (eflag)
-            evdwl = 0.0;
-        }
-
         // forces & torques
 
         fx = delx * ccel + fs1;
@@ -448,10 +381,102 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
         }
 
         if (evflag) ev_tally_xyz(i, j, nlocal, newton_pair, evdwl, 0.0, fx, fy, fz, delx, dely, delz);
-        evdwl = 0.0;
       }
     }
   }
+
+  if (COH) flush_well(nwell, eflag);
+}
+
+template void PairGranHookeHistoryGauss::eval<0>(int);
+template void PairGranHookeHistoryGauss::eval<1>(int);
+
+/* ----------------------------------------------------------------------
+   the Gaussian well of the n pairs in the batch: forces (after the Coulomb
+   limit of the contact loop, which uses the elastic + damping normal force
+   only), energy and virial
+------------------------------------------------------------------------- */
+
+void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
+{
+  if (n == 0) return;
+  WellBatch::Slots w = well.slots();
+  GaussWellKernel::evaluate(n, w.rsq, w.rc, w.inv_sig2, w.coef_f, w.fpair, w.g);
+
+  double **f = atom->f;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const CohParam *const cpar = cohpar.data();
+  for (int k = 0; k < n; k++) {
+    const int i = w.i[k];
+    const int j = w.j[k];
+    const double fx = w.dx[k] * w.fpair[k];
+    const double fy = w.dy[k] * w.fpair[k];
+    const double fz = w.dz[k] * w.fpair[k];
+    f[i][0] += fx;
+    f[i][1] += fy;
+    f[i][2] += fz;
+    if (newton_pair || j < nlocal) {
+      f[j][0] -= fx;
+      f[j][1] -= fy;
+      f[j][2] -= fz;
+    }
+  }
+  if (!evflag) return;
+
+  // per-atom tallies: LAMMPS' own bookkeeping
+  if (eflag_atom || vflag_atom || cvflag_atom) {
+    for (int k = 0; k < n; k++) {
+      const CohParam &cp = cpar[w.p[k]];
+      const double evdwl = eflag ? -cp.a * w.g[k] - cp.offset : 0.0;
+      const double fp = w.fpair[k];
+      ev_tally_xyz(w.i[k], w.j[k], nlocal, newton_pair, evdwl, 0.0, w.dx[k] * fp, w.dy[k] * fp,
+                   w.dz[k] * fp, w.dx[k], w.dy[k], w.dz[k]);
+    }
+    return;
+  }
+
+  // global energy and virial only, summed here (what ev_tally_xyz would add, without a call
+  // per pair: rotating gravity through equal-style variables makes LAMMPS ask for energy and
+  // virial on every step)
+  double e = 0.0, v0 = 0.0, v1 = 0.0, v2 = 0.0, v3 = 0.0, v4 = 0.0, v5 = 0.0;
+  for (int k = 0; k < n; k++) {
+    const double wt = newton_pair ? 1.0 : 0.5 * ((w.i[k] < nlocal) + (w.j[k] < nlocal));
+    const CohParam &cp = cpar[w.p[k]];
+    e += wt * (-cp.a * w.g[k] - cp.offset);
+    const double fp = wt * w.fpair[k];
+    const double dx = w.dx[k], dy = w.dy[k], dz = w.dz[k];
+    v0 += dx * dx * fp;
+    v1 += dy * dy * fp;
+    v2 += dz * dz * fp;
+    v3 += dx * dy * fp;
+    v4 += dx * dz * fp;
+    v5 += dy * dz * fp;
+  }
+  if (eflag_global) eng_vdwl += e;
+  if (vflag_global) {
+    virial[0] += v0;
+    virial[1] += v1;
+    virial[2] += v2;
+    virial[3] += v3;
+    virial[4] += v4;
+    virial[5] += v5;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranHookeHistoryGauss::WellBatch::grow(int m)
+{
+  for (auto *v : {&i, &j, &p}) v->resize(m);
+  for (auto *v : {&dx, &dy, &dz, &rsq, &rc, &inv_sig2, &coef_f, &fpair, &g}) v->resize(m);
+}
+
+PairGranHookeHistoryGauss::WellBatch::Slots PairGranHookeHistoryGauss::WellBatch::slots()
+{
+  return {i.data(),   j.data(),   p.data(),        dx.data(),     dy.data(),
+          dz.data(),  rsq.data(), rc.data(),       inv_sig2.data(), coef_f.data(),
+          fpair.data(), g.data()};
 }
 
 /* ---------------------------------------------------------------------- */
@@ -599,7 +624,7 @@ void PairGranHookeHistoryGauss::init_style()
   neighbor->add_request(this, NeighConst::REQ_HISTORY);
 
   dt = update->dt;
-  init_exp2_tab();
+  any_cohesive = 0;
   cohpar.assign((size_t) (atom->ntypes + 1) * (atom->ntypes + 1), CohParam());
 
   // first init: create the history fix in place of the placeholder
@@ -693,6 +718,12 @@ double PairGranHookeHistoryGauss::init_one(int i, int j)
   GaussWellTables::mix_and_derive(this, offset_flag, i, j, setflag, a, sigma, cut_extra,
                                   reach, coef_f, inv_sig2, offset);
   cohesive[i][j] = cohesive[j][i] = (a[i][j] > 0.0) ? 1 : 0;
+  any_cohesive |= cohesive[i][j];
+  // beyond 26 sigma the well is below exp(-676) A, and the batch's exp() is exact down to
+  // exp(-708) only
+  if (cohesive[i][j] && cut_extra[i][j] > CUT_EXTRA_MAX)
+    error->all(FLERR, "Pair {}: cutoff_extra must be <= {} (in units of sigma), got {}", STYLE,
+               CUT_EXTRA_MAX, cut_extra[i][j]);
 
   // flat copy for compute(); reach 0 where A = 0 so those pairs stop at contact
   CohParam cp;
@@ -805,7 +836,7 @@ void PairGranHookeHistoryGauss::reset_dt()
 
 double PairGranHookeHistoryGauss::memory_usage()
 {
-  return 0.0;
+  return (double) well.capacity() * (3 * sizeof(int) + 9 * sizeof(double));
 }
 
 /* ----------------------------------------------------------------------

@@ -86,6 +86,29 @@ class PairGranHookeHistoryGauss : public Pair {
     int coh = 0;
   };
   std::vector<CohParam> cohpar;
+  int any_cohesive;    // some type pair has A > 0
+
+  // pairs inside the well, collected by the contact loop and evaluated in batches of about
+  // CHUNK (in cache) by gauss_well_kernel.h; structure of arrays, so the kernel vectorises
+  struct WellBatch {
+#ifndef DRUMLMP_WELL_CHUNK
+#define DRUMLMP_WELL_CHUNK 1024    // a test build sets it small, to cross many batch ends
+#endif
+    static constexpr int CHUNK = DRUMLMP_WELL_CHUNK;
+    std::vector<int> i, j, p;    // p: type-pair index into cohpar
+    std::vector<double> dx, dy, dz, rsq, rc, inv_sig2, coef_f, fpair, g;
+    struct Slots {
+      int *i, *j, *p;
+      double *dx, *dy, *dz, *rsq, *rc, *inv_sig2, *coef_f, *fpair, *g;
+    };
+    int capacity() const { return (int) i.size(); }
+    void grow(int m);
+    Slots slots();
+  };
+  WellBatch well;
+
+  template <int COH> void eval(int eflag);
+  void flush_well(int n, int eflag);
 
   void allocate();
   void check_radii();

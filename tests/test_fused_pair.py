@@ -32,10 +32,8 @@ GRAN_ARGS = f"{KN} {KT} {GN} {GT} {MU} 0"
 A, SIG = 0.1, 0.01
 
 
-@pytest.fixture(scope="module")
-def fused_so(tmp_path_factory) -> Path:
-    """Build gausscohesionplugin.so with the fused style from the package sources."""
-    src = tmp_path_factory.mktemp("fused_src")
+def build_plugin(src: Path, cxx_flags: str = "") -> Path:
+    """Build gausscohesionplugin.so from the package sources into src (extra CXX flags)."""
     pkg = resources.files("drumlmp.pair_styles")
     for entry in pkg.iterdir():
         if entry.name.endswith((".cpp", ".h")) or entry.name == "CMakeLists.txt":
@@ -49,6 +47,7 @@ def fused_so(tmp_path_factory) -> Path:
         f"-DLAMMPS_INCLUDE_DIR={plugin.lammps_include_dir()}",
         f"-DMPI_INCLUDE_DIR={plugin.mpi_include_dir()}",
         f"-DDRUMLMP_LAMMPS_VERSION={plugin.lammps_version_string()}",
+        f"-DCMAKE_CXX_FLAGS={cxx_flags}",
     ]  # fmt: skip
     for cmd in (cfg, [cmake, "--build", str(build), "-j", "2"]):
         res = subprocess.run(cmd, capture_output=True, text=True)
@@ -56,6 +55,19 @@ def fused_so(tmp_path_factory) -> Path:
     so = build / "gausscohesionplugin.so"
     assert so.is_file()
     return so
+
+
+@pytest.fixture(scope="module")
+def fused_so(tmp_path_factory) -> Path:
+    """gausscohesionplugin.so with the fused style, built from the package sources."""
+    return build_plugin(tmp_path_factory.mktemp("fused_src"))
+
+
+@pytest.fixture(scope="module")
+def small_batch_so(tmp_path_factory) -> Path:
+    """The same with the well's batch cut at 5 pairs: batches end inside every neighbour list,
+    and lists longer than a batch make it grow."""
+    return build_plugin(tmp_path_factory.mktemp("fused_small_batch"), "-DDRUMLMP_WELL_CHUNK=5")
 
 
 def run_lmp(deck: str, workdir: Path, name: str, np_: int = 1, check: bool = True):
@@ -210,6 +222,76 @@ def test_cohesive_matches_hybrid_overlay(fused_so, tmp_path, newton):
     # cohesion did something: the cohesionless bed differs
     run_lmp(bed(fused_so, GRAN, "run 2000", "gran.dump", newton=newton), tmp_path, "gran")
     assert np.abs(load_dump(tmp_path / "gran.dump")[:, 1:4] - f[:, 1:4]).max() > 1e-4
+
+
+ENERGY_VIRIAL = """
+compute pe all pe pair
+compute press all pressure NULL virial
+compute peatom all pe/atom pair
+compute satom all stress/atom NULL pair
+compute sums all reduce sum c_peatom c_satom[1] c_satom[2] c_satom[3] c_satom[4] c_satom[5] &
+  c_satom[6]
+thermo_style custom step c_pe c_press[1] c_press[2] c_press[3] c_press[4] c_press[5] &
+  c_press[6] c_sums[1] c_sums[2] c_sums[3] c_sums[4] c_sums[5] c_sums[6] c_sums[7]
+thermo_modify format float %.17g norm no
+"""
+
+
+def thermo_rows(log: str) -> list[list[float]]:
+    """Every thermo row (step first) of a LAMMPS log."""
+    rows, inside = [], False
+    for line in log.splitlines():
+        parts = line.split()
+        if parts[:1] == ["Step"]:
+            inside = True
+        elif inside and parts and parts[0].isdigit():
+            rows.append([float(v) for v in parts])
+        else:
+            inside = False
+    return rows
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("which", ["default", "small_batch"])
+def test_cohesive_energy_and_virial_match_hybrid(fused_so, small_batch_so, tmp_path, newton,
+                                                 which):  # fmt: skip
+    """The well's energy and virial, global and per atom: the fused style (which sums the
+    well of its batches itself) against hybrid/overlay gran/hooke/history + gauss/cohesion
+    (LAMMPS' ev_tally on every pair) on the same positions, to 1e-12 relative.  1728 grains
+    of two sizes on a jittered lattice of spacing 0.995 d: about 5000 pairs inside the well,
+    touching or not, so the default batch (1024) ends several times and the 5-pair one in
+    every neighbour list.  Rotating gravity through variables makes LAMMPS ask for energy and
+    virial on every step, so this path runs all the time in a drum."""
+    so = fused_so if which == "default" else small_batch_so
+    # kt = 0: no tangential force, whose history a switch of pair style would drop
+    frictionless = f"{KN} 0 {GN} 0 {MU} 0"
+    deck = textwrap.dedent(
+        f"""
+        plugin load {so}
+        units lj
+        atom_style sphere
+        newton {newton}
+        lattice sc 1.0
+        region box block 0 11.94 0 11.94 0 11.94
+        create_box 1 box
+        lattice sc 0.995
+        create_atoms 1 box
+        set type 1 diameter 1.0
+        group small id <= 600
+        set group small diameter 0.99
+        displace_atoms all random 0.01 0.01 0.01 4242 units box
+        comm_modify vel yes
+        neighbor 0.1 bin
+        """
+    ) + ENERGY_VIRIAL + (f"{fused(A, A, frictionless)}\nrun 0\n"
+                          f"{hybrid(A, A, frictionless)}\nrun 0\n")  # fmt: skip
+    run_lmp(deck.replace("pair_coeff 1 2 ", "#").replace("pair_coeff 2 2 ", "#"), tmp_path, "ev")
+    rows = thermo_rows((tmp_path / "log.ev").read_text())
+    fused_row, hyb_row = np.array(rows[-2][1:]), np.array(rows[-1][1:])
+    assert fused_row[0] < -1000 * A  # thousands of pairs inside the well (measured -130)
+    scale = np.abs(hyb_row).max()
+    assert np.all(np.abs(fused_row - hyb_row) <= 1e-12 * scale), (fused_row, hyb_row)
+    assert fused_row[7] == pytest.approx(fused_row[0], rel=1e-12)  # per-atom sum = global
 
 
 def test_dampflag_1_applies_gamma_t_as_gran_hooke_history_does(fused_so, tmp_path):

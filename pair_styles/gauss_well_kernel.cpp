@@ -1,0 +1,27 @@
+/* ----------------------------------------------------------------------
+   drumlmp: batch evaluation of the Gaussian well (see the header)
+
+   Built with -ffinite-math-only -fno-signed-zeros (CMakeLists.txt, this
+   file only): with them GCC turns the clamp of fast_exp.h into a max
+   instruction and vectorises the loop.  The inputs are finite distances,
+   so neither flag changes a result here.
+------------------------------------------------------------------------- */
+
+#include "gauss_well_kernel.h"
+#include "fast_exp.h"
+
+#include <cmath>
+
+void GaussWellKernel::evaluate(int n, const double *__restrict rsq, const double *__restrict rc,
+                               const double *__restrict inv_sig2,
+                               const double *__restrict coef_f, double *__restrict fpair,
+                               double *__restrict g)
+{
+  for (int k = 0; k < n; k++) {
+    const double r = std::sqrt(rsq[k]);
+    const double dr = r - rc[k];
+    const double gk = DrumlmpFastExp::exp_nonpos(-dr * dr * inv_sig2[k]);
+    fpair[k] = -coef_f[k] * dr / r * gk;
+    g[k] = gk;
+  }
+}
