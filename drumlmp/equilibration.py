@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import csv
 import os
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -41,6 +40,7 @@ import numpy as np
 from drumlmp import rundir
 from drumlmp.analysis import steady as analysis_steady
 from drumlmp.analysis.instant import bed_observables, kinetic_energy
+from drumlmp.deck import CHUNKED_RUN
 from drumlmp.jsonfiles import json_safe, write_json_atomic
 from drumlmp.scene import MIN_SAMPLES
 
@@ -48,8 +48,6 @@ SERIES_FILE = rundir.STEADY_SERIES
 STOP_FILE = rundir.STEADY_STOP
 SERIES = ("overall_angle", "flowing_layer_thickness", "kinetic_energy")
 COLUMNS = ("step", "time", *SERIES)
-# "every" takes the rest of the line as commands between chunks, so it comes last
-CHUNKED_RUN = re.compile(r"^run\s+(\d+)\s+pre\s+no\s+every\s+(\d+)\s+NULL\s*$")
 
 
 # --- the decision (the bed's observables are measured by drumlmp.analysis.instant) -----------

@@ -18,13 +18,11 @@ import math
 import os
 import shutil
 import tempfile
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import jinja2
-
 from drumlmp import __version__, physics, rundir
+from drumlmp.deck import format_number, templates  # noqa: F401 (format_number: re-exported)
 from drumlmp.errors import DrumlmpError, SceneError
 from drumlmp.packing import build_configuration, data_file_text
 from drumlmp.rundir import DATA, DECK, INFO, SCENE, DrumInfo
@@ -39,26 +37,6 @@ MAX_OVERLAP = 0.1  # d: beyond this grains pass through each other
 # (1.16 M), about 1.5 GB of data file and as much memory to build it. Checked before anything
 # is allocated; the scene ranges alone allow R = W = 5000 d, which needs terabytes.
 MAX_ATOMS = 10_000_000
-
-
-def format_number(value: float | int) -> str:
-    """A number as LAMMPS reads it: integers plain, floats with 10 significant digits."""
-    if isinstance(value, bool):
-        raise TypeError("a boolean is not a number here")
-    if isinstance(value, int):
-        return str(value)
-    if not math.isfinite(value):
-        raise ValueError(f"non-finite number {value!r} cannot go into a deck")
-    return f"{value:.10g}"
-
-
-def _environment() -> jinja2.Environment:
-    loader = jinja2.FileSystemLoader(str(resources.files("drumlmp.templates")))
-    env = jinja2.Environment(loader=loader, trim_blocks=True, lstrip_blocks=True,
-                             undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
-                             autoescape=False)
-    env.filters["num"] = format_number
-    return env
 
 
 def scene_hash(scene: Scene) -> str:
@@ -171,6 +149,11 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         "guard_ke": 0.5 * (1.0 + scene.grains.polydispersity) ** 3 * guard_speed**2,
         "guard_overlap": MAX_OVERLAP,
     }
+    # checkpoints on a multiple of the averaging interval: restarts do not keep partial sums
+    restart, average = ctx["restart_steps"], ctx["average_steps"]
+    rounded = bool(average and restart % average)
+    ctx.update(checkpoint_rounded=rounded,
+               checkpoint_steps=-(-restart // average) * average if rounded else restart)
     if scene.stages.stop_when_steady:
         check = _interval_steps(scene, "stages.steady_check", scene.stages.steady_check)
         # equilibration may end only where production's dumps and averages start on their grid
@@ -190,17 +173,37 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
     return ctx
 
 
+def resume_context(scene: Scene, step: int, restart_file: str,
+                   stopped_at: int | None = None) -> dict[str, Any]:
+    """The deck context of a run continued from the checkpoint ``restart_file`` written at
+    ``step``: read the restart, issue the settings again, append the outputs, and run exactly
+    the steps left of each stage. ``stopped_at``: the step at which the steady-state detector
+    ended equilibration, once it has (the stage is then that long and no longer chunked)."""
+    ctx = deck_context(scene)
+    if stopped_at is not None and ctx["stop_when_steady"]:
+        ctx.update(equilibrate_steps=stopped_at, stop_when_steady=False)
+    eq, prod = ctx["equilibrate_steps"], ctx["production_steps"]
+    ctx.update(resume=True, resume_step=step, restart_file=restart_file,
+               equilibrate_run=max(0, eq - step), production_run=eq + prod - max(step, eq))
+    return ctx
+
+
+def deck_text(ctx: dict[str, Any]) -> str:
+    """The deck (in.drum.j2) of a context from :func:`deck_context` or :func:`resume_context`."""
+    return templates().get_template("in.drum.j2").render(**ctx)
+
+
 def render_fragment(name: str, scene: Scene) -> str:
     """One fragment (``contact``, ``wall_smooth``, ...) of the deck of ``scene``, as text.
 
     Lets tests and notebooks build small systems with exactly the drum's physics lines.
     """
-    return _environment().get_template(f"fragments/{name}.j2").render(**deck_context(scene))
+    return templates().get_template(f"fragments/{name}.j2").render(**deck_context(scene))
 
 
 def render_deck(scene: Scene) -> str:
     """The LAMMPS input deck of ``scene`` as text."""
-    return _environment().get_template("in.drum.j2").render(**deck_context(scene))
+    return deck_text(deck_context(scene))
 
 
 def drum_info(scene: Scene, ctx: dict[str, Any], n_grains: int, n_wall: int,
@@ -318,7 +321,7 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
     DrumInfo.from_dict(info, f"{out / INFO}")  # the shape the analysis will read
     return write_run_directory(out, {
         SCENE: scene.to_toml(),
-        DECK: _environment().get_template("in.drum.j2").render(**ctx),
+        DECK: deck_text(ctx),
         DATA: data_file_text(config, f"drumlmp {scene.scene.name}"),
         INFO: json.dumps(info, indent=2) + "\n",
     }, overwrite)

@@ -169,7 +169,7 @@ def prepare(run_dir: Path | str) -> str:
 
     With no readable checkpoint the run starts again from step 0: said in one line on stderr
     and recorded in resume.json (``from_scratch``), which run.json then carries."""
-    from drumlmp.render import _environment, deck_context
+    from drumlmp.render import deck_text, resume_context
     from drumlmp.scene import load_scene
 
     run_dir = Path(run_dir).absolute()
@@ -198,21 +198,16 @@ def prepare(run_dir: Path | str) -> str:
                        from_scratch=f"no readable checkpoint: {why}").save(run_dir)
         return rundir.DECK
     name, step = found
-    ctx = deck_context(scene)
-    frames = _truncate_dump(run_dir / rundir.DUMP, step)
-    blocks = _truncate_averages(run_dir / rundir.AVERAGES, step)
-    # the steps left of each stage after the checkpoint's step; equilibrate is as long as the
-    # steady-state detector made it when it has decided (else it goes on deciding)
+    # equilibrate is as long as the steady-state detector made it when it has decided (else
+    # the resumed run goes on deciding)
     from drumlmp.equilibration import load_stop
 
-    stop = load_stop(run_dir) if ctx["stop_when_steady"] else None
-    if stop is not None:
-        ctx.update(equilibrate_steps=int(stop["step"]), stop_when_steady=False)
-    eq, prod = ctx["equilibrate_steps"], ctx["production_steps"]
-    _truncate_log(run_dir / rundir.LOG, step, stage_end=step == eq)
-    ctx.update(resume=True, resume_step=step, restart_file=name,
-               equilibrate_run=max(0, eq - step), production_run=eq + prod - max(step, eq))
-    deck = _environment().get_template("in.drum.j2").render(**ctx)
+    stop = load_stop(run_dir) if scene.stages.stop_when_steady else None
+    ctx = resume_context(scene, step, name, None if stop is None else int(stop["step"]))
+    frames = _truncate_dump(run_dir / rundir.DUMP, step)
+    blocks = _truncate_averages(run_dir / rundir.AVERAGES, step)
+    _truncate_log(run_dir / rundir.LOG, step, stage_end=step == ctx["equilibrate_steps"])
+    deck = deck_text(ctx)
     (run_dir / RESUME_DECK).write_text(deck, encoding="ascii")
     before = (old.wall_time_before if old is not None and old.checkpoint is not None else 0.0)
     ResumeInfo(checkpoint=name, step=step, dump_frames_kept=frames,

@@ -11,7 +11,6 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-import re
 import socket
 import subprocess
 import sys
@@ -22,24 +21,15 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from drumlmp import __version__, rundir
-from drumlmp.equilibration import CHUNKED_RUN, run_chunks
+from drumlmp.deck import CHUNKED_RUN, DeckCommand, parse_deck
+from drumlmp.equilibration import run_chunks
 from drumlmp.errors import DrumlmpError, LammpsRunError
 from drumlmp.lammps_env import child_env, import_lammps, mpirun_path
 from drumlmp.render import render
 from drumlmp.rundir import DECK, RUN_FILES, ResumeInfo, RunMeta
 from drumlmp.scene import Scene, load_scene
 
-STAGE_COMMENT = re.compile(r"^#\s*---\s*stage:\s*([A-Za-z_]+)")
-RUN_COMMAND = re.compile(r"^run\s+(\d+)\b")
 METADATA = rundir.META
-
-
-@dataclass
-class DeckCommand:
-    line: int  # 1-based line number in the deck
-    text: str
-    stage: str
-    run_steps: int = 0
 
 
 @dataclass
@@ -50,30 +40,6 @@ class RunResult:
     wall_time: float
     steps: int
     metadata: dict = field(default_factory=dict)
-
-
-def parse_deck(text: str) -> list[DeckCommand]:
-    """Logical commands of a deck (comments dropped, ``&`` continuations joined)."""
-    commands: list[DeckCommand] = []
-    stage = "setup"
-    pending, start = "", 0
-    for number, raw in enumerate(text.splitlines(), start=1):
-        match = STAGE_COMMENT.match(raw.strip())
-        if match:
-            stage = match.group(1)
-        line = raw.split("#", 1)[0].rstrip() if "#" in raw else raw.rstrip()
-        if not pending:
-            start = number
-        if line.endswith("&"):
-            pending += line[:-1] + " "
-            continue
-        line = (pending + line).strip()
-        pending = ""
-        if not line:
-            continue
-        run = RUN_COMMAND.match(line)
-        commands.append(DeckCommand(start, line, stage, int(run.group(1)) if run else 0))
-    return commands
 
 
 def progress_bar(total: int):

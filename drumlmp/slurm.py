@@ -46,8 +46,8 @@ def render_job(name: str, runs: Sequence[Path], resources: Mapping[str, Any],
     ``np``: MPI ranks per task (default ``resources["ntasks"]``, else 1).
     """
     from drumlmp import __version__
+    from drumlmp.deck import templates
     from drumlmp.lammps_env import mpirun_path
-    from drumlmp.render import _environment
 
     s = resources
     setup = []
@@ -64,9 +64,9 @@ def render_job(name: str, runs: Sequence[Path], resources: Mapping[str, Any],
     ntasks = np or s.get("ntasks", 1)
     if isinstance(ntasks, bool) or not isinstance(ntasks, int) or not 1 <= ntasks <= MAX_TASKS:
         raise DrumlmpError(f"--np {ntasks!r}: a whole number from 1 to {MAX_TASKS}")
-    return _environment().get_template("slurm/job.sh.j2").render(
+    return templates().get_template("slurm/job.sh.j2").render(
         version=__version__, name=name, job_name=f"drumlmp-{name}",
-        n_runs=len(runs), log_dir=_sbatch_path(log_dir),
+        n_runs=len(runs), last_task=len(runs) - 1, log_dir=_sbatch_path(log_dir),
         nodes=s.get("nodes"), ntasks=ntasks, time=s.get("time"),
         partition=s.get("partition"), account=s.get("account"),
         modules=s.get("modules", []), setup=setup, python=path(sys.executable, "python"),

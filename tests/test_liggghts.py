@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from drumlmp import physics
+from drumlmp.deck import templates
 from drumlmp.engines import engine_of_run_dir
 from drumlmp.engines import liggghts as lg
 from drumlmp.errors import DrumlmpError, LammpsRunError, SceneError
-from drumlmp.render import _environment
 from drumlmp.scene import load_scene
 
 needs_liggghts = pytest.mark.skipif(not lg.available(),
@@ -269,7 +269,7 @@ def _collision_deck(scene, v: float, offset: float = 0.0, spin: float = 0.0) -> 
     """Two grains approaching along x at +-v (impact parameter ``offset``), the drum's
     contact lines, no gravity; prints the velocities after the collision."""
     ctx = lg.liggghts_context(scene)
-    contact = _environment().get_template("liggghts/contact.j2").render(**ctx)
+    contact = templates().get_template("liggghts/contact.j2").render(**ctx)
     return _two_grain_setup(scene, contact) + f"""fix integ all nve/sphere
 set atom 1 vx {v} omegaz {spin}
 set atom 2 vx {-v}
@@ -351,7 +351,7 @@ def _pair_deck(scene, tmp_path, overlap: float, press: float, pull: float) -> st
         f"two grains\n\n2 atoms\n3 atom types\n\n-50 50 xlo xhi\n-50 50 ylo yhi\n"
         f"-50 50 zlo zhi\n\nAtoms\n\n1 1 1.0 {rho:.10g} {-x} 0.0 0.0\n"
         f"2 1 1.0 {rho:.10g} {x} 0.0 0.0\n")
-    contact = _environment().get_template("liggghts/contact.j2").render(
+    contact = templates().get_template("liggghts/contact.j2").render(
         **lg.liggghts_context(scene))
     return _two_grain_setup(scene, contact) + f"""group one id 1
 group two id 2

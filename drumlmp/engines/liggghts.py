@@ -64,16 +64,15 @@ from pathlib import Path
 from typing import Any
 
 from drumlmp import __version__, rundir
+from drumlmp.deck import LIGGGHTS_STAGE_LINE, format_number, templates
 from drumlmp.errors import DrumlmpError, LammpsRunError
 from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.packing import build_configuration, data_file_text
 from drumlmp.render import (
     DECK,
-    _environment,
     check_run_dir,
     deck_context,
     drum_info,
-    format_number,
     scene_hash,
     write_run_directory,
 )
@@ -93,7 +92,7 @@ COHESION_REFUSAL = (
     "different SJKR model with --set cohesion.A=0 --set liggghts.cohesion=sjkr "
     "--set liggghts.cohesion_energy_density=K (K in mg/d^2)")
 SJKR_MAX_OVERLAP = 0.1  # d: the LAMMPS deck's overlap guard (drumlmp.render.MAX_OVERLAP)
-STAGE_LINE = re.compile(r"^drumlmp-stage\s+(\w+)\s+(\d+)\s*$")
+STAGE_LINE = LIGGGHTS_STAGE_LINE
 VERSION_LINE = re.compile(r"^LIGGGHTS \((.*)\)\s*$")
 
 
@@ -246,7 +245,7 @@ def liggghts_context(scene: Scene) -> dict[str, Any]:
 
 def render_deck(scene: Scene) -> str:
     """The LIGGGHTS input deck of ``scene`` as text."""
-    return _environment().get_template(TEMPLATE).render(**liggghts_context(scene))
+    return templates().get_template(TEMPLATE).render(**liggghts_context(scene))
 
 
 def liggghts_data_text(config, title: str) -> str:
@@ -271,7 +270,7 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
                     cohesion_energy_density=ctx["cohesion_energy_density"])
     return write_run_directory(out, {
         "scene.toml": scene.to_toml(),
-        DECK: _environment().get_template(TEMPLATE).render(**ctx),
+        DECK: templates().get_template(TEMPLATE).render(**ctx),
         "data.drum": liggghts_data_text(config, f"drumlmp {scene.scene.name}"),
         "drum.json": json.dumps(info, indent=2) + "\n",
     })
