@@ -37,21 +37,57 @@ from typing import Any, Protocol
 from drumlmp import rundir
 from drumlmp.errors import DrumlmpError, SceneError
 from drumlmp.rundir import CampaignIndex, RunMeta, SlurmJob, check_text
-from drumlmp.scene import PRESETS, SCHEMA, Scene, is_name, load_scene
+from drumlmp.scene import (
+    NAME_PATTERN,
+    PRESETS,
+    SCHEMA,
+    Field,
+    Scene,
+    check_deck_rules,
+    load_scene,
+)
 
 INDEX = rundir.CAMPAIGN_INDEX
-TOP_KEYS = ("name", "base", "set", "sweep", "slurm")
 LABEL_CHARS = re.compile(r"[^A-Za-z0-9_.+-]")
 # State points of one campaign: each is a run directory and a Slurm array task (Slurm's
 # MaxArraySize defaults to 1001; 10 000 is the most drumlmp plans, checks and lists at once)
 MAX_POINTS = 10_000
-# [slurm]: what may reach a job script, matched whole (fullmatch)
-SLURM_KEYS = ("nodes", "ntasks", "time", "partition", "account", "modules", "setup", "launcher")
-WORD = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
-MODULE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+/-]{0,127}")
-TIME = re.compile(r"(\d+-)?\d{1,3}(:\d{2}){0,2}")
-ENV = re.compile(r"([A-Za-z_][A-Za-z0-9_]{0,63})=([^\x00-\x1f\x7f]*)")
-MAX_TASKS = 100_000
+MAX_TASKS = 100_000  # [slurm] nodes and ntasks
+NAME_RULE = "letters, digits, '_', '.', '+', '-'"
+# The campaign file's top-level keys; name defaults to the file's stem
+TOP: dict[str, Field] = {
+    "name": Field(None, str, "campaign name (default: the file name without .toml)",
+                  pattern=NAME_PATTERN, optional=True,
+                  expect=f"is not allowed ({NAME_RULE}, at most 64)"),
+    "base": Field(None, str, "preset name or scene file (relative to the campaign file)",
+                  pattern=re.compile(r".+", re.DOTALL)),
+    "set": Field({}, dict, "fixed overrides of the base scene"),
+    "sweep": Field({}, dict, "axes: a list of values or {start, stop, num}"),
+    "slurm": Field({}, dict, "resources of drumlmp submit"),
+}
+TOP_KEYS = tuple(TOP)
+# [slurm]: what reaches a job script, each string matched whole (fullmatch)
+SLURM: dict[str, Field] = {
+    "nodes": Field(None, int, "nodes per task", lo=1, hi=MAX_TASKS, optional=True,
+                   expect=f"a whole number from 1 to {MAX_TASKS}"),
+    "ntasks": Field(None, int, "MPI ranks per task", lo=1, hi=MAX_TASKS, optional=True,
+                    expect=f"a whole number from 1 to {MAX_TASKS}"),
+    "time": Field(None, str, "time limit per task", pattern=re.compile(
+        r"(\d+-)?\d{1,3}(:\d{2}){0,2}"), optional=True, expect="expected [D-]HH:MM:SS"),
+    "partition": Field(None, str, "Slurm partition", pattern=NAME_PATTERN, optional=True,
+                       expect=f"not a valid name ({NAME_RULE})"),
+    "account": Field(None, str, "Slurm account", pattern=NAME_PATTERN, optional=True,
+                     expect=f"not a valid name ({NAME_RULE})"),
+    "modules": Field([], list, "environment modules to load", pattern=re.compile(
+        r"[A-Za-z0-9][A-Za-z0-9_.+/-]{0,127}"), expect="a module name", example='"gcc/12"'),
+    "setup": Field([], list, "environment lines NAME=value (value shell-quoted)",
+                   pattern=re.compile(r"([A-Za-z_][A-Za-z0-9_]{0,63})=([^\x00-\x1f\x7f]*)"),
+                   expect="NAME=value (no control characters)",
+                   example='"OMP_NUM_THREADS=1"'),
+    "launcher": Field("srun", str, "srun --mpi=pmi2, or the mpich wheel's mpirun",
+                      choices=("srun", "mpirun"), expect="srun or mpirun"),
+}
+SLURM_KEYS = tuple(SLURM)
 
 
 class CampaignError(DrumlmpError):
@@ -138,39 +174,26 @@ def _axis_values(where: str, key: str, spec: Any) -> list[Any]:
     return values
 
 
-def _whole(pattern: re.Pattern, value: object) -> bool:
-    return isinstance(value, str) and pattern.fullmatch(value) is not None
-
-
 def check_resources(slurm: dict, where: str) -> None:
-    """Check a campaign's [slurm] table (``where`` names the file in the message)."""
-    unknown = set(slurm) - set(SLURM_KEYS)
+    """Check a campaign's [slurm] table against SLURM (``where`` names the file)."""
+    unknown = set(slurm) - set(SLURM)
     if unknown:
         raise DrumlmpError(f"{where} [slurm]: unknown key(s) {', '.join(sorted(unknown))} "
-                           f"(known: {', '.join(SLURM_KEYS)})")
-    for key in ("nodes", "ntasks"):
-        if key in slurm and (not isinstance(slurm[key], int) or isinstance(slurm[key], bool)
-                             or not 1 <= slurm[key] <= MAX_TASKS):
-            raise DrumlmpError(f"{where} [slurm] {key} = {slurm[key]!r}: a whole number from 1 "
-                               f"to {MAX_TASKS}")
-    if "time" in slurm and not _whole(TIME, slurm["time"]):
-        raise DrumlmpError(f"{where} [slurm] time = {slurm['time']!r}: expected [D-]HH:MM:SS")
-    for key in ("partition", "account"):
-        if key in slurm and not _whole(WORD, slurm[key]):
-            raise DrumlmpError(f"{where} [slurm] {key} = {slurm[key]!r}: not a valid name "
-                               "(letters, digits, '_', '.', '+', '-')")
-    for key, pattern, what, example in (
-            ("modules", MODULE, "a module name", '"gcc/12"'),
-            ("setup", ENV, "NAME=value (no control characters)", '"OMP_NUM_THREADS=1"')):
-        lines = slurm.get(key, [])
-        if not isinstance(lines, list):
-            raise DrumlmpError(f"{where} [slurm] {key} = {lines!r}: expected a list of "
-                               f"strings, e.g. {key} = [{example}]")
-        for line in lines:
-            if not _whole(pattern, line):
-                raise DrumlmpError(f"{where} [slurm] {key}: {line!r} is not {what}")
-    if slurm.get("launcher", "srun") not in ("srun", "mpirun"):
-        raise DrumlmpError(f"{where} [slurm] launcher = {slurm['launcher']!r}: srun or mpirun")
+                           f"(known: {', '.join(SLURM)})")
+    for key, spec in SLURM.items():
+        if key not in slurm:
+            continue
+        value = slurm[key]
+        if spec.kind is not list:
+            if not spec.accepts(value):
+                raise DrumlmpError(f"{where} [slurm] {key} = {value!r}: {spec.expect}")
+            continue
+        if not isinstance(value, list):
+            raise DrumlmpError(f"{where} [slurm] {key} = {value!r}: expected a list of "
+                               f"strings, e.g. {key} = [{spec.example}]")
+        for line in value:
+            if not spec.accepts_item(line):
+                raise DrumlmpError(f"{where} [slurm] {key}: {line!r} is not {spec.expect}")
 
 
 def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
@@ -189,11 +212,10 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
         raise CampaignError(f"{where}: unknown key(s) {', '.join(sorted(unknown))} "
                             f"(known: {', '.join(TOP_KEYS)})")
     name = raw.get("name", path.stem)
-    if not is_name(name):
-        raise CampaignError(f"{where}: name = {name!r} is not allowed (letters, digits, "
-                            "'_', '.', '+', '-', at most 64)")
+    if name is None or not TOP["name"].accepts(name):
+        raise CampaignError(f"{where}: name = {name!r} {TOP['name'].expect}")
     base = raw.get("base")
-    if not isinstance(base, str) or not base:
+    if not TOP["base"].accepts(base):
         raise CampaignError(f"{where}: base must be a preset name ({', '.join(PRESETS)}) or a "
                             "scene file")
     if base not in PRESETS or (path.parent / base).exists():
@@ -206,7 +228,7 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
     sweep = raw.get("sweep", {})
     slurm = raw.get("slurm", {})
     for key, table in (("set", fixed), ("sweep", sweep), ("slurm", slurm)):
-        if not isinstance(table, dict):
+        if not TOP[key].accepts(table):
             raise CampaignError(f"{where}: [{key}] must be a table")
     for key in fixed:
         _check_field_name(f"{where} [set]", key)
@@ -254,7 +276,7 @@ def label_of(values: dict[str, Any], short: dict[str, str]) -> str:
 
 def state_points(campaign: Campaign) -> list[StatePoint]:
     """Every state point, resolved and validated (raises on the first bad one, naming it)."""
-    from drumlmp.render import deck_context, scene_hash
+    from drumlmp.render import scene_hash
 
     short = _short_names(campaign.fields)
     combos = itertools.product(*(values for _, values in campaign.axes))
@@ -264,7 +286,7 @@ def state_points(campaign: Campaign) -> list[StatePoint]:
         label = label_of(values, short)
         try:
             scene = load_scene(campaign.base, {**campaign.fixed, **values})
-            deck_context(scene)  # checks what only the renderer checks (whole steps, ...)
+            check_deck_rules(scene)  # the rules a deck adds (whole steps, ...)
         except SceneError as exc:
             raise CampaignError(f"campaign {campaign.name}: state point {label}: {exc}"
                                 ) from None

@@ -12,6 +12,7 @@ include a fragment when its piece of physics is in the scene. A run directory ho
 from __future__ import annotations
 
 import errno
+import functools
 import hashlib
 import json
 import math
@@ -23,20 +24,16 @@ from typing import Any
 
 from drumlmp import __version__, physics, rundir
 from drumlmp.deck import format_number, templates  # noqa: F401 (format_number: re-exported)
-from drumlmp.errors import DrumlmpError, SceneError
+from drumlmp.errors import DrumlmpError
 from drumlmp.packing import build_configuration, data_file_text
 from drumlmp.rundir import DATA, DECK, INFO, SCENE, DrumInfo
-from drumlmp.scene import Scene
+from drumlmp.scene import MAX_ATOMS, Scene, check_deck_rules  # noqa: F401 (MAX_ATOMS: re-exported)
 
 COHESION_REACH = 3.0  # the Gaussian force is computed out to rc + 3 sigma (paper: 1.02 d)
 GUARD_EVERY = 100  # steps between speed checks
 ESCAPE_GUARD_EVERY = 1000  # steps between escape checks
 OVERLAP_GUARD_EVERY = 10000  # the overlap check builds an occasional neighbour list
 MAX_OVERLAP = 0.1  # d: beyond this grains pass through each other
-# Atoms (grains + wall grains) of the largest deck rendered: 9 times the paper's end-wall drum
-# (1.16 M), about 1.5 GB of data file and as much memory to build it. Checked before anything
-# is allocated; the scene ranges alone allow R = W = 5000 d, which needs terabytes.
-MAX_ATOMS = 10_000_000
 
 
 def scene_hash(scene: Scene) -> str:
@@ -49,29 +46,13 @@ def default_run_dir(scene: Scene, root: Path | str = "runs") -> Path:
     return Path(root) / f"{scene.scene.name}-{scene_hash(scene)}"
 
 
-def _interval_steps(scene: Scene, field: str, interval: float) -> int:
-    """Steps of an output interval; refuses intervals that are not whole numbers of steps."""
-    n = physics.steps(scene, interval)
-    if interval > 0 and abs(n * scene.numerics.dt - interval) > 1e-6 * interval:
-        raise SceneError(f"scene field {field} = {interval!r} is not a whole number of time "
-                         f"steps (numerics.dt = {scene.numerics.dt!r})")
-    return n
-
-
 def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
     """Every value the templates print; a fragment renders only when its switch is true.
 
-    ``engine`` is "lammps" unless drumlmp.engines.liggghts builds on this context."""
-    if engine == "lammps" and scene.liggghts.cohesion == "sjkr":
-        raise SceneError("scene field liggghts.cohesion = 'sjkr' is LIGGGHTS's SJKR cohesion "
-                         "model, which the LAMMPS deck does not have: run it with --engine "
-                         "liggghts, or use the paper's Gaussian cohesion (cohesion.A) on LAMMPS")
-    atoms = physics.grain_count(scene) + physics.wall_particle_count(scene)
-    if atoms > MAX_ATOMS:
-        raise SceneError(f"scene {scene.scene.name}: {atoms:.3g} atoms (drum.radius = "
-                         f"{scene.drum.radius:g}, drum.width = {scene.drum.width:g}, grains.fill = "
-                         f"{scene.grains.fill:g}) is more than drumlmp renders (at most "
-                         f"{MAX_ATOMS:.0e} atoms, about 1.5 GB of data file)")
+    ``engine`` is "lammps" unless drumlmp.engines.liggghts builds on this context. The
+    scene's deck rules (:func:`drumlmp.scene.check_deck_rules`) are checked first."""
+    check_deck_rules(scene, engine)
+    steps = functools.partial(physics.steps, scene)  # whole numbers: checked just above
     d, c, coh, out = scene.drum, scene.contact, scene.cohesion, scene.output
     wall_particles = d.wall == "particles"
     smooth_wall = d.wall == "smooth"
@@ -81,7 +62,7 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         ["end_low", "end_high"] if end_walls else [])
     wall_cohesion = scene.wall_A > 0 and bool(wall_regions)
     cohesion = coh.A > 0 or (scene.wall_A > 0 and wall_particles)
-    production_steps = _interval_steps(scene, "stages.production", scene.stages.production)
+    production_steps = steps(scene.stages.production)
     guard_speed = max(50.0, 5.0 * (2.0 * math.sqrt(d.radius) + d.omega * d.radius))
     ctx: dict[str, Any] = {
         **rundir.template_names(),  # the run directory's file names, from drumlmp.rundir
@@ -119,8 +100,7 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         "skin": scene.numerics.skin,
         "balance_every": scene.numerics.balance_every,
         "dt": scene.numerics.dt,
-        "thermo_steps": max(1, _interval_steps(scene, "output.thermo_interval",
-                                               out.thermo_interval)),
+        "thermo_steps": max(1, steps(out.thermo_interval)),
         "settle_time": scene.fill.settle_time,
         "settle_steps": physics.steps(scene, scene.fill.settle_time),
         "settle_tilt": scene.fill.tilt,
@@ -134,11 +114,9 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         "resume": False,
         "equilibrate_run": physics.steps(scene, scene.stages.equilibrate),
         "production_run": production_steps,
-        "dump_steps": _interval_steps(scene, "output.dump_interval", out.dump_interval),
-        "restart_steps": _interval_steps(scene, "output.restart_interval",
-                                         out.restart_interval),
-        "average_steps": _interval_steps(scene, "output.average_interval",
-                                         out.average_interval),
+        "dump_steps": steps(out.dump_interval),
+        "restart_steps": steps(out.restart_interval),
+        "average_steps": steps(out.average_interval),
         "drum_frame": d.rotation == "gravity",
         "stop_when_steady": scene.stages.stop_when_steady,
         # blow-up guards (fix halt): see templates/fragments/guards.j2 for why these bounds
@@ -155,16 +133,12 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
     ctx.update(checkpoint_rounded=rounded,
                checkpoint_steps=-(-restart // average) * average if rounded else restart)
     if scene.stages.stop_when_steady:
-        check = _interval_steps(scene, "stages.steady_check", scene.stages.steady_check)
+        check = steps(scene.stages.steady_check)
         # equilibration may end only where production's dumps and averages start on their grid
         align = math.lcm(check, *(n for n in (ctx["dump_steps"], ctx["average_steps"]) if n))
         ctx.update(steady_check_steps=check, steady_align_steps=align)
     if ctx["average_steps"]:
-        every = _interval_steps(scene, "output.average_every", out.average_every)
-        if ctx["average_steps"] % every:
-            raise SceneError(f"scene field output.average_interval = {out.average_interval!r} "
-                             f"is not a multiple of output.average_every = "
-                             f"{out.average_every!r}")
+        every = steps(out.average_every)
         half = d.radius + 1.0
         nx = int(math.ceil(2 * half / out.average_bin))
         ctx.update(average_every_steps=every, average_repeat=ctx["average_steps"] // every,

@@ -26,6 +26,7 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
+from drumlmp import physics
 from drumlmp.errors import SceneError
 
 # A name (scene.name, a campaign's name) becomes part of paths, deck comments and job names:
@@ -33,6 +34,10 @@ from drumlmp.errors import SceneError
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
 # LAMMPS's `run N` takes at most MAXSMALLINT = 2^31 - 1 steps (run.cpp)
 MAX_RUN_STEPS = 2**31 - 1
+# Atoms (grains + wall grains) of the largest deck rendered: 9 times the paper's end-wall drum
+# (1.16 M), about 1.5 GB of data file and as much memory to build it. Checked before anything
+# is allocated; the scene ranges alone allow R = W = 5000 d, which needs terabytes.
+MAX_ATOMS = 10_000_000
 
 
 def is_name(value: object) -> bool:
@@ -53,6 +58,36 @@ class Field:
     lo_open: bool = False
     choices: tuple[str, ...] | None = None
     optional: bool = False  # None allowed (means "derived", see doc)
+    pattern: re.Pattern | None = None  # str (or each item of a list): matched whole
+    expect: str = ""  # what a bad value is told it should be (tables other than the scene's)
+    example: str = ""  # of one list item, in that message
+
+    def accepts(self, value: Any) -> bool:
+        """Whether ``value`` is of this field's kind, range, choices and pattern (for a
+        ``list`` field: a list whose every item is a string matching the pattern)."""
+        if value is None:
+            return self.optional
+        if self.kind is list:
+            return isinstance(value, list) and all(self.accepts_item(v) for v in value)
+        if self.kind is dict:
+            return isinstance(value, dict)
+        if self.kind in (int, float):
+            if isinstance(value, bool) or not isinstance(value, (int, float) if self.kind is
+                                                         float else int):
+                return False
+            too_low = self.lo is not None and (value <= self.lo if self.lo_open
+                                               else value < self.lo)
+            return not too_low and not (self.hi is not None and value > self.hi)
+        if self.kind is str and not isinstance(value, str):
+            return False
+        if self.choices is not None and value not in self.choices:
+            return False
+        return self.accepts_item(value) if self.kind is str else isinstance(value, self.kind)
+
+    def accepts_item(self, value: Any) -> bool:
+        """A string that matches the pattern as a whole (any string without one)."""
+        return isinstance(value, str) and (self.pattern is None
+                                           or self.pattern.fullmatch(value) is not None)
 
     def describe_range(self) -> str:
         if self.choices:
@@ -170,14 +205,27 @@ PRESETS = ("mini", "paper-periodic", "paper-endwalls")
 MIN_SAMPLES = 64
 
 
+class Section(SimpleNamespace):
+    """One section of a resolved scene, read-only: a changed value would no longer be what
+    the scene hashes and writes (change it with :meth:`Scene.with_overrides`)."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"scene fields are read-only ({name} = {value!r}): use "
+                             "scene.with_overrides({...}) for a changed scene")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"scene fields are read-only (del {name})")
+
+
 class Scene:
-    """A resolved, validated scene. Sections read as attributes: ``scene.drum.radius``."""
+    """A resolved, validated scene. Sections read as attributes: ``scene.drum.radius``
+    (read-only; :meth:`with_overrides` makes a changed scene)."""
 
     def __init__(self, data: dict[str, dict[str, Any]], source: str = "<dict>"):
         self.data = data
         self.source = source
         for section, values in data.items():
-            setattr(self, section, SimpleNamespace(**values))
+            setattr(self, section, Section(**values))
 
     # --- derived values, used by templates (through the renderer) and by `info` ---
     @property
@@ -296,8 +344,6 @@ def resolve(raw: dict[str, Any], source: str = "<dict>") -> Scene:
 
 
 def _check_consistency(scene: Scene) -> None:
-    from drumlmp import physics  # local: physics imports nothing from here at module level
-
     d = scene.drum
     if d.rotation == "wall" and d.omega == 0.0:
         pass  # a resting drum is a valid (if dull) scene
@@ -360,6 +406,48 @@ def _check_consistency(scene: Scene) -> None:
         raise SceneError(f"scene field drum.radius = {d.radius!r} is too small for wall "
                          f"particles of diameter {d.wall_particle_diameter!r} "
                          f"(allowed: >= {4 * d.wall_particle_diameter:g} d)")
+
+
+def _whole_steps(scene: Scene, name: str, interval: float) -> int:
+    """Steps of an interval; refuses one that is not a whole number of time steps."""
+    n = physics.steps(scene, interval)
+    if interval > 0 and abs(n * scene.numerics.dt - interval) > 1e-6 * interval:
+        raise SceneError(f"scene field {name} = {interval!r} is not a whole number of time "
+                         f"steps (numerics.dt = {scene.numerics.dt!r})")
+    return n
+
+
+def check_deck_rules(scene: Scene, engine: str = "lammps") -> None:
+    """The rules a deck adds to a valid scene (:func:`resolve` checks the rest): whole
+    numbers of steps for every output interval, averages on a multiple of their sampling, at
+    most MAX_ATOMS atoms, and what the LAMMPS deck does not have. drumlmp.render checks them
+    before it renders; a campaign checks each state point with them before it writes."""
+    if engine == "lammps" and scene.liggghts.cohesion == "sjkr":
+        raise SceneError("scene field liggghts.cohesion = 'sjkr' is LIGGGHTS's SJKR cohesion "
+                         "model, which the LAMMPS deck does not have: run it with --engine "
+                         "liggghts, or use the paper's Gaussian cohesion (cohesion.A) on LAMMPS")
+    d, out = scene.drum, scene.output
+    atoms = physics.grain_count(scene) + physics.wall_particle_count(scene)
+    if atoms > MAX_ATOMS:
+        raise SceneError(f"scene {scene.scene.name}: {atoms:.3g} atoms (drum.radius = "
+                         f"{d.radius:g}, drum.width = {d.width:g}, grains.fill = "
+                         f"{scene.grains.fill:g}) is more than drumlmp renders (at most "
+                         f"{MAX_ATOMS:.0e} atoms, about 1.5 GB of data file)")
+    for name, interval in (("stages.production", scene.stages.production),
+                           ("output.thermo_interval", out.thermo_interval),
+                           ("output.dump_interval", out.dump_interval),
+                           ("output.restart_interval", out.restart_interval),
+                           ("output.average_interval", out.average_interval)):
+        _whole_steps(scene, name, interval)
+    if scene.stages.stop_when_steady:
+        _whole_steps(scene, "stages.steady_check", scene.stages.steady_check)
+    average = physics.steps(scene, out.average_interval)
+    if average:
+        every = _whole_steps(scene, "output.average_every", out.average_every)
+        if average % every:
+            raise SceneError(f"scene field output.average_interval = {out.average_interval!r} "
+                             f"is not a multiple of output.average_every = "
+                             f"{out.average_every!r}")
 
 
 def parse_override(text: str) -> tuple[str, Any]:
