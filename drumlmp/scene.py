@@ -191,7 +191,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
     # read by --engine liggghts only (the LAMMPS deck refuses cohesion = "sjkr")
     "liggghts": {
         "cohesion": F("none", str, "LIGGGHTS's native cohesion model: none, or SJKR (F = k_c "
-                      "times the contact area; not the paper's Gaussian well)",
+                      "times the contact area; not the paper's Gaussian well); `--engine "
+                      "liggghts` only, refused by the LAMMPS deck and together with "
+                      "`cohesion.A > 0`",
                       choices=("none", "sjkr")),
         "cohesion_energy_density": F(0.0, float, "SJKR cohesion energy density k_c, between "
                                      "grains and with the walls", "mg/d^2", lo=0.0, hi=1e9),
@@ -265,6 +267,18 @@ class Scene:
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         return copy.deepcopy(self.data)
+
+
+def field_table() -> str:
+    """The table of every scene field (default, unit, allowed range, meaning) in Markdown, as
+    docs/scene.md shows it (tests/test_scene.py checks that it does)."""
+    rows = ["| field | default | unit | allowed | meaning |", "|---|---|---|---|---|"]
+    for section, fields in SCHEMA.items():
+        for key, spec in fields.items():
+            default = "unset" if spec.default is None else repr(spec.default)
+            rows.append(f"| `{section}.{key}` | {default} | {spec.unit} | "
+                        f"{spec.describe_range()} | {spec.doc} |")
+    return "\n".join(rows) + "\n"
 
 
 def toml_value(value: Any) -> str:

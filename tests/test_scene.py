@@ -144,3 +144,17 @@ def test_tangential_damping_that_cannot_act_is_refused(overrides, words):
         load_scene("mini", overrides)
     # the same damping between grains of a rough-walled periodic drum is fine
     load_scene("mini", {"contact.gamma_t": 20.0, "contact.gamma_n": 0.0})
+
+
+def test_the_docs_field_table_is_the_schema():
+    """docs/scene.md's table is drumlmp.scene.field_table(): no field missing or stale."""
+    from pathlib import Path
+
+    from drumlmp.scene import field_table
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "scene.md").read_text()
+    start = text.index("-->\n", text.index("<!-- generated from drumlmp.scene.SCHEMA")) + 4
+    end = text.index("<!-- end of the generated table -->")
+    assert text[start:end] == field_table(), (
+        "docs/scene.md's field table is stale: paste drumlmp.scene.field_table() between "
+        "its markers")
