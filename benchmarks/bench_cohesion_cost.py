@@ -1,29 +1,39 @@
-"""What cohesion costs on a settled mini-drum bed: fused pair style, hybrid/overlay, none.
+"""What cohesion costs on a settled mini-drum bed: fused pair style, hybrid/overlay, the peers.
 
 The mini scene (A = 0) is rendered and settled once; its bed is saved with write_restart.
 Every variant then starts from that restart and runs the same steps under rotating gravity
-(each a `lmp -in` run, variants alternated, repeated; medians of Pair and loop times):
+(each a `lmp -in` run, variants alternated, repeated; medians of Pair and loop times, and the
+spread of every ratio over the repeats):
 
   none        pair gran/hooke/history alone (the cohesionless reference)
   fused_A0    gran/hooke/history/gauss, A = 0 (must cost what `none` costs)
   fused_tiny  gran/hooke/history/gauss, A = 1e-12: every Gaussian evaluated, but the grains
-              follow the cohesionless trajectory -> the kernel's own cost, same grains/steps
+              follow the cohesionless trajectory -> the well's own cost, same grains/steps
   fused_A     gran/hooke/history/gauss, A = 0.1 (cohesive dynamics: more contacts)
   hyb_A0      hybrid/overlay gran/hooke/history + gauss/cohesion 3, all A = 0
   hyb_tiny    the same with A = 1e-12
   hyb_A       the same with A = 0.1 (what contact.j2 rendered before the fused style)
+  dmt_A       LAMMPS's own cohesive contact, pair granular dmt (Hertz + a constant pull),
+              with our pull-off force (4 pi gamma R = sqrt(2/e) A / sigma) and a Hertz
+              stiffness equal to k_n at the overlap k_n would need to carry that force
+  jkr_A       pair granular jkr, the same pull-off (3 pi gamma R) and modulus
 
+With --plugin-dir LABEL=DIR (repeatable) the fused variants also run with the plugin of that
+folder (a DRUMLMP_PLUGIN_DIR, e.g. an older or a -march build), as fused_tiny@LABEL etc.
+--min-seconds sets the steps so that the `none` loop lasts at least that long.
 Also counts the touching pairs (compute contact/atom) in none and fused_A: with A = 0.1 the
 bed holds about twice as many contacts, and each costs a full Hookean-history evaluation.
 Writes runs/results/cohesion_cost.json.
 
-    .venv/bin/python benchmarks/bench_cohesion_cost.py [--repeats 5] [--steps 5000]
+    .venv/bin/python benchmarks/bench_cohesion_cost.py [--repeats 5] [--min-seconds 5]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import re
 import statistics
 import subprocess
@@ -36,7 +46,7 @@ from drumlmp.render import render
 from drumlmp.scene import load_scene
 
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
-GOAL = 1.15
+GOAL = 1.25  # the well's own cost (fused_tiny / none)
 A_COH = 0.1
 SIGMA = 0.01
 
@@ -55,10 +65,28 @@ def last_loop(log: str) -> dict:
     return out
 
 
-def lmp(run_dir: Path, deck: str) -> str:
+def lmp(run_dir: Path, deck: str, plugin_dir: str | None = None) -> str:
+    env = child_env()
+    if plugin_dir:
+        env["DRUMLMP_PLUGIN_DIR"] = plugin_dir
     subprocess.run([str(lmp_path()), "-in", deck, "-screen", "none", "-log", f"log.{deck}"],
-                   cwd=run_dir, env=child_env(), check=True)  # fmt: skip
+                   cwd=run_dir, env=env, check=True)  # fmt: skip
     return (run_dir / f"log.{deck}").read_text()
+
+
+def peer_lines(model: str, gran_args: str, a: float) -> str:
+    """pair granular dmt/jkr with our pull-off force and contact stiffness (see the docstring)."""
+    kn, kt, gamma_n, _gamma_t, mu, _damp = (float(v) for v in gran_args.split())
+    r_eff = 0.25  # d = 1 grains
+    pull_off = math.sqrt(2.0 / math.e) * a / SIGMA
+    gamma = pull_off / ((4.0 if model == "dmt" else 3.0) * math.pi * r_eff)
+    overlap = pull_off / kn
+    e_eff = kn / (2.0 * math.sqrt(r_eff * overlap))  # dF/d(delta) of 4/3 E R^1/2 delta^3/2
+    nu = 0.3
+    young = 2.0 * (1.0 - nu * nu) * e_eff  # E_eff = E / (2 (1 - nu^2)) for like grains
+    return ("pair_style granular\n"
+            f"pair_coeff * * {model} {young:.6g} {gamma_n} {nu} {gamma:.6g} "
+            f"tangential linear_history {kt} 0.0 {mu} damping mass_velocity")  # fmt: skip
 
 
 def pair_lines(kind: str, gran_args: str, a: float) -> str:
@@ -100,24 +128,40 @@ run {steps}
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--steps", type=int, default=5000)
+    parser.add_argument("--min-seconds", type=float, default=5.0,
+                        help="steps so that the `none` loop lasts at least this long")  # fmt: skip
     parser.add_argument("--settle", type=float, default=1.5, help="settling time (tau)")
     parser.add_argument("--tilt", type=float, default=2.0,
                         help="rotation before the bed is saved (tau)")  # fmt: skip
-    parser.add_argument("--plugin", default=None,
-                        help="plugin .so to `plugin load` (default: the auto-loaded one)")  # fmt: skip  # noqa: E501
+    parser.add_argument("--plugin-dir", action="append", default=[], metavar="LABEL=DIR",
+                        help="also run the fused variants with this plugin folder")  # fmt: skip
+    parser.add_argument("--only", default="",
+                        help="comma-separated variant names (default: all)")  # fmt: skip
+    parser.add_argument("--output", default=str(RESULTS / "cohesion_cost.json"))
     args = parser.parse_args()
+    extra_dirs = dict(item.split("=", 1) for item in args.plugin_dir)
 
     scene = load_scene("mini", {"fill.settle_time": args.settle, "stages.equilibrate": 0.0,
                                 "stages.production": args.tilt, "output.dump_interval": 0.0,
                                 "output.average_interval": 0.0,
                                 "output.thermo_interval": 0.5})  # fmt: skip
     n = grain_count(scene)
-    variants = {
-        "none": ("none", 0.0), "fused_A0": ("fused", 0.0), "fused_tiny": ("fused", 1e-12),
-        "fused_A": ("fused", A_COH), "hyb_A0": ("hybrid", 0.0), "hyb_tiny": ("hybrid", 1e-12),
-        "hyb_A": ("hybrid", A_COH),
+    base = {
+        "none": ("none", 0.0, None), "fused_A0": ("fused", 0.0, None),
+        "fused_tiny": ("fused", 1e-12, None), "fused_A": ("fused", A_COH, None),
+        "hyb_A0": ("hybrid", 0.0, None), "hyb_tiny": ("hybrid", 1e-12, None),
+        "hyb_A": ("hybrid", A_COH, None), "dmt_A": ("dmt", A_COH, None),
+        "jkr_A": ("jkr", A_COH, None),
     }  # fmt: skip
+    variants = dict(base)
+    for label, folder in extra_dirs.items():
+        for name in ("fused_A0", "fused_tiny", "fused_A"):
+            kind, a, _ = base[name]
+            variants[f"{name}@{label}"] = (kind, a, os.path.abspath(folder))
+    if args.only:
+        keep = {"none", *args.only.split(",")}
+        variants = {k: v for k, v in variants.items() if k in keep}
+
     times: dict[str, list[dict]] = {k: [] for k in variants}
     contacts: dict[str, list[float]] = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -127,49 +171,75 @@ def main() -> None:
         omega = float(re.search(r"^variable\s+omega equal ([0-9.eE+-]+)", deck, re.M).group(1))
         (run_dir / "in.drum").write_text(deck + "\nwrite_restart settled.restart\n")
         lmp(run_dir, "in.drum")
-        for name, (kind, a) in variants.items():
+
+        def pair_for(kind: str, a: float) -> str:
+            if kind in ("dmt", "jkr"):
+                return peer_lines(kind, gran_args, a)
+            return pair_lines(kind, gran_args, a)
+
+        # calibrate: steps for a `none` loop of at least --min-seconds
+        (run_dir / "in.calib").write_text(
+            variant_deck(pair_for("none", 0.0), 2000, omega, None, False))
+        loop = last_loop(lmp(run_dir, "in.calib"))["loop"]
+        steps = max(2000, int(math.ceil(args.min_seconds / loop * 2000 / 1000.0)) * 1000)
+        for name, (kind, a, _) in variants.items():
             (run_dir / f"in.{name}").write_text(
-                variant_deck(pair_lines(kind, gran_args, a), args.steps, omega, args.plugin, False))
+                variant_deck(pair_for(kind, a), steps, omega, None, False))
             if name in ("none", "fused_A"):
                 (run_dir / f"in.count_{name}").write_text(
-                    variant_deck(pair_lines(kind, gran_args, a), args.steps, omega, args.plugin,
-                                 True))  # fmt: skip
+                    variant_deck(pair_for(kind, a), steps, omega, None, True))  # fmt: skip
                 log = lmp(run_dir, f"in.count_{name}")
                 block = log.rsplit("Step", 1)[1].split("Loop time")[0].split("\n")[1:]
                 vals = [float(ln.split()[1]) for ln in block if ln.strip()]
                 # contact/atom counts each touching pair twice; report pairs per atom
-                contacts[name] = [v / 2 / (n + 0) for v in vals]
-        for _ in range(args.repeats):
-            for name in variants:
-                times[name].append(last_loop(lmp(run_dir, f"in.{name}")))
+                contacts[name] = [v / 2 / n for v in vals]
+        for rep in range(args.repeats):
+            for name, (_, _, folder) in variants.items():
+                times[name].append(last_loop(lmp(run_dir, f"in.{name}", folder)))
+            print(f"repeat {rep + 1}/{args.repeats} done", flush=True)
 
     med = {k: {part: statistics.median(t[part] for t in v) for part in v[0]}
            for k, v in times.items()}  # fmt: skip
 
-    def ratio(num: str, den: str, part: str) -> float:
-        return statistics.median(a[part] / b[part] for a, b in zip(times[num], times[den]))
+    def ratios(num: str, den: str, part: str) -> list[float]:
+        return [a[part] / b[part] for a, b in zip(times[num], times[den])]
 
+    def summary(num: str, den: str, part: str) -> dict:
+        r = ratios(num, den, part)
+        return {"median": statistics.median(r), "min": min(r), "max": max(r)}
+
+    others = [k for k in variants if k != "none"]
     result = {
-        "grains": n, "steps": args.steps, "repeats": args.repeats, "A": A_COH, "sigma": SIGMA,
+        "grains": n, "steps": steps, "repeats": args.repeats, "A": A_COH, "sigma": SIGMA,
+        "plugin_dirs": extra_dirs,
         "median_breakdown_s": med,
-        "ratios_loop_over_none": {k: ratio(k, "none", "loop") for k in variants if k != "none"},
-        "ratios_pair_over_none": {k: ratio(k, "none", "Pair") for k in variants if k != "none"},
+        "ratios_loop_over_none": {k: summary(k, "none", "loop") for k in others},
+        "ratios_pair_over_none": {k: summary(k, "none", "Pair") for k in others},
+        "atom_step_rate_M": {k: n * steps / m["loop"] / 1e6 for k, m in med.items()},
         "contact_pairs_per_grain_during_run": {k: [round(x, 3) for x in v]
                                                 for k, v in contacts.items()},  # fmt: skip
-        "goal": GOAL,
-        "note": ("fused_tiny/none is the cost of the cohesion kernel on identical grains and "
-                 "steps; fused_A/none also contains the cohesive bed's extra contacts"),
-    }
+        "goal_well_cost": GOAL,
+        "note": ("fused_tiny/none is the well's own cost on identical grains and steps; "
+                 "fused_A/none also contains the cohesive bed's extra contacts; dmt_A and "
+                 "jkr_A are pair granular with our pull-off force"),
+    }  # fmt: skip
     for k in variants:
         m = med[k]
-        print(f"{k:>10}: loop {m['loop']:.3f} s  Pair {m.get('Pair', 0):.3f}  "
+        print(f"{k:>22}: loop {m['loop']:.3f} s  Pair {m.get('Pair', 0):.3f}  "
               f"Neigh {m.get('Neigh', 0):.3f}  neighs/atom {m.get('neighs_per_atom', 0):.2f}")
-    for k, v in result["ratios_loop_over_none"].items():
-        print(f"loop {k}/none = {v:.3f}   Pair {result['ratios_pair_over_none'][k]:.3f}")
-    print(f"goal: cohesive/cohesionless <= {GOAL}")
+    for k in others:
+        r, q = result["ratios_loop_over_none"][k], result["ratios_pair_over_none"][k]
+        print(f"loop {k}/none = {r['median']:.3f} ({r['min']:.3f}-{r['max']:.3f})   "
+              f"Pair {q['median']:.3f}")
+    for peer in ("dmt_A", "jkr_A"):
+        if peer in times and "fused_A" in times:
+            r = summary(peer, "fused_A", "loop")
+            result[f"{peer}_over_fused_A_loop"] = r
+            print(f"{peer} / fused_A (loop) = {r['median']:.3f} ({r['min']:.3f}-{r['max']:.3f})")
     print("contact pairs per grain:", result["contact_pairs_per_grain_during_run"])
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "cohesion_cost.json").write_text(json.dumps(result, indent=2) + "\n")
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -3,9 +3,10 @@
 The drum (the mini preset at R = 40 d, W = 10 d) is rendered, settled and set flowing once (on
 2 ranks), and saved with write_restart; each variant then runs the same steps of rotation from
 that restart with the deck's physics and load balancing, through `lmp -in`, alternated and
-repeated. Writes runs/results/mpi.json.
+repeated. Writes runs/results/mpi.json, or with --cohesion A (a cohesive drum: A = 0.056 is the
+paper's A = 0.2 at R = 40 d, R/l_c = 9.7) runs/results/mpi_cohesive.json.
 
-    .venv/bin/python benchmarks/bench_mpi.py [--repeats 3] [--steps 5000]
+    .venv/bin/python benchmarks/bench_mpi.py [--repeats 3] [--steps 5000] [--cohesion 0.056]
 """
 
 from __future__ import annotations
@@ -53,11 +54,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--steps", type=int, default=5000)
+    parser.add_argument("--cohesion", type=float, default=0.0, help="cohesion.A (0: none)")
     args = parser.parse_args()
-    scene = load_scene("mini", {"drum.radius": 40.0, "drum.width": 10.0,
-                                "fill.settle_time": 12.0, "stages.equilibrate": 0.0,
-                                "stages.production": 2.0, "output.dump_interval": 0.0,
-                                "output.average_interval": 0.0, "output.thermo_interval": 1.0})
+    overrides = {"drum.radius": 40.0, "drum.width": 10.0, "fill.settle_time": 12.0,
+                 "stages.equilibrate": 0.0, "stages.production": 2.0,
+                 "output.dump_interval": 0.0, "output.average_interval": 0.0,
+                 "output.thermo_interval": 1.0}  # fmt: skip
+    if args.cohesion > 0:
+        overrides["cohesion.A"] = args.cohesion
+    scene = load_scene("mini", overrides)
     n = grain_count(scene)
     assert n >= 20000, n
     t1, t2 = [], []
@@ -76,12 +81,15 @@ def main() -> None:
               "speedup_median": statistics.median(speedups), "speedups": speedups,
               "efficiency_median": statistics.median(speedups) / 2.0,
               "drum": "mini at R = 40 d, W = 10 d: settled 12 tau, 2 tau of rotation, then timed",
-              "command": "python benchmarks/bench_mpi.py"}
+              "cohesion_A": args.cohesion,
+              "command": "python benchmarks/bench_mpi.py"
+              + (f" --cohesion {args.cohesion}" if args.cohesion > 0 else "")}
     print(f"{n} grains, {args.steps} steps: 1 rank {statistics.median(t1):.2f} s, 2 ranks "
           f"{statistics.median(t2):.2f} s; speed-up median {result['speedup_median']:.2f} "
           f"({', '.join(f'{s:.2f}' for s in speedups)})")
     RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "mpi.json").write_text(json.dumps(result, indent=2) + "\n")
+    name = "mpi_cohesive.json" if args.cohesion > 0 else "mpi.json"
+    (RESULTS / name).write_text(json.dumps(result, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 
 The cost per atom-step is measured once per machine by a short calibration run (the mini drum's
 settled bed, rotating, with and without cohesion) and stored in
-``~/.cache/drumlmp/calibration.json`` (or ``$DRUMLMP_CACHE_DIR``); ``--recalibrate`` measures
+``~/.cache/drumlmp/calibration.json`` (or ``$DRUMLMP_CACHE_DIR``; a read-only home falls back
+as the plugin cache does, see :func:`cache_file`); ``--recalibrate`` measures
 again. Core-hours assume the atom-step rate stays per core under MPI (ideal scaling), which is
 an upper bound on speed for small drums and close for paper-scale ones.
 """
@@ -33,11 +34,27 @@ AVERAGE_BYTES_PER_CELL = 30
 CALIBRATION_TAU = 0.5  # rotation measured after settling
 
 
+CALIBRATION_FILE = "calibration.json"
+
+
 def cache_file() -> Path:
-    root = os.environ.get("DRUMLMP_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"),
-        "drumlmp")
-    return Path(root) / "calibration.json"
+    """Where the calibration is kept: ``$DRUMLMP_CACHE_DIR``, else the first cache root
+    (:func:`drumlmp.plugin_path.candidate_roots`: the user's cache, the environment's
+    ``var/drumlmp``, ``$TMPDIR``) that holds one already, else the first that can be written,
+    so a read-only or shared home falls back as the plugin's cache does."""
+    from drumlmp.plugin_path import candidate_roots, creatable
+
+    override = os.environ.get("DRUMLMP_CACHE_DIR")
+    if override:
+        return Path(override) / CALIBRATION_FILE
+    roots = candidate_roots()
+    for root in roots:
+        if (root / CALIBRATION_FILE).is_file():
+            return root / CALIBRATION_FILE
+    for root in roots:
+        if creatable(root):
+            return root / CALIBRATION_FILE
+    return roots[0] / CALIBRATION_FILE
 
 
 def _key(cohesive: bool) -> str:

@@ -21,7 +21,7 @@ def lammps_wheel_version() -> str:
         return "unknown"
 
 
-def _creatable(folder: Path) -> bool:
+def creatable(folder: Path) -> bool:
     """True when ``folder`` exists as a writable directory or could be created: its nearest
     existing ancestor is a writable directory (os.access only: cheap, no file is written)."""
     for path in (folder, *folder.parents):
@@ -57,7 +57,7 @@ def plugin_dir() -> str:
     if root:
         return str(Path(root) / sub)
     folders = [candidate / sub for candidate in candidate_roots()]
-    for test in (lambda f: (f / PLUGIN_FILE).is_file(), _creatable):
+    for test in (lambda f: (f / PLUGIN_FILE).is_file(), creatable):
         for folder in folders:
             if test(folder):
                 return str(folder)

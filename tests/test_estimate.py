@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import sys
 
 import pytest
 
@@ -83,3 +85,25 @@ def test_campaign_estimate_sums_its_state_points(tmp_path):
         sum(r["core_hours"] for r in result["runs"]))
     single = est.estimate("mini", {"drum.omega": 0.01}, rate=4e6)
     assert single["runs"][0]["core_hours"] == pytest.approx(result["runs"][0]["core_hours"])
+
+
+def test_calibration_cache_falls_back_from_a_read_only_home(tmp_path, monkeypatch):
+    """An unwritable ~/.cache (here: under a plain file, which no user, root included, can
+    create folders in): the calibration goes to the next cache root, as the plugin does, and
+    is found there again; one already in the user's cache wins."""
+    blocker = tmp_path / "home-is-a-file"
+    blocker.write_text("")
+    monkeypatch.delenv("DRUMLMP_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker / ".cache"))
+    monkeypatch.setenv("TMPDIR", str(tmp_path / "tmp"))
+    monkeypatch.setattr(sys, "prefix", str(blocker / "venv"))
+    path = est.cache_file()
+    assert path == tmp_path / "tmp" / f"drumlmp-{os.getuid()}" / "calibration.json"
+    path.parent.mkdir(parents=True)
+    path.write_text("{}")
+    assert est.cache_file() == path  # found there again
+    home = tmp_path / "home" / ".cache"
+    (home / "drumlmp").mkdir(parents=True)
+    (home / "drumlmp" / "calibration.json").write_text("{}")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(home))
+    assert est.cache_file() == home / "drumlmp" / "calibration.json"
