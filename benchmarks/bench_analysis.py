@@ -6,7 +6,8 @@ the cost of analysing a mini run relative to simulating it (RUNDIR/run.json "wal
 
 Without --run-dir, the mini preset is run at full length in a temporary directory first
 (about a minute). The run directory is never modified: its analysis goes to a temporary
-directory. Prints one line per measurement (and writes them as JSON with --json).
+directory. Also compares the two data paths (dumps, in-situ averages) on that run in units of
+their combined error. Prints one line per measurement and writes them as JSON (--json).
 """
 
 from __future__ import annotations
@@ -24,6 +25,10 @@ from drumlmp.analysis.geometry import FieldBlocks
 from drumlmp.analysis.pipeline import analyze_dataset, analyze_run, write_outputs
 from drumlmp.analysis.readers import load_run_info, read_dumps
 from drumlmp.analysis.synthetic import make_run, tilted_surface
+
+RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
+PATHS_COMPARED = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "delta_over_R",
+                  "flowing_layer_thickness")
 
 
 def synthetic_dump(tmp: Path, grains: float, frames: int) -> Path:
@@ -107,6 +112,7 @@ def bench_run(run_dir: Path) -> dict:
     sim = float(meta["wall_time"])
     rows: dict = {"run_dir": str(run_dir), "simulation_wall_s": sim,
                   "grains": info.n_grains}
+    summaries: dict = {}
     with tempfile.TemporaryDirectory() as out:
         for source in ("dumps", "averages"):
             path = info.dump_path if source == "dumps" else info.averages_path
@@ -118,8 +124,22 @@ def bench_run(run_dir: Path) -> dict:
             rows[f"{source}_analysis_s"] = t
             rows[f"{source}_ratio"] = t / sim
             rows[f"{source}_frames"] = s["frames_used"]
+            summaries[source] = s
             print(f"mini run {run_dir}: analysis from {source} ({s['frames_used']} frames) "
                   f"{t:.2f} s = {100 * t / sim:.1f} % of the simulation's {sim:.1f} s")
+    if len(summaries) == 2:
+        # the two data paths on the same run: difference in units of the combined error
+        agree = {}
+        for key in PATHS_COMPARED:
+            a, b = summaries["dumps"].get(key), summaries["averages"].get(key)
+            ea, eb = (summaries[src].get(f"{key}_err") for src in ("dumps", "averages"))
+            if None in (a, b, ea, eb) or not all(map(math.isfinite, (a, b, ea, eb))):
+                continue
+            agree[key] = {"dumps": a, "averages": b, "difference_in_sigma":
+                          (a - b) / math.hypot(ea, eb) if ea or eb else float("nan")}
+            print(f"  {key}: dumps {a:.4g}, averages {b:.4g}: "
+                  f"{agree[key]['difference_in_sigma']:+.2f} sigma")
+        rows["data_paths_agree"] = agree
     return rows
 
 
@@ -129,7 +149,8 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=4)
     parser.add_argument("--run-dir", type=Path, help="a finished mini run to time")
     parser.add_argument("--no-run", action="store_true", help="skip the mini-run ratio")
-    parser.add_argument("--json", type=Path, help="also write the numbers here")
+    parser.add_argument("--json", type=Path, default=RESULTS / "analysis_cost.json",
+                        help="write the numbers here (default: runs/results/analysis_cost.json)")
     args = parser.parse_args()
     results: dict = {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -6,12 +6,15 @@
 2. `drumlmp run` (in-process, progress bar) against `lmp -in` on the same rendered deck:
    ratio of wall times.
 
+Writes runs/results/deck_overhead.json.
+
     .venv/bin/python benchmarks/bench_deck_overhead.py [--repeats 3] [--tau 2]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import statistics
 import subprocess
@@ -45,6 +48,9 @@ fix 3 grains gravity 1.0 vector v_gx v_gy 0.0
 thermo 1000
 run {steps}
 """
+
+
+RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
 
 
 def loop_time(log: Path) -> float:
@@ -90,6 +96,17 @@ def main() -> None:
           f"{statistics.median(deck_ratio):.3f}  ({', '.join(f'{r:.3f}' for r in deck_ratio)})")
     print(f"drumlmp run / lmp -in (same deck):                 median "
           f"{statistics.median(runner_ratio):.3f}  ({', '.join(f'{r:.3f}' for r in runner_ratio)})")
+    result = {
+        "steps": steps, "repeats": args.repeats,
+        "rendered_over_minimal_loop": {"median": statistics.median(deck_ratio),
+                                       "all": deck_ratio},
+        "drumlmp_run_over_lmp_in_wall": {"median": statistics.median(runner_ratio),
+                                         "all": runner_ratio},
+        "command": f"python benchmarks/bench_deck_overhead.py --repeats {args.repeats} "
+                   f"--tau {args.tau:g}",
+    }  # fmt: skip
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "deck_overhead.json").write_text(json.dumps(result, indent=2) + "\n")
 
 
 if __name__ == "__main__":
