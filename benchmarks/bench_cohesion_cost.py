@@ -17,6 +17,8 @@ spread of every ratio over the repeats):
               with our pull-off force (4 pi gamma R = sqrt(2/e) A / sigma) and a Hertz
               stiffness equal to k_n at the overlap k_n would need to carry that force
   jkr_A       pair granular jkr, the same pull-off (3 pi gamma R) and modulus
+  none_gconst, fused_A_gconst   none and fused_A under a constant gravity vector: what the
+              energy and virial tallied on every step under variable gravity cost
 
 With --plugin-dir LABEL=DIR (repeatable) the fused variants also run with the plugin of that
 folder (a DRUMLMP_PLUGIN_DIR, e.g. an older or a -march build), as fused_tiny@LABEL etc.
@@ -102,8 +104,14 @@ def pair_lines(kind: str, gran_args: str, a: float) -> str:
             f"pair_coeff 2 2 gauss/cohesion 0.0 {SIGMA}")  # fmt: skip
 
 
-def variant_deck(pair: str, steps: int, omega: float, plugin_so: str | None, contacts: bool) -> str:
+def variant_deck(pair: str, steps: int, omega: float, plugin_so: str | None, contacts: bool,
+                 constant_gravity: bool = False) -> str:
     head = f"plugin load {plugin_so}\n" if plugin_so else ""
+    # gravity through equal-style variables (the drum's rotation) makes LAMMPS tally energy
+    # and virial on every step; a constant vector does not (the *_gconst variants: what that
+    # costs; over these few tau the bed turns by < 3 degrees, so the work is the same)
+    gravity = ("fix 3 grains gravity 1.0 vector 0.0 -1.0 0.0" if constant_gravity else
+               "fix 3 grains gravity 1.0 vector v_gx v_gy 0.0")  # fmt: skip
     extra = ""
     if contacts:
         extra = ("compute cc all contact/atom\ncompute nc all reduce sum c_cc\n"
@@ -119,7 +127,7 @@ fix 1 wall freeze
 fix 2 grains nve/sphere
 variable gx equal sin({omega}*time)
 variable gy equal -cos({omega}*time)
-fix 3 grains gravity 1.0 vector v_gx v_gy 0.0
+{gravity}
 {extra}thermo {max(steps // 5, 1)}
 run {steps}
 """
@@ -151,7 +159,8 @@ def main() -> None:
         "fused_tiny": ("fused", 1e-12, None), "fused_A": ("fused", A_COH, None),
         "hyb_A0": ("hybrid", 0.0, None), "hyb_tiny": ("hybrid", 1e-12, None),
         "hyb_A": ("hybrid", A_COH, None), "dmt_A": ("dmt", A_COH, None),
-        "jkr_A": ("jkr", A_COH, None),
+        "jkr_A": ("jkr", A_COH, None), "none_gconst": ("none", 0.0, None),
+        "fused_A_gconst": ("fused", A_COH, None),
     }  # fmt: skip
     variants = dict(base)
     for label, folder in extra_dirs.items():
@@ -184,7 +193,8 @@ def main() -> None:
         steps = max(2000, int(math.ceil(args.min_seconds / loop * 2000 / 1000.0)) * 1000)
         for name, (kind, a, _) in variants.items():
             (run_dir / f"in.{name}").write_text(
-                variant_deck(pair_for(kind, a), steps, omega, None, False))
+                variant_deck(pair_for(kind, a), steps, omega, None, False,
+                             name.endswith("_gconst")))
             if name in ("none", "fused_A"):
                 (run_dir / f"in.count_{name}").write_text(
                     variant_deck(pair_for(kind, a), steps, omega, None, True))  # fmt: skip
