@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from drumlmp import rundir
-from drumlmp.errors import DrumlmpError, SceneError
+from drumlmp.errors import CampaignError, DrumlmpError, SceneError
 from drumlmp.rundir import CampaignIndex, RunMeta, SlurmJob, check_text
 from drumlmp.scene import (
     NAME_PATTERN,
@@ -88,10 +88,6 @@ SLURM: dict[str, Field] = {
                       choices=("srun", "mpirun"), expect="srun or mpirun"),
 }
 SLURM_KEYS = tuple(SLURM)
-
-
-class CampaignError(DrumlmpError):
-    """A campaign file is unreadable, or one of its state points is not a valid scene."""
 
 
 @dataclass
@@ -325,13 +321,10 @@ def write_index(campaign: Campaign, points: list[StatePoint], extra: dict | None
 
 def sweep(campaign: Campaign) -> tuple[list[StatePoint], list[StatePoint]]:
     """Create the run directory of every state point that has none. Returns (all, created)."""
-    from drumlmp.render import render
+    from drumlmp.render import ensure_plugin_for, render
 
     points = state_points(campaign)  # everything validated before anything is written
-    if any(p.scene.cohesive for p in points):
-        from drumlmp.plugin import ensure_plugin
-
-        ensure_plugin()
+    ensure_plugin_for(*(p.scene for p in points))
     created = []
     for p in points:
         if not (p.run_dir / rundir.SCENE).exists():

@@ -36,6 +36,15 @@ OVERLAP_GUARD_EVERY = 10000  # the overlap check builds an occasional neighbour 
 MAX_OVERLAP = 0.1  # d: beyond this grains pass through each other
 
 
+def ensure_plugin_for(*scenes: Scene) -> None:
+    """Build (or find) the cohesion plugin when any of ``scenes`` is cohesive: the one place
+    that asks for it before a deck of drumlmp's runs (a PluginError names what is missing)."""
+    if any(scene.cohesive for scene in scenes):
+        from drumlmp.plugin import ensure_plugin  # local: builds with cmake, loads nothing here
+
+        ensure_plugin()
+
+
 def scene_hash(scene: Scene) -> str:
     """Stable hash of the resolved scene (10 hex digits): names its run directory."""
     canonical = json.dumps(scene.data, sort_keys=True, separators=(",", ":"))

@@ -169,7 +169,7 @@ def prepare(run_dir: Path | str) -> str:
 
     With no readable checkpoint the run starts again from step 0: said in one line on stderr
     and recorded in resume.json (``from_scratch``), which run.json then carries."""
-    from drumlmp.render import deck_text, resume_context
+    from drumlmp.render import deck_text, ensure_plugin_for, resume_context
     from drumlmp.scene import load_scene
 
     run_dir = Path(run_dir).absolute()
@@ -182,10 +182,7 @@ def prepare(run_dir: Path | str) -> str:
     old = ResumeInfo.load_if_exists(run_dir)
     resumes = (old.resumes if old is not None else 0) + 1
     scene = load_scene(run_dir / rundir.SCENE)
-    if scene.cohesive:
-        from drumlmp.plugin import ensure_plugin
-
-        ensure_plugin()
+    ensure_plugin_for(scene)
     found = newest_checkpoint(run_dir)
     if found is None:  # killed before the first checkpoint, or none is readable
         present = [n for n in CHECKPOINTS if (run_dir / n).exists()]

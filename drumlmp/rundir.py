@@ -15,7 +15,8 @@ owns it:
   ``.drumlmp.lock``: the kernel drops it when its process dies, so a killed run never leaves a
   stale lock behind).
 
-It imports nothing from drumlmp but errors and jsonfiles, so every layer may use it.
+It imports nothing from drumlmp but errors and jsonfiles, so every layer may use it. Its error
+classes (StateFileError, RunDirBusy) live in drumlmp.errors and are importable from here too.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, ClassVar
 
-from drumlmp.errors import DrumlmpError
+from drumlmp.errors import DrumlmpError, RunDirBusy, StateFileError
 from drumlmp.jsonfiles import json_safe, write_json_atomic
 
 # --- file names ------------------------------------------------------------------------------
@@ -68,10 +69,6 @@ def template_names() -> dict[str, Any]:
             "checkpoint_files": CHECKPOINTS, "final_restart": FINAL_RESTART}
 
 STATUSES = ("running", "done", "failed")  # run.json's status
-
-
-class StateFileError(DrumlmpError):
-    """A state file (run.json, drum.json, ...) is unreadable or not of the expected shape."""
 
 
 # --- text that reaches a deck or a job script ------------------------------------------------
@@ -457,10 +454,6 @@ def _try_flock(fd: int, kind: int) -> str | None:
             raise
         return one_line(os.pread(fd, 400, 0).decode(errors="replace").strip()) or "unknown"
     return None
-
-
-class RunDirBusy(DrumlmpError):
-    """Another process holds the run directory."""
 
 
 @contextlib.contextmanager

@@ -25,7 +25,7 @@ from drumlmp.deck import CHUNKED_RUN, DeckCommand, parse_deck
 from drumlmp.equilibration import run_chunks
 from drumlmp.errors import DrumlmpError, LammpsRunError
 from drumlmp.lammps_env import child_env, import_lammps, mpirun_path
-from drumlmp.render import render
+from drumlmp.render import ensure_plugin_for, render
 from drumlmp.rundir import DECK, RUN_FILES, ResumeInfo, RunMeta
 from drumlmp.scene import Scene, load_scene
 
@@ -220,10 +220,7 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
     run_dir = Path(run_dir).absolute()
     progress_seconds()  # a bad DRUMLMP_PROGRESS_SECONDS fails here, before run.json says running
     scene = load_scene(run_dir / rundir.SCENE)
-    if scene.cohesive:
-        from drumlmp.plugin import ensure_plugin
-
-        ensure_plugin()
+    ensure_plugin_for(scene)
     commands = parse_deck(rundir.read_deck(run_dir / deck))
     resuming = deck != DECK
     total_steps = sum(c.run_steps for c in commands)
@@ -394,10 +391,7 @@ def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int
                            "one")
     if run_dir is None:
         resolved = scene if isinstance(scene, Scene) else load_scene(scene)
-        if resolved.cohesive:  # fail before writing anything when the plugin cannot be built
-            from drumlmp.plugin import ensure_plugin
-
-            ensure_plugin()
+        ensure_plugin_for(resolved)  # fail before writing anything when it cannot be built
         run_dir = render(resolved, out_dir, overwrite=overwrite)
     with rundir.hold(run_dir):
         deck = DECK

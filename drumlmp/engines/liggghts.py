@@ -65,7 +65,7 @@ from typing import Any
 
 from drumlmp import __version__, rundir
 from drumlmp.deck import LIGGGHTS_STAGE_LINE, format_number, templates
-from drumlmp.errors import DrumlmpError, LammpsRunError
+from drumlmp.errors import DrumlmpError, LammpsRunError, LiggghtsNotFound
 from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.packing import build_configuration, data_file_text
 from drumlmp.render import (
@@ -94,10 +94,6 @@ COHESION_REFUSAL = (
 SJKR_MAX_OVERLAP = 0.1  # d: the LAMMPS deck's overlap guard (drumlmp.render.MAX_OVERLAP)
 STAGE_LINE = LIGGGHTS_STAGE_LINE
 VERSION_LINE = re.compile(r"^LIGGGHTS \((.*)\)\s*$")
-
-
-class LiggghtsNotFound(DrumlmpError):
-    """The ``liggghts`` binary is not on PATH."""
 
 
 def liggghts_path() -> Path:
