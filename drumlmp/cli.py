@@ -7,6 +7,7 @@ Every user error (bad scene, bad file, missing compiler, LAMMPS error) ends in o
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from collections.abc import Callable
@@ -51,33 +52,17 @@ def _load(args: argparse.Namespace):
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    from drumlmp.render import render
+    from drumlmp.engines import REGISTRY
 
+    engine = REGISTRY[args.engine]
     scene = _load(args)
-    if args.engine == "liggghts":
-        from drumlmp.engines import liggghts
-
-        print(liggghts.render(scene, args.output, overwrite=args.force))
-        for note in liggghts.notes(scene):
-            print(f"warning: {note}", file=sys.stderr)
-        return 0
-    out = render(scene, args.output, overwrite=args.force)
-    print(out)
-    if scene.cohesive:  # so that `lmp -in in.drum` finds gauss/cohesion right away
-        from drumlmp.errors import PluginError
-        from drumlmp.plugin import ensure_plugin
-
-        try:
-            ensure_plugin()
-        except PluginError as exc:
-            print(f"warning: the deck needs the cohesion plugin, which is not built: {exc}",
-                  file=sys.stderr)
+    print(engine.render(scene, args.output, overwrite=args.force))
+    for note in engine.after_render(scene):
+        print(f"warning: {note}", file=sys.stderr)
     return 0
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from drumlmp.runner import run
-
     target = Path(args.scene)
     engine = args.engine
     if is_run_dir(target):
@@ -95,17 +80,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     elif args.resume:
         raise DrumlmpError(f"--resume needs a run directory (holding in.drum); {target} is "
                            "not one")
-    if engine == "liggghts":
-        from drumlmp.engines import liggghts
+    from drumlmp.engines import REGISTRY
 
-        run = liggghts.run  # noqa: F811 (same signature as drumlmp.runner.run)
+    chosen = REGISTRY.get(engine, REGISTRY["lammps"])  # drum.json without a known engine
+    run = chosen.run
     if is_run_dir(target):
         from drumlmp.rundir import hold
 
-        if engine == "liggghts":  # drumlmp.runner.run holds the lammps engine's directories
-            with hold(target):
-                result = run(target, np=args.np, progress=not args.quiet, resume=args.resume)
-        else:
+        # drumlmp.runner.run holds the lammps engine's directories itself
+        with contextlib.nullcontext() if chosen.holds_run_dir else hold(target):
             result = run(target, np=args.np, progress=not args.quiet, resume=args.resume)
     else:
         result = run(_load(args), args.output, np=args.np, progress=not args.quiet,
@@ -179,7 +162,9 @@ def _scene_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _engine_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--engine", choices=("lammps", "liggghts"), default="lammps",
+    from drumlmp.engines import ENGINES
+
+    p.add_argument("--engine", choices=ENGINES, default="lammps",
                    help="lammps (the lammps wheel, default) or liggghts (LIGGGHTS-PUBLIC 3.8, "
                         "cohesionless scenes only; a run directory's own engine is used)")
 
