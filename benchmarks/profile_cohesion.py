@@ -66,7 +66,7 @@ def main() -> None:
             for line in report.splitlines():
                 m = ROW.match(line)
                 if m and float(m.group(1)) >= 0.5:
-                    shares[m.group(3).strip()] = float(m.group(1))
+                    shares[m.group(3).split("  ")[0].strip()] = float(m.group(1))
             loop = cost.last_loop((run_dir / f"log.{name}").read_text())
             result[name] = {"loop_s": loop["loop"], "pair_s": loop.get("Pair"),
                             "percent_of_samples": shares}  # fmt: skip
