@@ -266,6 +266,9 @@ def test_nan_in_a_late_frame_leaves_nothing(run_copy, tmp_path, capsys):
     line = refused_cleanly(capsys, tmp_path, "export", run_copy, "--vtk", "-q",
                            words="not finite")
     assert "step 20000" in line
+    # nor the missing folders above -o that the export made
+    refused_cleanly(capsys, tmp_path, "export", run_copy, "--vtk", "-q", "-o",
+                    tmp_path / "new" / "deeper" / "out", words="not finite")
 
 
 def test_bad_output_places(run_copy, tmp_path, capsys):

@@ -70,19 +70,20 @@ def check_export_dir(out_dir: Path) -> None:
     directory (anything but an earlier export's names inside) or not writable."""
     check_writable_place(out_dir)
     if out_dir.is_symlink():
-        raise DrumlmpError(f"-o {out_dir}: is a symbolic link; choose another -o")
+        raise DrumlmpError(f"output directory {out_dir}: is a symbolic link; choose another -o")
     if not out_dir.exists():
         return
     if not out_dir.is_dir():
-        raise DrumlmpError(f"-o {out_dir}: exists and is not a directory")
+        raise DrumlmpError(f"output directory {out_dir}: exists and is not a directory")
     names = [p.name for p in out_dir.iterdir()]
     if not names:
         return
     foreign = sorted(n for n in names if not OURS.fullmatch(n))
     if MANIFEST not in names or foreign:
         what = f"holds {foreign[0]!r}, which" if foreign else "has no export.json:"
-        raise DrumlmpError(f"-o {out_dir}: exists and {what} drumlmp export did not write; "
-                           "choose another -o (an export replaces only an earlier export)")
+        raise DrumlmpError(f"output directory {out_dir}: exists and {what} drumlmp export did "
+                           "not write;"
+                           " choose another -o (an export replaces only an earlier export)")
 
 
 def _umask() -> int:
@@ -116,12 +117,14 @@ def export_run(run_dir: Path, out_dir: Path | None = None, *, vtk: bool = True,
     result = ExportResult(out_dir, surface_source=surf.source,
                           seconds={"surface": time.perf_counter() - t0})
     parent = out_dir.absolute().parent
+    made = [p for p in (parent, *parent.parents) if not p.exists()]  # removed on failure
     try:
         parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=parent))
         tmp.chmod(0o777 & ~_umask())  # mkdtemp's 0700 would make the export private
     except OSError as exc:
-        raise DrumlmpError(f"-o {out_dir}: cannot write the export ({exc.strerror})") from None
+        raise DrumlmpError(f"output directory {out_dir}: cannot write the export "
+                           f"({exc.strerror})") from None
     try:
         if vtk:
             t0 = time.perf_counter()
@@ -142,6 +145,11 @@ def export_run(run_dir: Path, out_dir: Path | None = None, *, vtk: bool = True,
         _replace_dir(tmp, out_dir)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
+        for folder in made:  # the missing parents of -o that mkdir made, innermost first
+            try:
+                folder.rmdir()
+            except OSError:
+                break
         raise
     return result
 
