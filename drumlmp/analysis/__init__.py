@@ -6,7 +6,10 @@ summary.json and Figs. 1-6), :func:`compare_runs` (an Omega or A series) and :fu
 on plain arrays (reusable in notebooks): :mod:`.geometry` (frames, grids, fields),
 :mod:`.surface` (free surface, angles, shape), :mod:`.flow` (vortex core, v_theta, fluxes,
 flowing layer, plug, Eq. 8), :mod:`.readers` (drum.json, dumps through MDAnalysis, chunk
-averages), :mod:`.synthetic` (known-answer run directories).
+averages; it gathers :mod:`.runinfo`, :mod:`.dumps` and :mod:`.averages`), :mod:`.results`
+(what an analysis produces), :mod:`.figures` (each figure function draws on ``ax`` when given
+and returns the figure; the pipeline saves them), :mod:`.synthetic` (known-answer run
+directories).
 
 Conventions: lengths in d, times in tau = sqrt(d/g), velocities in sqrt(gd); drum axis z
 through x = y = 0; lab gravity -y; Omega > 0 turns the drum clockwise seen from +z (surface

@@ -8,7 +8,6 @@ to the left).
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -71,25 +70,28 @@ def _title(result: RunAnalysis) -> str:
     return text
 
 
-def _save(fig: Figure, path: Path) -> None:
-    fig.savefig(path, dpi=DPI)
+def _axes(ax, w: float, h: float, ncols: int = 1) -> tuple[Figure, list]:
+    """The figure and axes to draw on: ``ax`` (one Axes, or ``ncols`` of them) when given,
+    else a new figure of ``w`` x ``h`` inches."""
+    if ax is None:
+        return _figure(w, h, ncols)
+    axes = list(ax) if isinstance(ax, (list, tuple)) else [ax]
+    if len(axes) != ncols:
+        raise ValueError(f"this figure draws on {ncols} axes, got {len(axes)}")
+    return axes[0].figure, axes
 
 
-def run_figures(result: RunAnalysis, out: Path) -> None:
-    """Write fig1_snapshot.png ... fig6_vtheta.png for one analysed run into ``out``."""
-    fig1_snapshot(result, out / "fig1_snapshot.png")
-    fig2_surface_profile(result, out / "fig2_surface_profile.png")
-    fig3_surface_angles(result, out / "fig3_surface_angles.png")
-    fig4_velocity_field(result, out / "fig4_velocity_field.png")
-    fig5_vortex_depth(result, out / "fig5_vortex_depth.png")
-    fig6_vtheta(result, out / "fig6_vtheta.png")
+def run_figures(result: RunAnalysis) -> dict[str, Figure]:
+    """Figs. 1-6 of one analysed run, by file name (fig1_snapshot.png ... fig6_vtheta.png);
+    the pipeline saves them."""
+    return {f"{draw.__name__}.png": draw(result) for draw in RUN_FIGURES}
 
 
-def fig1_snapshot(result: RunAnalysis, path: Path) -> None:
+def fig1_snapshot(result: RunAnalysis, ax=None) -> Figure:
     """Last frame projected on x-y (lab frame): grains within 1.5 d of the free surface blue,
     interior grains red; wall grains are not dumped (hidden). Without dumps: the packing map."""
     m, info = result.blocks.full, result.info
-    fig, (ax,) = _figure(6.4, 6.0)
+    fig, (ax,) = _axes(ax, 6.4, 6.0)
     snap = result.snapshot
     if snap is not None:
         order = np.argsort(snap["z"])
@@ -119,14 +121,14 @@ def fig1_snapshot(result: RunAnalysis, path: Path) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x [d]")
     ax.set_ylabel("y [d]")
-    _save(fig, path)
+    return fig
 
 
-def fig2_surface_profile(result: RunAnalysis, path: Path) -> None:
+def fig2_surface_profile(result: RunAnalysis, ax=None) -> Figure:
     """Free surface h(x) with its jackknife error band, in the drum."""
     m, info = result.blocks.full, result.info
     tab = result.tables["surface_profile.csv"]
-    fig, (ax,) = _figure(6.4, 5.0)
+    fig, (ax,) = _axes(ax, 6.4, 5.0)
     ax.plot(tab["x"], tab["h"], "k-", lw=1.5, label="h(x): phi = phi_bulk/2")
     if np.isfinite(tab["h_err"]).any():
         ax.fill_between(tab["x"], tab["h"] - tab["h_err"], tab["h"] + tab["h_err"],
@@ -142,13 +144,13 @@ def fig2_surface_profile(result: RunAnalysis, path: Path) -> None:
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"Fig. 2: free surface, phi_bulk = {m.values['phi_bulk']:.3f}\n"
                  + _title(result), fontsize=9)
-    _save(fig, path)
+    return fig
 
 
-def fig3_surface_angles(result: RunAnalysis, path: Path) -> None:
+def fig3_surface_angles(result: RunAnalysis, ax=None) -> Figure:
     """Surface with the fitted lines of the upper third, lower third and middle 80 %."""
     m, s = result.blocks.full, result.summary
-    fig, (ax,) = _figure(6.8, 4.8)
+    fig, (ax,) = _axes(ax, 6.8, 4.8)
     ok = np.isfinite(m.h)
     ax.plot(m.x[ok], m.h[ok], "o", color="k", ms=3, label="h(x)")
     styles = {"top": ("tab:red", "theta_top"), "bottom": ("tab:blue", "theta_bottom"),
@@ -169,7 +171,7 @@ def fig3_surface_angles(result: RunAnalysis, path: Path) -> None:
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_title("Fig. 3: surface angles (upper / lower third of the chord)\n" + _title(result),
                  fontsize=9)
-    _save(fig, path)
+    return fig
 
 
 def _bed_cells(result: RunAnalysis) -> np.ndarray:
@@ -178,14 +180,14 @@ def _bed_cells(result: RunAnalysis) -> np.ndarray:
     return (f.phi > 0.25 * pb) & np.isfinite(f.vx)
 
 
-def fig4_velocity_field(result: RunAnalysis, path: Path) -> None:
+def fig4_velocity_field(result: RunAnalysis, ax=None) -> Figure:
     """Lab-frame velocity vectors (colour = speed), drum axis (black cross), vortex core
     (red dot), free surface."""
     m, info = result.blocks.full, result.info
     f = m.field
     X, Y = f.grid.centers()
     sel = _bed_cells(result)
-    fig, (ax,) = _figure(6.8, 6.0)
+    fig, (ax,) = _axes(ax, 6.8, 6.0)
     speed = f.speed[sel]
     vmax = float(np.nanmax(speed)) if speed.size else 1.0
     # arrow length ~ sqrt(|v|) so that the slow solid-body region stays visible
@@ -202,7 +204,7 @@ def fig4_velocity_field(result: RunAnalysis, path: Path) -> None:
     ax.legend(fontsize=8, loc="upper right")
     ax.set_title("Fig. 4: lab-frame velocity field (z and time averaged)\n" + _title(result),
                  fontsize=9)
-    _save(fig, path)
+    return fig
 
 
 def _nearest_on_surface(m, px: float, py: float) -> tuple[float, float]:
@@ -213,12 +215,12 @@ def _nearest_on_surface(m, px: float, py: float) -> tuple[float, float]:
     return float(xs[k]), float(hs[k])
 
 
-def fig5_vortex_depth(result: RunAnalysis, path: Path) -> None:
+def fig5_vortex_depth(result: RunAnalysis, ax=None) -> Figure:
     """(a) vortex depth delta: the shortest segment from the core to the surface;
     (b) shear rate along the line from the axis through the core, with the plug thickness w
     and Eq. 8's prediction."""
     m, s, info = result.blocks.full, result.summary, result.info
-    fig, (ax, bx) = _figure(11.0, 4.8, ncols=2)
+    fig, (ax, bx) = _axes(ax, 11.0, 4.8, ncols=2)
     f = m.field
     g = f.grid
     speed = np.where(_bed_cells(result), f.speed, np.nan)
@@ -262,14 +264,14 @@ def fig5_vortex_depth(result: RunAnalysis, path: Path) -> None:
     bx.set_ylabel("shear rate [1/tau]")
     bx.set_title("Fig. 5b: surface plug from the shear-rate profile", fontsize=9)
     fig.suptitle(_title(result), fontsize=9)
-    _save(fig, path)
+    return fig
 
 
-def fig6_vtheta(result: RunAnalysis, path: Path) -> None:
+def fig6_vtheta(result: RunAnalysis, ax=None) -> Figure:
     """v_theta(r) along the line from the axis through the core; inset: v_theta - v_solid."""
     m, s, info = result.blocks.full, result.summary, result.info
     tab = result.tables["vtheta_profile.csv"]
-    fig, (ax,) = _figure(6.8, 5.0)
+    fig, (ax,) = _axes(ax, 6.8, 5.0)
     ax.plot(tab["r"], tab["v_theta"], "k-", lw=1.5, label="v_theta")
     if np.isfinite(tab["v_theta_err"]).any():
         ax.fill_between(tab["r"], tab["v_theta"] - tab["v_theta_err"],
@@ -298,7 +300,7 @@ def fig6_vtheta(result: RunAnalysis, path: Path) -> None:
     ins.set_xlabel("r [d]", fontsize=7)
     ins.set_ylabel("v_theta + Omega r", fontsize=7)
     ins.tick_params(labelsize=6)
-    _save(fig, path)
+    return fig
 
 
 # --------------------------------------------------------------------------- compare
@@ -335,12 +337,26 @@ def _errorbar(ax, x, y, err, **kw) -> None:
 
 
 def compare_figures(table: pd.DataFrame, surfaces: list[pd.DataFrame],
-                    profiles: list[pd.DataFrame], out: Path) -> None:
-    """Overlays of several runs: Figs. 2, 3, 5 and 6 of the paper. A missing value or error
-    (NaN, or null in summary.json) is drawn without a point or without an error bar."""
+                    profiles: list[pd.DataFrame]) -> dict[str, Figure]:
+    """Overlays of several runs, Figs. 2, 3, 5 and 6 of the paper, by file name; the pipeline
+    saves them. A missing value or error (NaN, or null in summary.json) is drawn without a
+    point or without an error bar."""
     table = _numeric(table)
-    rows = [table.iloc[k] for k in range(len(table))]
-    fig, (ax,) = _figure(6.8, 5.0)
+    return {"fig2_compare_surface.png": compare_fig2(table, surfaces),
+            "fig3_compare_angles.png": compare_fig3(table),
+            "fig5_compare_vortex_plug.png": compare_fig5(table),
+            "fig6_compare_vtheta.png": compare_fig6(table, profiles)}
+
+
+def _rows(table: pd.DataFrame) -> list:
+    return [table.iloc[k] for k in range(len(table))]
+
+
+def compare_fig2(table: pd.DataFrame, surfaces: list[pd.DataFrame], ax=None) -> Figure:
+    """Fig. 2 of a series: the free-surface profiles h(x) [d]; ``table`` as compare_figures
+    makes it (one row per run, plotted columns numeric)."""
+    fig, (ax,) = _axes(ax, 6.8, 5.0)
+    rows = _rows(table)
     for row, surf in zip(rows, surfaces, strict=True):
         ax.plot(surf["x"], surf["h"], "-", lw=1.5, label=_label(row))
     ax.set_xlabel("x [d]")
@@ -348,9 +364,13 @@ def compare_figures(table: pd.DataFrame, surfaces: list[pd.DataFrame],
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(fontsize=8)
     ax.set_title("Fig. 2: free-surface profiles", fontsize=10)
-    _save(fig, out / "fig2_compare_surface.png")
+    return fig
 
-    fig, (ax, bx) = _figure(11.0, 4.6, ncols=2)
+
+def compare_fig3(table: pd.DataFrame, ax=None) -> Figure:
+    """Fig. 3 of a series: theta_top against Omega per A, delta_theta against A per Omega
+    [deg]; ``ax``: two axes."""
+    fig, (ax, bx) = _axes(ax, 11.0, 4.6, ncols=2)
     for A, grp in table.groupby("cohesion_A"):
         grp = grp.sort_values("omega")
         _errorbar(ax, grp["omega"], grp["theta_top"], grp["theta_top_err"], marker="o",
@@ -368,9 +388,13 @@ def compare_figures(table: pd.DataFrame, surfaces: list[pd.DataFrame],
     bx.set_ylabel("delta_theta = theta_top - theta_bottom [deg]")
     bx.legend(fontsize=8)
     bx.set_title("Fig. 3 inset: > 0 concave (inverted S), < 0 convex", fontsize=10)
-    _save(fig, out / "fig3_compare_angles.png")
+    return fig
 
-    fig, (ax, bx) = _figure(11.0, 4.6, ncols=2)
+
+def compare_fig5(table: pd.DataFrame, ax=None) -> Figure:
+    """Fig. 5 of a series: delta/R against A per Omega, the plug w/A [d/mgd] against the
+    surface angle with Eq. 8; ``ax``: two axes."""
+    fig, (ax, bx) = _axes(ax, 11.0, 4.6, ncols=2)
     for om, grp in table.groupby("omega"):
         grp = grp.sort_values("cohesion_A")
         _errorbar(ax, grp["cohesion_A"], grp["delta_over_R"], grp["delta_over_R_err"],
@@ -396,9 +420,13 @@ def compare_figures(table: pd.DataFrame, surfaces: list[pd.DataFrame],
     bx.set_xlabel("surface angle [deg]")
     bx.set_ylabel("w / A [d / mgd]")
     bx.set_title("Fig. 5b: surface plug", fontsize=10)
-    _save(fig, out / "fig5_compare_vortex_plug.png")
+    return fig
 
-    fig, (ax,) = _figure(6.8, 5.0)
+
+def compare_fig6(table: pd.DataFrame, profiles: list[pd.DataFrame], ax=None) -> Figure:
+    """Fig. 6 of a series: v_theta(r) [sqrt(gd)], with v_theta + Omega r in the inset."""
+    fig, (ax,) = _axes(ax, 6.8, 5.0)
+    rows = _rows(table)
     ins = ax.inset_axes([0.6, 0.6, 0.37, 0.35])
     for row, prof in zip(rows, profiles, strict=True):
         line = ax.plot(prof["r"], prof["v_theta"], "-", lw=1.3, label=_label(row))[0]
@@ -411,4 +439,8 @@ def compare_figures(table: pd.DataFrame, surfaces: list[pd.DataFrame],
     ins.tick_params(labelsize=6)
     ax.legend(fontsize=8, loc="lower left")
     ax.set_title("Fig. 6: v_theta along the line from the axis through the core", fontsize=10)
-    _save(fig, out / "fig6_compare_vtheta.png")
+    return fig
+
+
+RUN_FIGURES = (fig1_snapshot, fig2_surface_profile, fig3_surface_angles, fig4_velocity_field,
+               fig5_vortex_depth, fig6_vtheta)

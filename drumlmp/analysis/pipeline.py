@@ -268,6 +268,13 @@ def _replace_dir(tmp: Path, target: Path) -> None:
 PSEUDO_FILE_SYSTEMS = ("/proc", "/sys", "/dev")
 
 
+def save_figure(fig, path: Path) -> None:
+    """Write a figure of drumlmp.analysis.figures as PNG (the only place figures are saved)."""
+    from drumlmp.analysis.figures import DPI
+
+    fig.savefig(path, dpi=DPI)
+
+
 def check_writable_place(out_dir: Path, *, inside: bool = False) -> None:
     """Refuse, before any work, an output directory that cannot be written: under /proc, /sys
     or /dev, below a file, or where this process cannot write (permissions, a read-only file
@@ -331,7 +338,8 @@ def write_outputs(result: RunAnalysis, out_dir: Path, figures: bool = True,
         if figures:
             from drumlmp.analysis import figures as figs
 
-            figs.run_figures(result, tmp)
+            for name, fig in figs.run_figures(result).items():
+                save_figure(fig, tmp / name)
         if movie:
             _write_movie(result, tmp)
         if started is not None:
@@ -487,7 +495,8 @@ def compare_runs(run_dirs: list[Path], out_dir: Path) -> pd.DataFrame:
         table.to_csv(tmp / COMPARE_TABLE, index=False, float_format="%.6g")
         from drumlmp.analysis import figures as figs
 
-        figs.compare_figures(table, surfaces, profiles, tmp)
+        for name, fig in figs.compare_figures(table, surfaces, profiles).items():
+            save_figure(fig, tmp / name)
         for p in tmp.iterdir():
             os.replace(p, out_dir / p.name)
     finally:
