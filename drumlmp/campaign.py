@@ -92,6 +92,9 @@ SLURM_KEYS = tuple(SLURM)
 
 @dataclass
 class StatePoint:
+    """One run of a campaign: its label, swept values, resolved scene, scene hash and run
+    directory."""
+
     label: str
     values: dict[str, Any]  # swept field -> value
     scene: Scene
@@ -101,6 +104,9 @@ class StatePoint:
 
 @dataclass
 class Campaign:
+    """A loaded, checked campaign file (base scene, fixed overrides, axes, [slurm] table);
+    its runs live in ``root/name``."""
+
     name: str
     path: Path
     base: str
@@ -193,6 +199,9 @@ def check_resources(slurm: dict, where: str) -> None:
 
 
 def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
+    """Read and check a campaign file (or a campaign's runs/<name> folder): top-level keys,
+    [set], [sweep] and [slurm]. ``root``: the folder holding runs/<name> (default: <campaign
+    dir>/runs). Raises CampaignError (one line) on the first problem; writes nothing."""
     path = Path(check_text(path, "campaign"))
     if path.is_dir() and (path / INDEX).exists():  # a campaign's run folder: use its file
         path = Path(CampaignIndex.load(path).campaign_file)
@@ -256,6 +265,7 @@ def _short_names(fields: list[str]) -> dict[str, str]:
 
 
 def format_value(value: Any) -> str:
+    """A swept value as run labels show it (floats with 6 significant digits)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float):
@@ -264,6 +274,8 @@ def format_value(value: Any) -> str:
 
 
 def label_of(values: dict[str, Any], short: dict[str, str]) -> str:
+    """The run label of a state point: short field names and values, e.g.
+    ``omega0.01-A0.02`` ("base" without axes), at most 120 characters."""
     if not values:
         return "base"
     text = "-".join(f"{short[k]}{format_value(v)}" for k, v in values.items())
@@ -303,6 +315,8 @@ def read_index(campaign: Campaign) -> dict:
 
 def write_index(campaign: Campaign, points: list[StatePoint], extra: dict | None = None
                 ) -> Path:
+    """Write campaign.json (the runs and their swept values; ``extra`` adds or replaces keys,
+    e.g. slurm_jobs). Returns its path."""
     old = read_index(campaign)
     index = {
         "name": campaign.name,

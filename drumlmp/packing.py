@@ -48,6 +48,8 @@ class Configuration:
 
 
 def box_bounds(scene: Scene) -> tuple[tuple[float, float], ...]:
+    """The simulation box [d]: the drum (and its wall grains) plus a margin in x and y;
+    z is the periodic width, or the width plus margins with end walls."""
     d = scene.drum
     outer = d.radius + (d.wall_particle_diameter if d.wall == "particles" else 0.0) + BOX_MARGIN
     z = (0.0, d.width) if d.axis == "periodic" else (-BOX_MARGIN, d.width + BOX_MARGIN)
@@ -82,6 +84,7 @@ def grain_sites(scene: Scene, d_max: float) -> np.ndarray:
 
 
 def wall_particles(scene: Scene) -> np.ndarray:
+    """Centres [d] of the rough wall's frozen grains, on a lattice around the drum and along z."""
     d = scene.drum
     dw = d.wall_particle_diameter
     around, layers = physics.wall_lattice(scene)

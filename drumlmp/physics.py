@@ -60,6 +60,7 @@ def mean_cubed_diameter(polydispersity: float) -> float:
 
 
 def smallest_mass(polydispersity: float) -> float:
+    """Mass [m] of the smallest grain, diameter 1 - p."""
     return (1.0 - polydispersity) ** 3
 
 
@@ -77,6 +78,7 @@ def max_stable_dt(scene: Scene) -> float:
 
 
 def drum_volume(scene: Scene) -> float:
+    """Inner volume of the drum, pi R^2 W [d^3]."""
     return math.pi * scene.drum.radius**2 * scene.drum.width
 
 
@@ -97,6 +99,7 @@ def wall_lattice(scene: Scene) -> tuple[int, int]:
 
 
 def wall_particle_count(scene: Scene) -> int:
+    """Frozen grains of the rough wall (0 for a smooth wall)."""
     if scene.drum.wall != "particles":
         return 0
     around, layers = wall_lattice(scene)
@@ -110,6 +113,8 @@ def steps(scene: Scene, duration: float) -> int:
 
 @dataclass(frozen=True)
 class SceneNumbers:
+    """What `drumlmp info` prints (times in tau, forces in mg, cost in core-hours)."""
+
     grains: int
     wall_particles: int
     collision_time: float

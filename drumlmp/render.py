@@ -52,6 +52,7 @@ def scene_hash(scene: Scene) -> str:
 
 
 def default_run_dir(scene: Scene, root: Path | str = "runs") -> Path:
+    """``root/<scene name>-<scene hash>``: the same scene always lands in the same directory."""
     return Path(root) / f"{scene.scene.name}-{scene_hash(scene)}"
 
 

@@ -37,6 +37,7 @@ def checkpoint_step(path: Path) -> int | None:
 
 
 def newest_checkpoint(run_dir: Path) -> tuple[str, int] | None:
+    """(file name, step) of the readable checkpoint with the larger step, or None."""
     found = []
     for name in CHECKPOINTS:
         path = run_dir / name

@@ -316,6 +316,8 @@ class SlurmJob(Record):
 
 @dataclasses.dataclass
 class RunEntry(Record):
+    """One run of campaign.json: label, scene hash, directory name and swept values."""
+
     label: str
     hash: str
     dir: str

@@ -192,6 +192,7 @@ def progress_mode(progress: bool | str) -> str | None:
 
 @contextlib.contextmanager
 def working_directory(path: Path):
+    """Run the block with ``path`` as the current directory (LAMMPS opens files relative to it)."""
     old = Path.cwd()
     os.chdir(path)
     try:
@@ -311,6 +312,7 @@ def _times(started: float) -> dict:
 
 
 def lammps_wheel() -> str:
+    """The lammps wheel's version, for run.json."""
     from drumlmp.plugin_path import lammps_wheel_version
 
     return lammps_wheel_version()
@@ -368,6 +370,7 @@ def existing_run_dir(scene: Scene | str | Path, out_dir: Path | str | None) -> P
 
 
 def check_np(np: int) -> None:
+    """Refuse an MPI rank count below 1 (or not a whole number)."""
     if isinstance(np, bool) or not isinstance(np, int) or np < 1:
         raise DrumlmpError(f"--np {np}: the number of MPI ranks must be at least 1")
 

@@ -282,6 +282,7 @@ def field_table() -> str:
 
 
 def toml_value(value: Any) -> str:
+    """``value`` as a TOML literal (scene.toml)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, float)):
@@ -477,6 +478,8 @@ def parse_override(text: str) -> tuple[str, Any]:
 
 
 def apply_overrides(data: dict[str, dict[str, Any]], overrides: dict[str, Any]) -> None:
+    """Put ``{"section.field": value}`` into the raw scene ``data`` (checked later by
+    :func:`resolve`); an unknown field is refused here."""
     for key, value in overrides.items():
         if key.count(".") != 1:
             raise SceneError(f"--set {key}: expected section.field (e.g. cohesion.A)")
@@ -487,6 +490,7 @@ def apply_overrides(data: dict[str, dict[str, Any]], overrides: dict[str, Any]) 
 
 
 def preset_path(name: str) -> Path:
+    """The TOML file of preset ``name`` (shipped in drumlmp.presets)."""
     return Path(str(resources.files("drumlmp.presets").joinpath(f"{name}.toml")))
 
 

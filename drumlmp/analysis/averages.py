@@ -20,6 +20,8 @@ CHUNK_HEADER = ["Chunk", "Ncount", "v_xlab", "v_ylab", "v_vxlab", "v_vylab"]
 
 
 def averages_grid(info: RunInfo, path: Path) -> Grid:
+    """The lab-frame grid [d] of the in-situ averages, from drum.json's averages_grid (``path``
+    names the averages file in the message when drum.json lacks it)."""
     g = info.averages_grid
     if not g:
         raise DrumlmpError(f"{info.run_dir / 'drum.json'}: no averages_grid for {path.name}")

@@ -36,6 +36,8 @@ SERIES_KEYS = ("time", "kinetic_energy", *FRAME_KEYS)
 
 @dataclass
 class DumpHeader:
+    """What :func:`check_dump` found: atoms per frame, column names, box [d] and frames."""
+
     n_atoms: int
     columns: list[str]
     box: list[tuple[float, float]]

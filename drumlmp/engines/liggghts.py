@@ -97,6 +97,7 @@ VERSION_LINE = re.compile(r"^LIGGGHTS \((.*)\)\s*$")
 
 
 def liggghts_path() -> Path:
+    """The ``liggghts`` binary on PATH (LiggghtsNotFound when there is none)."""
     found = shutil.which("liggghts")
     if found is None:
         raise LiggghtsNotFound(NOT_FOUND)
@@ -104,6 +105,7 @@ def liggghts_path() -> Path:
 
 
 def available() -> bool:
+    """Whether a ``liggghts`` binary is on PATH."""
     return shutil.which("liggghts") is not None
 
 
