@@ -210,3 +210,19 @@ def test_hash_names_the_resolved_state_point():
     assert scene_hash(a) != scene_hash(load_scene("mini", {"cohesion.A": 0.01}))
     # an explicit default is the same state point as an implicit one
     assert scene_hash(a) == scene_hash(load_scene("mini", {"contact.kn": 2e5}))
+
+
+def test_templates_compute_nothing():
+    """Every number a template prints comes from Python (render.deck_context): no arithmetic
+    inside {{ }} or {% %} of any template (deck, fragments, LIGGGHTS deck, Slurm job)."""
+    root = Path(__file__).resolve().parents[1] / "templates"
+    tag = re.compile(r"\{\{.*?\}\}|\{%.*?%\}", re.S)
+    # an operator between operands ('~' joins strings and '|' applies a filter: allowed)
+    arithmetic = re.compile(r"[\w)\]'\"]\s*(\*\*|//|[-+*/%])\s*[\w(\['\"]")
+    found = []
+    for path in sorted(root.rglob("*.j2")):
+        for match in tag.finditer(path.read_text()):
+            inner = re.sub(r"(['\"]).*?\1", "''", match.group()[2:-2])  # string literals
+            if arithmetic.search(inner):
+                found.append(f"{path.relative_to(root)}: {match.group()}")
+    assert not found, "arithmetic in templates (compute it in deck_context):\n" + "\n".join(found)
