@@ -155,8 +155,13 @@ def load_table() -> pd.DataFrame:
     return table
 
 
-def state_points(table: pd.DataFrame) -> pd.DataFrame:
-    """Seed means per state point, with the error from the seeds and the quoted error."""
+def state_points(table: pd.DataFrame, packing: dict[str, float] | None = None) -> pd.DataFrame:
+    """Seed means per state point, with the error from the seeds and the quoted error.
+
+    ``packing``: per observable, the scatter between packings that a run's own error does not
+    hold (:func:`error_check`); each run's error as an estimate of its state point is then
+    sqrt(sigma_run^2 + sigma_p^2)."""
+    packing = packing or {}
     out = []
     for key, g in table.groupby(POINT_KEYS, sort=True):
         row = dict(zip(POINT_KEYS, key))
@@ -172,7 +177,9 @@ def state_points(table: pd.DataFrame) -> pd.DataFrame:
             n = v.notna().sum()
             row[k] = v.mean()
             row[k + "_err_seeds"] = v.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
-            row[k + "_err_quoted"] = math.sqrt((e**2).sum()) / n if n else math.nan
+            sp = packing.get(k, 0.0)
+            sp = 0.0 if not math.isfinite(sp) else sp
+            row[k + "_err_quoted"] = math.sqrt((e**2 + sp**2).sum()) / n if n else math.nan
             row[k + "_err"] = np.nanmax([row[k + "_err_seeds"], row[k + "_err_quoted"]])
         shapes = g["shape"].astype(str)
         row["shape"] = shapes.iloc[0] if shapes.nunique() == 1 else "/".join(sorted(set(shapes)))
@@ -187,7 +194,10 @@ def error_check(table: pd.DataFrame) -> dict:
     result: dict = {"definition": "per observable: sum over continuous state points with >= 2 "
                     "seeds of sum_i ((x_i - weighted mean) / sigma_i)^2, divided by the summed "
                     "degrees of freedom (n - 1 per point); 1 if the quoted errors are right, "
-                    "its standard deviation sqrt(2 / dof)", "observables": {}}
+                    "its standard deviation sqrt(2 / dof). packing_sd: the between-packing "
+                    "scatter sigma_p that makes that chi^2 equal its dof with errors "
+                    "sqrt(sigma_i^2 + sigma_p^2) (Paule-Mandel), with the range for chi^2 = "
+                    "dof -+ sqrt(2 dof)", "observables": {}}
     cont = table[table["continuous"]]
     for err_kind in ("_err", "_err_scaled"):
         for k in CHECKED:
@@ -204,7 +214,16 @@ def error_check(table: pd.DataFrame) -> dict:
             name = "quoted" if err_kind == "_err" else "correlation_scaled"
             entry[name] = {"reduced_chi2": chi / dof if dof else None, "dof": dof,
                            "chi2_sd": math.sqrt(2.0 / dof) if dof else None}
+    # the packings' own scatter, beyond the quoted (block jackknife) errors
+    for k in OBSERVABLES:
+        groups = [(g[k], g[k + "_err"]) for _, g in cont.groupby(POINT_KEYS)]
+        result["observables"].setdefault(k, {})["packing_sd"] = unc.packing_scatter(groups)
     return result
+
+
+def packing_sds(check: dict) -> dict[str, float]:
+    return {k: v["packing_sd"]["sigma"] for k, v in check["observables"].items()
+            if "packing_sd" in v}
 
 
 def _fig(w=6.4, h=4.8, n=1):
@@ -399,7 +418,8 @@ def markdown(table: pd.DataFrame, points: pd.DataFrame, check: dict) -> str:
     """The tables docs/paper.md quotes, as markdown (runs/results/paper_summary.md)."""
     lines = ["# paper-R24: state points (written by benchmarks/paper_trends.py report)", "",
              "Seed means; errors: the larger of the seeds' scatter (std/sqrt(n)) and the "
-             "quoted errors combined (sqrt(sum sigma^2)/n). Angles in degrees, w in d.", "",
+             "quoted errors combined with the packing scatter (sqrt(sum (sigma_i^2 + "
+             "sigma_p^2))/n, sigma_p below). Angles in degrees, w in d.", "",
              "| R, W | A (paper) | Omega (paper) | Fr | R/l_c | seeds | regime | theta_top | "
              "delta_theta | overall | shape | delta/R | flowing layer | w (Eq. 8) | "
              "steady at (tau) |", "|" + "---|" * 15]
@@ -422,30 +442,34 @@ def markdown(table: pd.DataFrame, points: pd.DataFrame, check: dict) -> str:
                      f"({r['equilibration_stopped_by']}) | {_g(r['steady_time'])} |")
     lines += ["", "## Are the errors right? (seeds of the continuous state points)", "",
               "| observable | reduced chi^2 (quoted: block jackknife) | reduced chi^2 "
-              "(correlation-scaled) "
-              "| dof |", "|---|---|---|---|"]
+              "(correlation-scaled) | dof | packing scatter sigma_p (range) |",
+              "|---|---|---|---|---|"]
     for k, v in check["observables"].items():
-        q, j = v["quoted"], v["correlation_scaled"]
-        if q["dof"]:
+        q, j = v.get("quoted"), v.get("correlation_scaled")
+        if q and q["dof"]:
+            sp = v["packing_sd"]
             lines.append(f"| {k} | {q['reduced_chi2']:.2f} ± {q['chi2_sd']:.2f} | "
-                         f"{j['reduced_chi2']:.2f} | {q['dof']} |")
+                         f"{j['reduced_chi2']:.2f} | {q['dof']} | {sp['sigma']:.3g} "
+                         f"({sp['low']:.3g}–{sp['high']:.3g}) |")
     return "\n".join(lines) + "\n"
 
 
 def report() -> None:
     table = load_table()
-    points = state_points(table)
-    points.to_csv(POINTS, index=False, float_format="%.6g")
     check = error_check(table)
+    points = state_points(table, packing_sds(check))
+    points.to_csv(POINTS, index=False, float_format="%.6g")
     ERRORS.write_text(json.dumps(check, indent=2, default=float) + "\n")
     (RESULTS / "paper_summary.md").write_text(markdown(table, points, check))
     written = figures(table, points, RESULTS)
     print(f"{POINTS}: {len(points)} state points; {ERRORS}")
     for k, v in check["observables"].items():
-        q, j = v["quoted"], v["correlation_scaled"]
-        if q["dof"]:
+        q, j = v.get("quoted"), v.get("correlation_scaled")
+        if q and q["dof"]:
+            sp = v["packing_sd"]
             print(f"  {k:24s} reduced chi2 {q['reduced_chi2']:.2f} +- {q['chi2_sd']:.2f} "
-                  f"(dof {q['dof']}); correlation-scaled errors {j['reduced_chi2']:.2f}")
+                  f"(dof {q['dof']}); correlation-scaled errors {j['reduced_chi2']:.2f}; "
+                  f"packing sd {sp['sigma']:.3g} ({sp['low']:.3g}-{sp['high']:.3g})")
     for p in written:
         print(f"  {p}")
 

@@ -96,3 +96,28 @@ def test_reduced_chi2():
     values = [reduced_chi2(rng.normal(5.0, 0.5, size=4), np.full(4, 0.5))[0] for _ in range(2000)]
     assert np.mean(values) == pytest.approx(1.0, abs=0.05)
     assert reduced_chi2([1.0], [0.1]) == (pytest.approx(math.nan, nan_ok=True), 0)
+
+
+def test_packing_scatter_recovers_a_known_between_packing_spread():
+    """State points with 2-4 packings each; every run's value = point mean + a packing offset
+    (sd 0.8) + within-run noise of known sd (0.3-0.6, quoted exactly): the estimator finds
+    0.8 within its own quoted range, and 0 when there is no packing offset."""
+    from drumlmp.analysis.uncertainty import packing_scatter
+
+    rng = np.random.default_rng(2024)
+
+    def groups(packing_sd: float) -> list:
+        out = []
+        for point in range(200):
+            n = 2 + point % 3
+            e = rng.uniform(0.3, 0.6, n)
+            v = 10.0 * point + rng.normal(0.0, packing_sd, n) + rng.normal(0.0, e)
+            out.append((v, e))
+        return out
+
+    found = packing_scatter(groups(0.8))
+    assert found["low"] <= 0.8 <= found["high"]
+    assert abs(found["sigma"] - 0.8) < 0.1  # 400 dof: the range is about +-0.07
+    none = packing_scatter(groups(0.0))
+    assert none["low"] == 0.0 and none["sigma"] < 0.15
+    assert packing_scatter([([1.0], [0.1])])["dof"] == 0  # one packing: nothing to say

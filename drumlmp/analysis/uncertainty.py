@@ -124,3 +124,51 @@ def reduced_chi2(values, errors) -> tuple[float, int]:
     mean = float((w * v).sum() / w.sum())
     dof = v.size - 1
     return float((((v - mean) / e) ** 2).sum() / dof), dof
+
+
+def _pooled_chi2(groups: list[tuple[np.ndarray, np.ndarray]], extra: float) -> tuple[float, int]:
+    chi, dof = 0.0, 0
+    for v, e in groups:
+        s2 = e**2 + extra**2
+        w = 1.0 / s2
+        mean = float((w * v).sum() / w.sum())
+        chi += float(((v - mean) ** 2 / s2).sum())
+        dof += v.size - 1
+    return chi, dof
+
+
+def packing_scatter(groups) -> dict[str, float]:
+    """The scatter between independent packings that the within-run errors do not contain.
+
+    ``groups``: per state point, the (values, errors) of its runs (one per packing). Finds
+    sigma_p >= 0 with sum over points of sum_i (x_i - mean_w)^2 / (sigma_i^2 + sigma_p^2) =
+    dof (the Paule-Mandel estimator of a random-effects model; mean_w weighted with the same
+    variances), and the range of sigma_p over which that chi^2 stays within dof +- sqrt(2 dof).
+    sigma_p = 0 when the quoted errors already cover the scatter. Units of the values.
+    Returns {"sigma": ..., "low": ..., "high": ..., "dof": ...}."""
+    clean = []
+    for values, errors in groups:
+        v, e = np.asarray(values, float), np.asarray(errors, float)
+        ok = np.isfinite(v) & np.isfinite(e) & (e > 0)
+        if ok.sum() >= 2:
+            clean.append((v[ok], e[ok]))
+    _, dof = _pooled_chi2(clean, 0.0)
+    if dof == 0:
+        return {"sigma": math.nan, "low": math.nan, "high": math.nan, "dof": 0}
+    spread = max(float(np.ptp(v)) for v, _ in clean) + max(float(e.max()) for _, e in clean)
+
+    def solve(target: float) -> float:
+        # chi^2(sigma_p) falls monotonically from chi^2(0): bisection on [0, spread]
+        if _pooled_chi2(clean, 0.0)[0] <= target:
+            return 0.0
+        lo, hi = 0.0, max(spread, 1e-300)
+        while _pooled_chi2(clean, hi)[0] > target:
+            hi *= 2.0
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if _pooled_chi2(clean, mid)[0] > target else (lo, mid)
+        return 0.5 * (lo + hi)
+
+    band = math.sqrt(2.0 * dof)
+    return {"sigma": solve(dof), "low": solve(dof + band), "high": solve(max(dof - band, 0.0)),
+            "dof": dof}
