@@ -37,6 +37,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-demo", action="store_true")
+    parser.add_argument("--demo-dir", type=Path, default=None,
+                        help="keep the demo's run here (a new folder; default: a temporary one)")
     args = parser.parse_args()
     result: dict = {"command": "python benchmarks/bench_setup.py"
                     + ("" if not args.no_demo else " --no-demo")}  # fmt: skip
@@ -49,7 +51,7 @@ def main() -> None:
     result["plugin_build_s"] = {"median": statistics.median(builds), "all": builds}
     if not args.no_demo:
         with tempfile.TemporaryDirectory() as tmp:
-            out = Path(tmp) / "demo-mini"
+            out = args.demo_dir or Path(tmp) / "demo-mini"
             wall = timed([*DRUMLMP, "demo", "-o", str(out)], dict(os.environ))
             meta = json.loads((out / "run.json").read_text())
             result["demo"] = {"wall_s": wall, "simulation_wall_s": meta.get("wall_time"),
