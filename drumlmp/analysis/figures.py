@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     import pandas as pd
 
 DPI = 110
-# Fig. 1's grains (also the movie's, drumlmp.analysis.movie): surface blue, interior red
+# Fig. 1's grains (grain_collection, also the movie's): surface blue, interior red
 SURFACE_RGBA = (0.15, 0.3, 0.9, 1.0)
 INTERIOR_RGBA = (0.85, 0.15, 0.1, 1.0)
 
@@ -87,6 +87,16 @@ def run_figures(result: RunAnalysis) -> dict[str, Figure]:
     return {f"{draw.__name__}.png": draw(result) for draw in RUN_FIGURES}
 
 
+def grain_collection(ax, x: np.ndarray, y: np.ndarray, d: np.ndarray, blue: np.ndarray
+                     ) -> EllipseCollection:
+    """Grains of diameter ``d`` [d] at (x, y) as discs in ``ax``'s data units, the ``blue``
+    (surface) ones blue and the others red, black edges: Fig. 1's look, also the movie's."""
+    colors = np.where(np.asarray(blue)[:, None], [SURFACE_RGBA], [INTERIOR_RGBA])
+    return EllipseCollection(d, d, np.zeros_like(d), units="xy",
+                             offsets=np.column_stack([x, y]), offset_transform=ax.transData,
+                             facecolors=colors, edgecolors="k", linewidths=0.2)
+
+
 def fig1_snapshot(result: RunAnalysis, ax=None) -> Figure:
     """Last frame projected on x-y (lab frame): grains within 1.5 d of the free surface blue,
     interior grains red; wall grains are not dumped (hidden). Without dumps: the packing map."""
@@ -97,12 +107,7 @@ def fig1_snapshot(result: RunAnalysis, ax=None) -> Figure:
         order = np.argsort(snap["z"])
         x, y, d = snap["x"][order], snap["y"][order], snap["d"][order]
         blue = surface.surface_grains(x, y, m.x, m.h, m.angles, 1.5)
-        colors = np.where(blue[:, None], [SURFACE_RGBA], [INTERIOR_RGBA])
-        coll = EllipseCollection(d, d, np.zeros_like(d), units="xy",
-                                 offsets=np.column_stack([x, y]),
-                                 offset_transform=ax.transData, facecolors=colors,
-                                 edgecolors="k", linewidths=0.2)
-        ax.add_collection(coll)
+        ax.add_collection(grain_collection(ax, x, y, d, blue))
         t = snap["step"] * info.dt
         ax.set_title(f"Fig. 1: snapshot at t = {t:g} tau ({int(blue.sum())} surface grains "
                      "blue)\n" + _title(result), fontsize=9)

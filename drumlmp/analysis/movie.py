@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drumlmp.analysis.figures import INTERIOR_RGBA, SURFACE_RGBA
+from drumlmp.analysis.figures import grain_collection
 from drumlmp.analysis.frames import FreeSurface, check_frames, counted_frames
 from drumlmp.analysis.readers import DumpHeader, RunInfo
 
@@ -58,7 +58,6 @@ def write_movie(info: RunInfo, surface: FreeSurface, path: Path, *,
     number of frames drawn. ``surface``: the production free surface that tells surface
     grains from interior ones (:func:`drumlmp.analysis.frames.production_surface`)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import EllipseCollection
     from matplotlib.figure import Figure
 
     header = header or check_frames(info)
@@ -96,11 +95,7 @@ def write_movie(info: RunInfo, surface: FreeSurface, path: Path, *,
         order = np.argsort(frame.z)  # as Fig. 1: the front grains drawn last
         x, y, d = frame.x[order], frame.y[order], 2.0 * frame.radius[order]
         blue = surface.is_surface(x, y)
-        colours = np.where(blue[:, None], [SURFACE_RGBA], [INTERIOR_RGBA])
-        coll = EllipseCollection(d, d, np.zeros_like(d), units="xy",
-                                 offsets=np.column_stack([x, y]),
-                                 offset_transform=ax.transData, facecolors=colours,
-                                 edgecolors="k", linewidths=0.2)
+        coll = grain_collection(ax, x, y, d, blue)
         ax.add_collection(coll, autolim=False)
         canvas.restore_region(background)
         ax.draw_artist(coll)
