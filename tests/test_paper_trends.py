@@ -69,9 +69,9 @@ def test_table_has_the_required_columns(runs):
     assert (runs["avalanching"].astype(bool) == (runs["regime"] != "continuous")).all()
 
 
-@pytest.mark.xfail(strict=True, reason="holds at A = 0 and 0.1 (slopes 7 and 2.7 standard errors), "
-                   "not at A = 0.2: theta_top 26.9, 28.3, 28.0 deg at Fr 1e-2, 1.6e-2, 2.5e-2, "
-                   "slope 1.3 standard errors (docs/paper.md)")
+@pytest.mark.xfail(strict=True, reason="holds at A = 0 and 0.1 (slopes 6.7 and 5.0 standard "
+                   "errors), not at A = 0.2: theta_top 26.9, 27.6, 28.0, 28.7 deg at Fr 1e-2, "
+                   "1.6e-2, 2.5e-2, 4e-2, slope 1.9 standard errors (docs/paper.md)")
 def test_theta_top_rises_with_omega_at_every_A(points):
     checked = 0
     for A, g in by_A(points, 3):
@@ -82,9 +82,9 @@ def test_theta_top_rises_with_omega_at_every_A(points):
         pytest.skip("no A with 3 continuous rotation rates yet")
 
 
-@pytest.mark.xfail(strict=True, reason="the slopes fall with A (373 +- 53, 327 +- 119, 191 +- "
-                   "143 deg per 1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but not by "
-                   "2 combined errors (docs/paper.md)")
+@pytest.mark.xfail(strict=True, reason="the slopes fall with A (424 +- 63, 400 +- 81, 197 +- "
+                   "102 deg per 1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but not by "
+                   "2 combined errors (0.2 and 1.6) (docs/paper.md)")
 def test_slope_of_theta_top_falls_with_A(points):
     slopes = [(A, *weighted_slope(g["paper_omega"], g["theta_top"], g["theta_top_err"]))
               for A, g in by_A(points, 3)]
@@ -113,9 +113,9 @@ def crossover(g: pd.DataFrame) -> float:
 
 
 @pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d, W = 5 d: every continuous bed "
-                   "is convex (delta_theta -4.6 to -9.7 deg), no crossover at any A; delta_theta "
-                   "rises toward 0 with Omega (A = 0: -6.8 -> -4.6) and falls with A "
-                   "(docs/paper.md)")
+                   "is convex (delta_theta -3.5 to -9.7 deg), no crossover at any A; delta_theta "
+                   "rises toward 0 with Omega (A = 0: -6.8 -> -3.5, A = 0.1: -7.7 -> -4.3) and "
+                   "falls with A at every rate (docs/paper.md)")
 def test_convex_to_concave_crossover_moves_to_larger_omega_with_A(points):
     cross = [(A, crossover(g)) for A, g in by_A(points, 3)]
     if len(cross) < 2:
@@ -139,7 +139,7 @@ def test_vortex_depth_rises_with_A_at_every_omega(points):
 
 
 @pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d: the measured plug w is 0 "
-                   "where Eq. 8 predicts 1.9-2.2 d (A = 0.1) and 3.7-4.0 d (A = 0.2), 2-4 "
+                   "where Eq. 8 predicts 1.8-2.1 d (A = 0.1) and 3.5-4.0 d (A = 0.2), 2-4 "
                    "grains, about the width of the free surface itself (docs/paper.md)")
 def test_plug_follows_eq8_within_20_percent(points):
     cohesive = points[points["A"] > 0]
