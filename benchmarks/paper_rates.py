@@ -138,7 +138,21 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     p.add_argument("--A", type=float, default=0.2)
     p.add_argument("--campaign-runs", type=Path, nargs="*", default=[])
+    p.add_argument("--estimate-only", action="store_true",
+                   help="keep the committed rates of paper_rates.json and recompute only the "
+                        "full-scale estimate from the committed campaign table")
     args = p.parse_args(argv)
+    if args.estimate_only:
+        result = json.loads(OUT.read_text())
+        flowing = result["reduced_R24_flowing_alone"][0]["atom_steps_per_core_second"]
+        result["full_scale"] = full_scale_estimate(
+            flowing, ROOT / "runs" / "results" / "paper_trends.csv")
+        OUT.write_text(json.dumps(result, indent=2) + "\n")
+        f = result["full_scale"]
+        print(f"full grid (25 points) at {flowing:.3g} atom-steps/s/core: paper protocol "
+              f"{f['grid_core_hours_paper']:.3g} core-hours, stop_when_steady after "
+              f"{f['stop_angle_rad']:.2f} rad of rotation {f['grid_core_hours_adaptive']:.3g}")
+        return 0
     result = {"what": "atom-steps per second, loop time of LAMMPS (set-up excluded)",
               "paper_periodic": [paper_deck_rate(args.A, args.steps, r) for r in args.ranks],
               "paper_periodic_A": args.A,
