@@ -265,6 +265,16 @@ timestep {scene.numerics.dt}
 """
 
 
+def _lammps_two_grain_setup(scene, tmp_path) -> list[str]:
+    """The LAMMPS counterpart of :func:`_two_grain_setup`: the drum deck's contact lines."""
+    from drumlmp.render import render_fragment
+
+    return ["units lj", "atom_style sphere", "atom_modify map array", "boundary f f f",
+            "newton off", "comm_modify vel yes", f"read_data {tmp_path / 'data.two'}",
+            *commands(render_fragment("contact", scene)), "neighbor 0.1 bin",
+            "neigh_modify delay 0", f"timestep {scene.numerics.dt}"]
+
+
 def _collision_deck(scene, v: float, offset: float = 0.0, spin: float = 0.0) -> str:
     """Two grains approaching along x at +-v (impact parameter ``offset``), the drum's
     contact lines, no gravity; prints the velocities after the collision."""
@@ -318,14 +328,8 @@ def test_oblique_frictional_collision_matches_lammps(tmp_path, lmp):
     offset, v, spin = 0.5, 1.0, 3.0
     _two_grains(tmp_path / "data.two", offset)
     lig = _liggghts(tmp_path, _collision_deck(scene, v, offset, spin))
-    from drumlmp.render import render_fragment
-
-    for line in ["units lj", "atom_style sphere", "atom_modify map array", "boundary f f f",
-                 "newton off", "comm_modify vel yes", f"read_data {tmp_path / 'data.two'}",
-                 *commands(render_fragment("contact", scene)), "neighbor 0.1 bin",
-                 "neigh_modify delay 0", f"timestep {scene.numerics.dt}",
-                 "fix integ all nve/sphere", f"set atom 1 vx {v} omega 0 0 {spin}",
-                 f"set atom 2 vx {-v}", "run 3000"]:
+    for line in [*_lammps_two_grain_setup(scene, tmp_path), "fix integ all nve/sphere",
+                 f"set atom 1 vx {v} omega 0 0 {spin}", f"set atom 2 vx {-v}", "run 3000"]:
         lmp.command(line)
     x = lmp.numpy.extract_atom("v")
     w = lmp.numpy.extract_atom("omega")
@@ -338,6 +342,65 @@ def test_oblique_frictional_collision_matches_lammps(tmp_path, lmp):
     # (measured 2e-4 and 4e-4): 6e-4. Anything else (kt, gamma_t, the Coulomb limit) is larger.
     delta_max = 2 * v * math.sqrt(0.5 / scene.contact.kn)
     assert lig[2] == pytest.approx(ref[2], rel=2 / math.pi * delta_max)
+    assert lig[:2] == pytest.approx(ref[:2], abs=6e-4)
+
+
+def _wall_grain_collision(scene, tmp_path, lmp, offset: float, spin: float) -> tuple:
+    """A grain (type 1, spin ``spin`` about z) hitting a frozen wall grain (type 2, ``fix
+    freeze`` as in the drum decks) at impact parameter ``offset``, no gravity, on both engines:
+    (LIGGGHTS, LAMMPS) of (vx, vy, omega_z) after the collision."""
+    rho = physics.GRAIN_DENSITY
+    (tmp_path / "data.two").write_text(
+        f"grain and wall grain\n\n2 atoms\n3 atom types\n\n-5 5 xlo xhi\n-5 5 ylo yhi\n"
+        f"-5 5 zlo zhi\n\nAtoms\n\n1 1 1.0 {rho:.10g} -0.6 0.0 0.0\n"
+        f"2 2 1.0 {rho:.10g} 0.6 {offset} 0.0\n")
+    contact = templates().get_template("liggghts/contact.j2").render(
+        **lg.liggghts_context(scene))
+    lig = _liggghts(tmp_path, _two_grain_setup(scene, contact) + f"""group grains type 1
+group wall type 2
+fix freeze_wall wall freeze
+fix integ grains nve/sphere
+set atom 1 vx 1.0 omegaz {spin}
+variable vx1 equal vx[1]
+variable vy1 equal vy[1]
+variable wz1 equal omegaz[1]
+run 5000
+print "RESULT ${{vx1}} ${{vy1}} ${{wz1}}"
+""")
+    for line in [*_lammps_two_grain_setup(scene, tmp_path), "group grains type 1",
+                 "group wall type 2", "fix freeze_wall wall freeze",
+                 "fix integ grains nve/sphere", f"set atom 1 vx 1.0 omega 0 0 {spin}",
+                 "run 5000"]:
+        lmp.command(line)
+    v = lmp.numpy.extract_atom("v")
+    w = lmp.numpy.extract_atom("omega")
+    return lig, [float(v[0, 0]), float(v[0, 1]), float(w[0, 2])]
+
+
+@needs_liggghts
+@pytest.mark.parametrize("offset, spin", [(0.0, 0.0), (0.5, 3.0), (0.5, 8.0)])
+def test_collision_with_a_frozen_wall_grain_matches_lammps(tmp_path, lmp, offset, spin):
+    """The rough wall's contact on both engines: the frozen partner makes m_eff the moving
+    grain's mass (head-on e_n = exp(-gamma_n t_c/2) with m_eff = m: 0.839, not the 0.883 of two
+    free grains), and friction with the wall grain sticks (spin 3) or slides throughout (spin 8:
+    tangential/normal speed 4.0 > 7/2 mu (1 + e_n))."""
+    scene = tiny()
+    lig, ref = _wall_grain_collision(scene, tmp_path, lmp, offset, spin)
+    kn, gn = scene.contact.kn, scene.contact.gamma_n
+    if offset == 0.0:
+        e_n = math.exp(-gn / 2 * math.pi / math.sqrt(kn - gn ** 2 / 4))  # m_eff = m = 1
+        assert e_n == pytest.approx(0.839, abs=1e-3)
+        assert -lig[0] == pytest.approx(e_n, rel=0.004) and -ref[0] == pytest.approx(e_n,
+                                                                                    rel=0.004)
+        assert lig == pytest.approx(ref, abs=1e-6)  # no lever arm: the same to the digits
+        return
+    assert abs(ref[1]) > 0.05 and abs(ref[2] - spin) > 0.05  # friction acted
+    # lever arms: LIGGGHTS's contact radius r - delta/2 against LAMMPS's r (see the oblique
+    # grain-grain test): the change of spin differs by a fraction ~ delta_max/d (measured
+    # 1.9e-3 sticking, 1.4e-3 sliding; delta_max = v_n sqrt(m/kn) <= 2.2e-3 d), the
+    # velocities by less (measured <= 2.3e-4)
+    delta_max = math.sqrt(1.0 / kn)
+    assert lig[2] - spin == pytest.approx(ref[2] - spin, rel=2 * delta_max)
     assert lig[:2] == pytest.approx(ref[:2], abs=6e-4)
 
 
