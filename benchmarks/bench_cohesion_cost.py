@@ -133,6 +133,26 @@ run {steps}
 """
 
 
+def mini_bed_scene(settle: float = 1.5, tilt: float = 2.0):
+    """The mini scene, settled for ``settle`` tau and rotated for ``tilt`` tau, no output."""
+    return load_scene("mini", {"fill.settle_time": settle, "stages.equilibrate": 0.0,
+                               "stages.production": tilt, "output.dump_interval": 0.0,
+                               "output.average_interval": 0.0,
+                               "output.thermo_interval": 0.5})  # fmt: skip
+
+
+def settled_bed(scene, run_dir: Path) -> tuple[Path, str, float]:
+    """Render and run ``scene`` into ``run_dir``, saving its bed as settled.restart; returns
+    the run directory, the deck's gran/hooke/history arguments and its Omega."""
+    run_dir = render(scene, run_dir)
+    deck = (run_dir / "in.drum").read_text()
+    gran_args = re.search(r"^pair_style\s+gran/hooke/history\s+(.+)$", deck, re.M).group(1)
+    omega = float(re.search(r"^variable\s+omega equal ([0-9.eE+-]+)", deck, re.M).group(1))
+    (run_dir / "in.drum").write_text(deck + "\nwrite_restart settled.restart\n")
+    lmp(run_dir, "in.drum")
+    return run_dir, gran_args, omega
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -149,10 +169,7 @@ def main() -> None:
     args = parser.parse_args()
     extra_dirs = dict(item.split("=", 1) for item in args.plugin_dir)
 
-    scene = load_scene("mini", {"fill.settle_time": args.settle, "stages.equilibrate": 0.0,
-                                "stages.production": args.tilt, "output.dump_interval": 0.0,
-                                "output.average_interval": 0.0,
-                                "output.thermo_interval": 0.5})  # fmt: skip
+    scene = mini_bed_scene(args.settle, args.tilt)
     n = grain_count(scene)
     base = {
         "none": ("none", 0.0, None), "fused_A0": ("fused", 0.0, None),
@@ -174,12 +191,7 @@ def main() -> None:
     times: dict[str, list[dict]] = {k: [] for k in variants}
     contacts: dict[str, list[float]] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        run_dir = render(scene, Path(tmp) / "mini")
-        deck = (run_dir / "in.drum").read_text()
-        gran_args = re.search(r"^pair_style\s+gran/hooke/history\s+(.+)$", deck, re.M).group(1)
-        omega = float(re.search(r"^variable\s+omega equal ([0-9.eE+-]+)", deck, re.M).group(1))
-        (run_dir / "in.drum").write_text(deck + "\nwrite_restart settled.restart\n")
-        lmp(run_dir, "in.drum")
+        run_dir, gran_args, omega = settled_bed(scene, Path(tmp) / "mini")
 
         def pair_for(kind: str, a: float) -> str:
             if kind in ("dmt", "jkr"):

@@ -23,8 +23,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_cohesion_cost as cost  # noqa: E402
 
 from drumlmp.lammps_env import child_env, lmp_path  # noqa: E402
-from drumlmp.render import render  # noqa: E402
-from drumlmp.scene import load_scene  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
 VARIANTS = {"none": ("none", 0.0), "fused_tiny": ("fused", 1e-12), "fused_A": ("fused", 0.1)}
@@ -38,18 +36,10 @@ def main() -> None:
     perf = shutil.which("perf")
     if perf is None:
         raise SystemExit("perf not found: apt-get install linux-perf")
-    scene = load_scene("mini", {"fill.settle_time": 1.5, "stages.equilibrate": 0.0,
-                                "stages.production": 2.0, "output.dump_interval": 0.0,
-                                "output.average_interval": 0.0,
-                                "output.thermo_interval": 0.5})  # fmt: skip
+    scene = cost.mini_bed_scene()
     result: dict = {"steps": args.steps, "command": "python benchmarks/profile_cohesion.py"}
     with tempfile.TemporaryDirectory() as tmp:
-        run_dir = render(scene, Path(tmp) / "mini")
-        deck = (run_dir / "in.drum").read_text()
-        gran_args = re.search(r"^pair_style\s+gran/hooke/history\s+(.+)$", deck, re.M).group(1)
-        omega = float(re.search(r"^variable\s+omega equal ([0-9.eE+-]+)", deck, re.M).group(1))
-        (run_dir / "in.drum").write_text(deck + "\nwrite_restart settled.restart\n")
-        cost.lmp(run_dir, "in.drum")
+        run_dir, gran_args, omega = cost.settled_bed(scene, Path(tmp) / "mini")
         for name, (kind, a) in VARIANTS.items():
             (run_dir / f"in.{name}").write_text(cost.variant_deck(
                 cost.pair_lines(kind, gran_args, a), args.steps, omega, None, False))
