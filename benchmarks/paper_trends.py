@@ -214,6 +214,12 @@ def error_check(table: pd.DataFrame) -> dict:
             name = "quoted" if err_kind == "_err" else "correlation_scaled"
             entry[name] = {"reduced_chi2": chi / dof if dof else None, "dof": dof,
                            "chi2_sd": math.sqrt(2.0 / dof) if dof else None}
+            if largest is not None and dof > largest[2]:
+                # how much one state point carries: the pooled value without it
+                point, c, n = largest
+                entry[name]["largest_point"] = {
+                    "point": point, "reduced_chi2": c, "dof": n,
+                    "reduced_chi2_without": (chi - c * n) / (dof - n)}
     # the packings' own scatter, beyond the quoted (block jackknife) errors
     for k in OBSERVABLES:
         groups = [(g[k], g[k + "_err"]) for _, g in cont.groupby(POINT_KEYS)]
@@ -442,14 +448,15 @@ def markdown(table: pd.DataFrame, points: pd.DataFrame, check: dict) -> str:
                      f"({r['equilibration_stopped_by']}) | {_g(r['steady_time'])} |")
     lines += ["", "## Are the errors right? (seeds of the continuous state points)", "",
               "| observable | reduced chi^2 (quoted: block jackknife) | reduced chi^2 "
-              "(correlation-scaled) | dof | packing scatter sigma_p (range) |",
-              "|---|---|---|---|---|"]
+              "(correlation-scaled) | dof | without its largest point | packing scatter sigma_p "
+              "(range) |", "|---|---|---|---|---|---|"]
     for k, v in check["observables"].items():
         q, j = v.get("quoted"), v.get("correlation_scaled")
         if q and q["dof"]:
             sp = v["packing_sd"]
             lines.append(f"| {k} | {q['reduced_chi2']:.2f} ± {q['chi2_sd']:.2f} | "
-                         f"{j['reduced_chi2']:.2f} | {q['dof']} | {sp['sigma']:.3g} "
+                         f"{j['reduced_chi2']:.2f} | {q['dof']} | "
+                         f"{q['largest_point']['reduced_chi2_without']:.2f} | {sp['sigma']:.3g} "
                          f"({sp['low']:.3g}–{sp['high']:.3g}) |")
     return "\n".join(lines) + "\n"
 
@@ -468,7 +475,8 @@ def report() -> None:
         if q and q["dof"]:
             sp = v["packing_sd"]
             print(f"  {k:24s} reduced chi2 {q['reduced_chi2']:.2f} +- {q['chi2_sd']:.2f} "
-                  f"(dof {q['dof']}); correlation-scaled errors {j['reduced_chi2']:.2f}; "
+                  f"(dof {q['dof']}, {q['largest_point']['reduced_chi2_without']:.2f} without "
+                  f"its largest point); correlation-scaled errors {j['reduced_chi2']:.2f}; "
                   f"packing sd {sp['sigma']:.3g} ({sp['low']:.3g}-{sp['high']:.3g})")
     for p in written:
         print(f"  {p}")
