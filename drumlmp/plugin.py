@@ -42,6 +42,8 @@ SOURCES = (
     "pair_gauss_cohesion.cpp",
     "fix_wall_gauss_cohesion.h",
     "fix_wall_gauss_cohesion.cpp",
+    "fix_gravity_rotating.h",
+    "fix_gravity_rotating.cpp",
     "fix_neigh_history_abi.h",
     "gauss_well_tables.h",
     "pair_gran_hooke_history_gauss.h",

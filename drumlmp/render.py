@@ -85,6 +85,10 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         "rotation_kind": d.rotation,
         "omega": d.omega,
         "omega_deg": math.degrees(d.omega),
+        # a deck that loads the plugin for its cohesion turns gravity with the plugin's fix
+        # gravity/rotating (same forces to the bit, no energy and virial on every step); a dry
+        # deck keeps stock fix gravity with variables and runs on any LAMMPS
+        "plugin_gravity": scene.cohesive,
         "period": 2 * math.pi / d.omega if d.omega > 0 else math.inf,
         "grains": physics.grain_count(scene),
         "z_boundary": "p" if d.axis == "periodic" else "f",

@@ -40,6 +40,7 @@ set(DRUMLMP_PLUGIN_SOURCES
   gausscohesionplugin.cpp
   pair_gauss_cohesion.cpp
   fix_wall_gauss_cohesion.cpp
+  fix_gravity_rotating.cpp
   pair_gran_hooke_history_gauss.cpp
   gauss_well_kernel.cpp)
 # the well's batch loop vectorises only when GCC may turn the clamp of fast_exp.h into a max

@@ -1,7 +1,7 @@
 /* ----------------------------------------------------------------------
-   drumlmp: plugin registration for pair gauss/cohesion and
-   fix wall/gauss/cohesion (the physics lives in pair_gauss_cohesion.cpp
-   and fix_wall_gauss_cohesion.cpp).
+   drumlmp: plugin registration for pair gauss/cohesion,
+   gran/hooke/history/gauss, fix wall/gauss/cohesion and fix
+   gravity/rotating (the physics lives in their own sources).
 
    Version check: a plugin is tied to the C++ layout of the LAMMPS it was
    compiled against.  DRUMLMP_LAMMPS_VERSION (e.g. "22 Jul 2025") is set
@@ -14,6 +14,7 @@
 
 #include "lammpsplugin_abi.h"
 
+#include "fix_gravity_rotating.h"
 #include "fix_wall_gauss_cohesion.h"
 #include "pair_gauss_cohesion.h"
 
@@ -71,6 +72,11 @@ static Pair *gran_hooke_history_gauss_creator(LAMMPS *lmp)
   return new PairGranHookeHistoryGauss(lmp);
 }
 
+static Fix *gravity_rotating_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixGravityRotating(lmp, argc, argv);
+}
+
 static Fix *wall_gauss_cohesion_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixWallGaussCohesion(lmp, argc, argv);
@@ -114,5 +120,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "wall/gauss/cohesion";
   plugin.info = "drumlmp Gaussian wall cohesion fix style v" DRUMLMP_PLUGIN_VERSION;
   plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_gauss_cohesion_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "gravity/rotating";
+  plugin.info = "drumlmp rotating gravity fix style (no per-step energy and virial) v" DRUMLMP_PLUGIN_VERSION;
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &gravity_rotating_creator;
   (*register_plugin)(&plugin, lmp);
 }

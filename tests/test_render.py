@@ -133,6 +133,15 @@ def test_rotation_kinds():
     assert f"move rotate 0.0 0.0 0.0 0.0 0.0 -1.0 {period:.10g}" in wall
     smooth_wall = deck(**{"drum.rotation": "wall", "drum.wall": "smooth"})
     assert "rotate v_drum_angle 0.0 0.0 0.0 0.0 0.0 -1.0" in smooth_wall
+    # a deck that loads the plugin anyway turns gravity with its fix (the same forces, see
+    # tests/test_fix_gravity_rotating.py), once and without the variables
+    for cohesion in ({"cohesion.A": 0.1}, {"cohesion.A": 0.0, "cohesion.wall_A": 0.1}):
+        cohesive = commands(deck(**cohesion))
+        assert "fix             gravity grains gravity/rotating 1.0 0.02" in cohesive
+        assert not any(c.startswith(("variable        gx", "variable        gy")) or
+                       "vector v_gx" in c for c in cohesive)
+    cohesive_wall = deck(**{"cohesion.A": 0.1, "drum.rotation": "wall", "drum.omega": 0.01})
+    assert "gravity/rotating" not in cohesive_wall  # the wall turns: gravity stays put
 
 
 def test_outputs_render_only_when_set():
