@@ -134,6 +134,18 @@ def build_configuration(scene: Scene) -> Configuration:
                          box_bounds(scene))
 
 
+def grain_d3_mean(config: Configuration) -> float:
+    """<d^3> [d^3] of the grains (type GRAIN_TYPE) with their diameters as
+    :func:`data_file_text` prints them (8 significant digits), summed in the file's order: the
+    value a reader of data.drum finds (drum.json's ``grain_d3_mean``)."""
+    d3, n = 0.0, 0
+    for t, dia in zip(config.types, config.diameters, strict=True):
+        if t == GRAIN_TYPE:
+            d3 += float(f"{dia:.8g}") ** 3
+            n += 1
+    return d3 / n if n else 1.0
+
+
 def write_data_file(config: Configuration, path: Path, title: str) -> None:
     """Write :func:`data_file_text` to ``path``."""
     path.write_text(data_file_text(config, title), encoding="ascii")

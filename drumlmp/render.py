@@ -25,7 +25,7 @@ from typing import Any
 from drumlmp import __version__, physics, rundir
 from drumlmp.deck import format_number, templates  # noqa: F401 (format_number: re-exported)
 from drumlmp.errors import DrumlmpError
-from drumlmp.packing import build_configuration, data_file_text
+from drumlmp.packing import Configuration, build_configuration, data_file_text, grain_d3_mean
 from drumlmp.rundir import DATA, DECK, INFO, SCENE, DrumInfo
 from drumlmp.scene import MAX_ATOMS, Scene, check_deck_rules  # noqa: F401 (MAX_ATOMS: re-exported)
 
@@ -190,9 +190,9 @@ def render_deck(scene: Scene) -> str:
     return deck_text(deck_context(scene))
 
 
-def drum_info(scene: Scene, ctx: dict[str, Any], n_grains: int, n_wall: int,
-              box: Any) -> dict[str, Any]:
-    """What the analysis needs to know about a run, without parsing the deck."""
+def drum_info(scene: Scene, ctx: dict[str, Any], config: Configuration) -> dict[str, Any]:
+    """What the analysis needs to know about a run, without parsing the deck or the data file
+    (``config``: the initial configuration written to data.drum)."""
     info = {
         "drumlmp_version": __version__,
         "scene_hash": scene_hash(scene),
@@ -208,10 +208,12 @@ def drum_info(scene: Scene, ctx: dict[str, Any], n_grains: int, n_wall: int,
                        "(omega*y, -omega*x) in lab coordinates; t = step*dt"
                        if ctx["drum_frame"] else "positions and velocities are lab values"),
         "drum_center": [0.0, 0.0],
-        "box": [list(b) for b in box],
+        "box": [list(b) for b in config.box],
         "dt": scene.numerics.dt,
-        "n_grains": n_grains,
-        "n_wall_particles": n_wall,
+        "n_grains": config.n_grains,
+        "n_wall_particles": config.n_wall,
+        # <d^3> of the grains as data.drum holds them (the averages' volume fraction)
+        "grain_d3_mean": grain_d3_mean(config),
         "cohesion_A": scene.cohesion.A,
         "cohesion_sigma": scene.cohesion.sigma,
         "production_start_step": ctx["equilibrate_steps"],
@@ -219,6 +221,8 @@ def drum_info(scene: Scene, ctx: dict[str, Any], n_grains: int, n_wall: int,
         "dump_file": rundir.DUMP if ctx["dump_steps"] else None,
         "dump_interval_steps": ctx["dump_steps"] or None,
         "averages_file": rundir.AVERAGES if ctx["average_steps"] else None,
+        # samples per averaging interval: Nrepeat of the deck's fix ave/chunk (0: no averages)
+        "average_samples": ctx["average_repeat"] if ctx["average_steps"] else 0,
     }
     if ctx["stop_when_steady"]:
         info["equilibrate"] = {"stop_when_steady": True, "max_steps": ctx["equilibrate_steps"],
@@ -301,7 +305,7 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
     check_run_dir(out, overwrite)
     ctx = deck_context(scene)
     config = build_configuration(scene)
-    info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
+    info = drum_info(scene, ctx, config)
     DrumInfo.from_dict(info, f"{out / INFO}")  # the shape the analysis will read
     return write_run_directory(out, {
         SCENE: scene.to_toml(),

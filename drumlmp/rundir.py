@@ -243,12 +243,18 @@ class DrumInfo(Record):
     drum_center: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
     box: list[list[float]] | None = None
     n_wall_particles: int = 0
+    # <d^3> of the grains in data.drum [d^3]; None: a run directory written before drumlmp
+    # recorded it (the analysis then reads data.drum)
+    grain_d3_mean: float | None = None
     cohesion_A: float = 0.0
     cohesion_sigma: float | None = None
     dump_file: str | None = None
     dump_interval_steps: int | None = None
     averages_file: str | None = None
     averages_grid: dict[str, Any] | None = None
+    # samples per averaging interval (Nrepeat of fix ave/chunk; 0: no averages); None: a run
+    # directory written before drumlmp recorded it (the analysis then reads in.drum)
+    average_samples: int | None = None
     equilibrate: dict[str, Any] | None = None
     engine: str = "lammps"
 
@@ -261,6 +267,12 @@ class DrumInfo(Record):
             value = getattr(self, name)
             if value is not None and (Path(value).name != value or value in ("", ".", "..")):
                 raise StateFileError(f"{source}: {name} = {value!r} is not a file name")
+        if self.grain_d3_mean is not None and not self.grain_d3_mean > 0:
+            raise StateFileError(f"{source}: grain_d3_mean = {self.grain_d3_mean!r} must be "
+                                 "positive")
+        if self.average_samples is not None and self.average_samples < 0:
+            raise StateFileError(f"{source}: average_samples = {self.average_samples!r} is "
+                                 "negative")
 
 
 @dataclasses.dataclass

@@ -310,3 +310,53 @@ def test_deck_lab_velocities_of_the_in_situ_averages(tmp_path):
     zl = (x + 1j * y) * np.exp(-1j * omega * t)
     assert np.abs(got["xlab"] - zl.real).max() < 1e-12
     assert np.abs(got["ylab"] - zl.imag).max() < 1e-12
+
+
+# ------------------------------------------------ drum.json, not the other files of the run
+
+def test_a_rendered_run_is_read_from_drum_json_and_an_old_one_the_old_way(tmp_path):
+    """<d^3> and the samples per averaging interval come from drum.json; a drum.json written
+    before it had them gives the same answers from data.drum and in.drum (the fallback)."""
+    from drumlmp.analysis.averages import _samples_per_block
+    from drumlmp.analysis.runinfo import load_run_info
+    from drumlmp.render import render
+    from drumlmp.scene import load_scene
+
+    run = render(load_scene("mini", {"grains.polydispersity": 0.1}), tmp_path / "run")
+    info = load_run_info(run)
+    new = (info.d3_mean, _samples_per_block(info))
+    assert new[1] == info.average_samples == 100
+    assert new[0] == pytest.approx(1.0 + 0.1**2, rel=0.02) and new[0] != 1.0 + 0.1**2
+    raw = json.loads((run / rundir.INFO).read_text())
+    old = {k: v for k, v in raw.items() if k not in ("grain_d3_mean", "average_samples")}
+    (run / rundir.INFO).write_text(json.dumps(old))
+    info = load_run_info(run)
+    assert info.average_samples is None
+    assert (info.d3_mean, _samples_per_block(info)) == new
+    (run / rundir.DATA).rename(run / "data.aside")  # old and without data.drum: scene.toml
+    assert load_run_info(run).d3_mean == 1.0 + 0.1**2
+    # a new drum.json needs none of data.drum, in.drum and scene.toml
+    (run / rundir.INFO).write_text(json.dumps(raw))
+    (run / rundir.DECK).unlink()
+    (run / rundir.SCENE).unlink()
+    info = load_run_info(run)
+    assert (info.d3_mean, _samples_per_block(info)) == new
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"grain_d3_mean": "big"}, "grain_d3_mean = 'big' is not float | None"),
+    ({"grain_d3_mean": 0}, "grain_d3_mean = 0 must be > 0"),
+    ({"grain_d3_mean": float("nan")}, "grain_d3_mean = nan is not a finite number"),
+    ({"average_samples": "many"}, "average_samples = 'many' is not int | None"),
+    ({"average_samples": -2}, "average_samples = -2 is negative"),
+])
+def test_new_drum_json_fields_of_the_wrong_kind_are_named(tmp_path, change, words):
+    from drumlmp.analysis.runinfo import load_run_info
+
+    run = synthetic(tmp_path)
+    path = run / rundir.INFO
+    path.write_text(json.dumps({**json.loads(path.read_text()), **change}))
+    with pytest.raises(DrumlmpError) as info:
+        load_run_info(run)
+    message = str(info.value)
+    assert message.startswith(f"{path}: ") and words in message and "\n" not in message

@@ -190,10 +190,11 @@ def test_run_directory_matches_the_lammps_one(tmp_path):
     a = json.loads((lig / "drum.json").read_text())
     b = json.loads((lmp / "drum.json").read_text())
     assert a.pop("engine") == "liggghts" and a["averages_file"] is None
-    for key in ("averages_file", "averages_grid"):
+    assert a["average_samples"] == 0  # LIGGGHTS writes no in-situ averages
+    for key in ("averages_file", "averages_grid", "average_samples"):
         a.pop(key, None)
         b.pop(key, None)
-    assert a == b  # same geometry, frame, steps, dump file and interval
+    assert a == b  # same geometry, grains (grain_d3_mean), frame, steps, dump file, interval
     data_l = (lig / "data.drum").read_text().splitlines()
     data_m = (lmp / "data.drum").read_text().splitlines()
     assert data_l[3] == "3 atom types" and data_m[3] == "2 atom types"

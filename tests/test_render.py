@@ -198,6 +198,27 @@ def test_render_writes_a_complete_run_directory(tmp_path):
         render(scene, out)
 
 
+def test_drum_json_says_what_the_analysis_used_to_read_from_other_files(tmp_path):
+    """grain_d3_mean is the <d^3> of data.drum's grains and average_samples the Nrepeat of
+    in.drum's ave/chunk line, so the analysis reads neither file (only old run directories)."""
+    from drumlmp.analysis.runinfo import _mean_cubed_diameter
+
+    scene = load_scene("mini", {"grains.polydispersity": 0.1})
+    out = render(scene, tmp_path / "run")
+    info = json.loads((out / "drum.json").read_text())
+    every, repeat, freq = re.search(r"ave/chunk\s+(\d+)\s+(\d+)\s+(\d+)",
+                                    (out / "in.drum").read_text()).groups()
+    assert info["average_samples"] == int(repeat) == int(freq) // int(every) == 100
+    assert info["grain_d3_mean"] == _mean_cubed_diameter(out)  # data.drum read back, exactly
+    p = load_scene(out).grains.polydispersity
+    assert p == scene.grains.polydispersity == 0.1
+    assert info["grain_d3_mean"] == pytest.approx(physics.mean_cubed_diameter(p), rel=0.02)
+    plain = json.loads((render(load_scene("mini", {"output.average_interval": 0}),
+                               tmp_path / "plain") / "drum.json").read_text())
+    assert plain["average_samples"] == 0 and plain["averages_file"] is None
+    assert plain["grain_d3_mean"] == 1.0  # monodisperse
+
+
 def test_bad_scene_writes_nothing(tmp_path):
     with pytest.raises(SceneError):
         render(load_scene("mini", {"grains.fill": 0.6, "grains.packing": 0.74}), tmp_path / "r")

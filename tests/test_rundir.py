@@ -47,6 +47,13 @@ def test_records_round_trip_and_keep_unknown_keys(tmp_path):
     (DrumInfo, json.dumps({**DRUM, "radius": True}), "radius = True"),
     (DrumInfo, json.dumps({**DRUM, "dump_file": "../../etc/passwd"}), "not a file name"),
     (DrumInfo, json.dumps({**DRUM, "dt": 0}), "must be positive"),
+    (DrumInfo, json.dumps({**DRUM, "average_samples": "ten"}),
+     "average_samples = 'ten' is not int | None"),
+    (DrumInfo, json.dumps({**DRUM, "average_samples": 2.5}), "average_samples = 2.5 is not int"),
+    (DrumInfo, json.dumps({**DRUM, "average_samples": -1}), "average_samples = -1 is negative"),
+    (DrumInfo, json.dumps({**DRUM, "grain_d3_mean": "one"}),
+     "grain_d3_mean = 'one' is not float | None"),
+    (DrumInfo, json.dumps({**DRUM, "grain_d3_mean": 0}), "grain_d3_mean = 0.0 must be positive"),
     (ResumeInfo, '{"checkpoint": 5, "step": 1}', "checkpoint = 5"),
     (SlurmJob, '"12_0"', "found str"),
     (CampaignIndex, '{"name": "x", "campaign_file": "c.toml", "runs": [{"label": 1}]}',
@@ -59,6 +66,15 @@ def test_bad_state_files_are_one_line_naming_the_file(tmp_path, record, text, wo
         record.load(tmp_path)
     message = str(exc.value)
     assert str(path) in message and words in message and "\n" not in message
+
+
+def test_drum_info_without_the_newer_fields_still_loads():
+    """drum.json of a run directory rendered before grain_d3_mean and average_samples."""
+    info = DrumInfo.from_dict(DRUM)
+    assert info.grain_d3_mean is None and info.average_samples is None
+    info = DrumInfo.from_dict({**DRUM, "grain_d3_mean": 1, "average_samples": 0})
+    assert info.grain_d3_mean == 1.0 and isinstance(info.grain_d3_mean, float)
+    assert info.average_samples == 0
 
 
 def test_non_utf8_state_file(tmp_path):

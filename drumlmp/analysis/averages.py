@@ -116,7 +116,11 @@ def read_averages(info: RunInfo) -> DataSet:
 
 
 def _samples_per_block(info: RunInfo) -> int:
-    """Samples per averaging interval, from the ave/chunk line of in.drum (1 if unknown)."""
+    """Samples per averaging interval: drum.json's ``average_samples``; for a run directory
+    written before drum.json recorded it, the ave/chunk line of in.drum (1 if unknown)."""
+    if info.average_samples:
+        return info.average_samples
+    # fallback, only for old run directories (drum.json without average_samples)
     try:
         text = (info.run_dir / "in.drum").read_text()
     except OSError:

@@ -43,6 +43,8 @@ class RunInfo:
     averages_grid: dict | None
     raw: dict = field(default_factory=dict)
     d3_mean: float = 1.0  # <d^3> of the grains [d^3]
+    # samples per averaging interval (drum.json's average_samples; None: not recorded)
+    average_samples: int | None = None
 
     @property
     def dump_path(self) -> Path | None:
@@ -94,12 +96,14 @@ def load_run_info(run_dir: Path) -> RunInfo:
         production_start_step=drum.production_start_step,
         production_end_step=drum.production_end_step,
         dump_file=drum.dump_file, dump_interval_steps=drum.dump_interval_steps,
-        averages_file=drum.averages_file, averages_grid=drum.averages_grid, raw=raw)
-    info.d3_mean = _mean_cubed_diameter(run_dir)
+        averages_file=drum.averages_file, averages_grid=drum.averages_grid, raw=raw,
+        average_samples=drum.average_samples)
+    info.d3_mean = (drum.grain_d3_mean if drum.grain_d3_mean is not None
+                    else _mean_cubed_diameter(run_dir))
     return info
 
 
-POSITIVE = ("radius", "width", "dt")  # finite and > 0
+POSITIVE = ("radius", "width", "dt", "grain_d3_mean")  # finite and > 0
 NON_NEGATIVE = ("omega", "cohesion_A")  # finite and >= 0
 GRID_KEYS = ("xlo", "ylo", "bin", "nx", "ny", "depth")
 
@@ -172,7 +176,10 @@ def _check_shape(drum: rundir.DrumInfo, path: Path) -> None:
 
 
 def _mean_cubed_diameter(run_dir: Path) -> float:
-    """<d^3> of the grains (atom type 1) from data.drum, else from scene.toml, else 1."""
+    """<d^3> of the grains (atom type 1) from data.drum, else from scene.toml, else 1.
+
+    Only for run directories written before drum.json recorded ``grain_d3_mean`` (drumlmp
+    renders it since then): a fallback, not the way a new run directory is read."""
     data = run_dir / "data.drum"
     try:
         with data.open() as f:
@@ -195,7 +202,7 @@ def _mean_cubed_diameter(run_dir: Path) -> float:
                 return d3 / n
     except (OSError, ValueError):
         pass
-    try:
+    try:  # fallback of the fallback: the polydispersity of scene.toml, <d^3> = 1 + p^2
         text = (run_dir / "scene.toml").read_text()
         m = re.search(r"^polydispersity\s*=\s*([0-9.eE+-]+)", text, re.M)
         if m:

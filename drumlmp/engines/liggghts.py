@@ -260,9 +260,9 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
     check_run_dir(out, overwrite)
     ctx = liggghts_context(scene)
     config = build_configuration(scene)
-    info = drum_info(scene, ctx, config.n_grains, config.n_wall, config.box)
+    info = drum_info(scene, ctx, config)
     info.pop("averages_grid", None)
-    info.update(engine=ENGINE, averages_file=None)
+    info.update(engine=ENGINE, averages_file=None, average_samples=0)
     if ctx["sjkr"]:
         info.update(liggghts_cohesion="sjkr",
                     cohesion_energy_density=ctx["cohesion_energy_density"])
