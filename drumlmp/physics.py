@@ -64,6 +64,47 @@ def smallest_mass(polydispersity: float) -> float:
     return (1.0 - polydispersity) ** 3
 
 
+def sjkr_area(delta: float, ri: float, rj: float | None = None) -> float:
+    """LIGGGHTS 3.8's SJKR contact area at overlap ``delta`` of a sphere of radius ``ri`` with
+    a sphere of radius ``rj`` (``None``: with a primitive wall), as src/cohesion_model_sjkr.h
+    computes it."""
+    if rj is None:
+        r = ri - delta
+        return math.pi * (ri * ri - r * r)
+    r = ri + rj - delta
+    return -math.pi / 4 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / (r * r)
+
+
+def sjkr_rest_overlap(kn: float, kc: float, ri: float, rj: float | None = None) -> float:
+    """The overlap at which a Hooke spring kn delta balances the SJKR pull kc A(delta) under no
+    load (0 when the pull never wins: kc <= kn / (2 pi R*))."""
+    def net(delta: float) -> float:
+        return kn * delta - kc * sjkr_area(delta, ri, rj)
+
+    lo, hi = 1e-12, (ri if rj is None else min(ri, rj))  # net < 0 just above 0 iff pulled in
+    if kc <= 0 or net(lo) >= 0:
+        return 0.0
+    if net(hi) < 0:
+        return math.inf
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if net(mid) < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def sjkr_contacts(scene: Scene) -> list[tuple[str, float, float | None]]:
+    """(name, ri, rj) of each kind of contact the drum has, with its largest grains (rj None:
+    a flat wall)."""
+    d = scene.drum
+    r = 0.5 * (1.0 + scene.grains.polydispersity)
+    out: list[tuple[str, float, float | None]] = [("two grains", r, r)]
+    if d.wall == "particles":
+        out.append(("a grain and a wall grain", r, 0.5 * d.wall_particle_diameter))
+    if d.wall == "smooth" or d.axis == "endwalls":
+        out.append(("a grain and a flat wall", r, None))
+    return out
+
+
 def max_stable_dt(scene: Scene) -> float:
     """Largest time step allowed: (pi / omega_max) / min_steps_per_collision [tau].
 

@@ -432,11 +432,58 @@ def _whole_steps(scene: Scene, name: str, interval: float) -> int:
     return n
 
 
+SJKR_MAX_OVERLAP = 0.1  # d: the LAMMPS deck's overlap guard (drumlmp.render.MAX_OVERLAP)
+COHESION_REFUSAL = (
+    "the scene has cohesion (cohesion.A = {A:g}, wall_A = {wall_A:g}): the paper's Gaussian "
+    "cohesion has no LIGGGHTS counterpart; use --engine lammps for it, or LIGGGHTS's own, "
+    "different SJKR model with --set cohesion.A=0 --set liggghts.cohesion=sjkr "
+    "--set liggghts.cohesion_energy_density=K (K in mg/d^2)")
+
+
+def _check_liggghts_rules(scene: Scene) -> None:
+    """What LIGGGHTS cannot simulate with the same physics (one line each; why: the module
+    docstring of drumlmp.engines.liggghts)."""
+    if scene.cohesive:
+        raise SceneError(COHESION_REFUSAL.format(A=scene.cohesion.A, wall_A=scene.wall_A))
+    lig = scene.liggghts
+    if lig.cohesion == "none" and lig.cohesion_energy_density > 0:
+        raise SceneError(f"scene field liggghts.cohesion_energy_density = "
+                         f"{lig.cohesion_energy_density!r} has no effect with liggghts.cohesion "
+                         "= 'none': add --set liggghts.cohesion=sjkr (or set it to 0)")
+    if lig.cohesion == "sjkr":
+        kn, kc = scene.contact.kn, lig.cohesion_energy_density
+        for what, ri, rj in physics.sjkr_contacts(scene):
+            if physics.sjkr_rest_overlap(kn, kc, ri, rj) > SJKR_MAX_OVERLAP:
+                limit = kn * SJKR_MAX_OVERLAP / physics.sjkr_area(SJKR_MAX_OVERLAP, ri, rj)
+                raise SceneError(
+                    f"scene field liggghts.cohesion_energy_density = {kc!r} is too strong for "
+                    f"contact.kn = {kn!r}: the SJKR pull would hold {what} at an overlap above "
+                    f"{SJKR_MAX_OVERLAP:g} d (allowed: <= {limit:.6g} mg/d^2)")
+    if scene.stages.stop_when_steady:
+        raise SceneError("scene field stages.stop_when_steady = true is not available on "
+                         "LIGGGHTS (drumlmp measures the bed between chunks of a LAMMPS run "
+                         "in-process): set it to false, or use --engine lammps")
+    d = scene.drum
+    if d.rotation == "wall" and d.omega > 0 and d.wall == "smooth":
+        raise SceneError("drum.rotation = 'wall' with drum.wall = 'smooth' is not available "
+                         "on LIGGGHTS (its turning primitive cylinder, 'shear x', dragged a "
+                         "test grain the wrong way at the wrong speed): use drum.rotation = "
+                         "'gravity' or --engine lammps")
+    if d.rotation == "wall" and d.omega > 0 and d.axis == "endwalls":
+        raise SceneError("drum.rotation = 'wall' with drum.axis = 'endwalls' is not available "
+                         "on LIGGGHTS (its primitive end planes cannot turn with the drum): "
+                         "use drum.rotation = 'gravity' or --engine lammps")
+
+
 def check_deck_rules(scene: Scene, engine: str = "lammps") -> None:
     """The rules a deck adds to a valid scene (:func:`resolve` checks the rest): whole
     numbers of steps for every output interval, averages on a multiple of their sampling, at
-    most MAX_ATOMS atoms, and what the LAMMPS deck does not have. drumlmp.render checks them
-    before it renders; a campaign checks each state point with them before it writes."""
+    most MAX_ATOMS atoms, and what the ``engine``'s deck does not have (LAMMPS: SJKR;
+    LIGGGHTS: the Gaussian cohesion, a too strong SJKR, stop_when_steady, turning smooth or end
+    walls). drumlmp.render checks them before it renders; a campaign checks each state point
+    with them before it writes."""
+    if engine == "liggghts":
+        _check_liggghts_rules(scene)
     if engine == "lammps" and scene.liggghts.cohesion == "sjkr":
         raise SceneError("scene field liggghts.cohesion = 'sjkr' is LIGGGHTS's SJKR cohesion "
                          "model, which the LAMMPS deck does not have: run it with --engine "

@@ -8,7 +8,14 @@ import pytest
 
 from drumlmp import physics
 from drumlmp.errors import SceneError
-from drumlmp.scene import PRESETS, load_scene, parse_override
+from drumlmp.scene import (
+    COHESION_REFUSAL,
+    PRESETS,
+    SJKR_MAX_OVERLAP,
+    check_deck_rules,
+    load_scene,
+    parse_override,
+)
 
 
 def test_presets_load_with_paper_defaults():
@@ -158,3 +165,54 @@ def test_the_docs_field_table_is_the_schema():
     assert text[start:end] == field_table(), (
         "docs/scene.md's field table is stale: paste drumlmp.scene.field_table() between "
         "its markers")
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"cohesion.A": 0.02}, COHESION_REFUSAL.format(A=0.02, wall_A=0.02)),
+    ({"cohesion.wall_A": 0.01}, COHESION_REFUSAL.format(A=0.0, wall_A=0.01)),
+    ({"liggghts.cohesion_energy_density": 1e4},
+     "scene field liggghts.cohesion_energy_density = 10000.0 has no effect with "
+     "liggghts.cohesion = 'none': add --set liggghts.cohesion=sjkr (or set it to 0)"),
+    ({"liggghts.cohesion": "sjkr", "liggghts.cohesion_energy_density": 1e5,
+      "drum.wall": "smooth"},
+     "scene field liggghts.cohesion_energy_density = 100000.0 is too strong for contact.kn = "
+     "200000.0: the SJKR pull would hold a grain and a flat wall at an overlap above 0.1 d "
+     "(allowed: <= 70735.5 mg/d^2)"),
+    ({"stages.stop_when_steady": True, "stages.equilibrate": 40.0},
+     "scene field stages.stop_when_steady = true is not available on LIGGGHTS (drumlmp "
+     "measures the bed between chunks of a LAMMPS run in-process): set it to false, or use "
+     "--engine lammps"),
+    ({"drum.rotation": "wall", "drum.wall": "smooth"},
+     "drum.rotation = 'wall' with drum.wall = 'smooth' is not available on LIGGGHTS (its "
+     "turning primitive cylinder, 'shear x', dragged a test grain the wrong way at the wrong "
+     "speed): use drum.rotation = 'gravity' or --engine lammps"),
+    ({"drum.rotation": "wall", "drum.axis": "endwalls"},
+     "drum.rotation = 'wall' with drum.axis = 'endwalls' is not available on LIGGGHTS (its "
+     "primitive end planes cannot turn with the drum): use drum.rotation = 'gravity' or "
+     "--engine lammps"),
+])
+def test_what_liggghts_cannot_simulate_is_a_deck_rule_of_the_scene(overrides, words):
+    """The LIGGGHTS refusals are check_deck_rules(scene, "liggghts"), word for word, and the
+    engine's deck_context refuses through them (drumlmp.engines.liggghts keeps no rules)."""
+    from drumlmp.engines import liggghts
+
+    scene = load_scene("mini", overrides)
+    if scene.liggghts.cohesion != "sjkr":
+        check_deck_rules(scene)  # LAMMPS has all of these
+    with pytest.raises(SceneError) as exc:
+        check_deck_rules(scene, "liggghts")
+    assert str(exc.value) == words
+    with pytest.raises(SceneError) as exc:
+        liggghts.render_deck(scene)
+    assert str(exc.value) == words
+
+
+def test_the_sjkr_helpers_keep_their_old_names_on_the_engine():
+    from drumlmp.engines import liggghts
+
+    assert liggghts.sjkr_area is physics.sjkr_area
+    assert liggghts.sjkr_rest_overlap is physics.sjkr_rest_overlap
+    assert liggghts._sjkr_contacts is physics.sjkr_contacts
+    assert liggghts.COHESION_REFUSAL is COHESION_REFUSAL
+    assert liggghts.SJKR_MAX_OVERLAP == SJKR_MAX_OVERLAP == 0.1
+    assert not hasattr(liggghts, "check_scene")

@@ -34,12 +34,13 @@ How the physics is kept the same (checked by tests/test_liggghts.py):
   touching grains are pulled in to a finite overlap (:func:`sjkr_rest_overlap`), refused beyond
   the overlap guard's 0.1 d.
 
-What LIGGGHTS cannot do here, refused with one line: the Gaussian cohesion of the paper (no
-LIGGGHTS counterpart; LIGGGHTS's own ``cohesion sjkr`` is a different model, offered as
-``liggghts.cohesion = "sjkr"``, see :data:`COHESION_REFUSAL`), turning end walls (primitive
-planes cannot rotate) and a turning smooth wall (``primitive ... zcylinder ... shear x v``
-moved a resting test grain along +x, i.e. counter-clockwise although the manual says clockwise,
-at twice v: not trusted). In-situ grid
+What LIGGGHTS cannot do here, refused with one line by the scene's rules for this engine
+(``drumlmp.scene.check_deck_rules(scene, "liggghts")``, checked first by deck_context): the
+Gaussian cohesion of the paper (no LIGGGHTS counterpart; LIGGGHTS's own ``cohesion sjkr`` is a
+different model, offered as ``liggghts.cohesion = "sjkr"``, see :data:`COHESION_REFUSAL`),
+turning end walls (primitive planes cannot rotate) and a turning smooth wall (``primitive ...
+zcylinder ... shear x v`` moved a resting test grain along +x, i.e. counter-clockwise although
+the manual says clockwise, at twice v: not trusted). In-situ grid
 averages (``fix ave/chunk``) do not exist in LIGGGHTS 3.8: a LIGGGHTS run writes dumps only
 (drum.json then names no averages file and the analysis reads the dumps). The blow-up guards
 are thermo columns watched by drumlmp (LIGGGHTS has no ``fix halt``); the overlap guard of the
@@ -68,6 +69,11 @@ from drumlmp.deck import LIGGGHTS_STAGE_LINE, format_number, templates
 from drumlmp.errors import DrumlmpError, LammpsRunError, LiggghtsNotFound
 from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.packing import build_configuration, data_file_text
+
+# the SJKR helpers and the refusals' texts sit below the engine, with the scene's rules
+# (drumlmp.scene.check_deck_rules(scene, "liggghts")); importable here under their old names
+from drumlmp.physics import sjkr_area, sjkr_rest_overlap  # noqa: F401 (re-exported)
+from drumlmp.physics import sjkr_contacts as _sjkr_contacts  # noqa: F401 (re-exported)
 from drumlmp.render import (
     DECK,
     check_run_dir,
@@ -76,7 +82,12 @@ from drumlmp.render import (
     scene_hash,
     write_run_directory,
 )
-from drumlmp.scene import Scene, load_scene
+from drumlmp.scene import (  # noqa: F401 (COHESION_REFUSAL, SJKR_MAX_OVERLAP: re-exported)
+    COHESION_REFUSAL,
+    SJKR_MAX_OVERLAP,
+    Scene,
+    load_scene,
+)
 
 ENGINE = "liggghts"
 TEMPLATE = "liggghts/in.drum.j2"
@@ -86,12 +97,6 @@ SCREEN = "screen.liggghts"
 METADATA = "run.json"
 NTYPES = 3  # 1 grains, 2 frozen wall grains, 3 primitive-wall material
 NOT_FOUND = "liggghts not found: apt-get install liggghts"
-COHESION_REFUSAL = (
-    "the scene has cohesion (cohesion.A = {A:g}, wall_A = {wall_A:g}): the paper's Gaussian "
-    "cohesion has no LIGGGHTS counterpart; use --engine lammps for it, or LIGGGHTS's own, "
-    "different SJKR model with --set cohesion.A=0 --set liggghts.cohesion=sjkr "
-    "--set liggghts.cohesion_energy_density=K (K in mg/d^2)")
-SJKR_MAX_OVERLAP = 0.1  # d: the LAMMPS deck's overlap guard (drumlmp.render.MAX_OVERLAP)
 STAGE_LINE = LIGGGHTS_STAGE_LINE
 VERSION_LINE = re.compile(r"^LIGGGHTS \((.*)\)\s*$")
 
@@ -112,80 +117,6 @@ def available() -> bool:
 def default_run_dir(scene: Scene, root: Path | str = "runs") -> Path:
     """``runs/<name>-<hash>-liggghts``: never the directory of the LAMMPS run of that scene."""
     return Path(root) / f"{scene.scene.name}-{scene_hash(scene)}-{ENGINE}"
-
-
-def sjkr_area(delta: float, ri: float, rj: float | None = None) -> float:
-    """LIGGGHTS 3.8's SJKR contact area at overlap ``delta`` of a sphere of radius ``ri`` with
-    a sphere of radius ``rj`` (``None``: with a primitive wall), as src/cohesion_model_sjkr.h
-    computes it."""
-    if rj is None:
-        r = ri - delta
-        return math.pi * (ri * ri - r * r)
-    r = ri + rj - delta
-    return -math.pi / 4 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / (r * r)
-
-
-def sjkr_rest_overlap(kn: float, kc: float, ri: float, rj: float | None = None) -> float:
-    """The overlap at which a Hooke spring kn delta balances the SJKR pull kc A(delta) under no
-    load (0 when the pull never wins: kc <= kn / (2 pi R*))."""
-    def net(delta: float) -> float:
-        return kn * delta - kc * sjkr_area(delta, ri, rj)
-
-    lo, hi = 1e-12, (ri if rj is None else min(ri, rj))  # net < 0 just above 0 iff pulled in
-    if kc <= 0 or net(lo) >= 0:
-        return 0.0
-    if net(hi) < 0:
-        return math.inf
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if net(mid) < 0 else (lo, mid)
-    return 0.5 * (lo + hi)
-
-
-def _sjkr_contacts(scene: Scene) -> list[tuple[str, float, float | None]]:
-    """(name, ri, rj) of each kind of contact the drum has, with its largest grains."""
-    d = scene.drum
-    r = 0.5 * (1.0 + scene.grains.polydispersity)
-    out: list[tuple[str, float, float | None]] = [("two grains", r, r)]
-    if d.wall == "particles":
-        out.append(("a grain and a wall grain", r, 0.5 * d.wall_particle_diameter))
-    if d.wall == "smooth" or d.axis == "endwalls":
-        out.append(("a grain and a flat wall", r, None))
-    return out
-
-
-def check_scene(scene: Scene) -> None:
-    """Refuse what LIGGGHTS cannot simulate with the same physics (one line each)."""
-    if scene.cohesive:
-        raise DrumlmpError(COHESION_REFUSAL.format(A=scene.cohesion.A, wall_A=scene.wall_A))
-    lig = scene.liggghts
-    if lig.cohesion == "none" and lig.cohesion_energy_density > 0:
-        raise DrumlmpError(f"scene field liggghts.cohesion_energy_density = "
-                           f"{lig.cohesion_energy_density!r} has no effect with liggghts.cohesion "
-                           "= 'none': add --set liggghts.cohesion=sjkr (or set it to 0)")
-    if lig.cohesion == "sjkr":
-        kn, kc = scene.contact.kn, lig.cohesion_energy_density
-        for what, ri, rj in _sjkr_contacts(scene):
-            if sjkr_rest_overlap(kn, kc, ri, rj) > SJKR_MAX_OVERLAP:
-                limit = kn * SJKR_MAX_OVERLAP / sjkr_area(SJKR_MAX_OVERLAP, ri, rj)
-                raise DrumlmpError(
-                    f"scene field liggghts.cohesion_energy_density = {kc!r} is too strong for "
-                    f"contact.kn = {kn!r}: the SJKR pull would hold {what} at an overlap above "
-                    f"{SJKR_MAX_OVERLAP:g} d (allowed: <= {limit:.6g} mg/d^2)")
-    if scene.stages.stop_when_steady:
-        raise DrumlmpError("scene field stages.stop_when_steady = true is not available on "
-                           "LIGGGHTS (drumlmp measures the bed between chunks of a LAMMPS run "
-                           "in-process): set it to false, or use --engine lammps")
-    d = scene.drum
-    if d.rotation == "wall" and d.omega > 0 and d.wall == "smooth":
-        raise DrumlmpError("drum.rotation = 'wall' with drum.wall = 'smooth' is not available "
-                           "on LIGGGHTS (its turning primitive cylinder, 'shear x', dragged a "
-                           "test grain the wrong way at the wrong speed): use drum.rotation = "
-                           "'gravity' or --engine lammps")
-    if d.rotation == "wall" and d.omega > 0 and d.axis == "endwalls":
-        raise DrumlmpError("drum.rotation = 'wall' with drum.axis = 'endwalls' is not available "
-                           "on LIGGGHTS (its primitive end planes cannot turn with the drum): "
-                           "use drum.rotation = 'gravity' or --engine lammps")
 
 
 def notes(scene: Scene) -> list[str]:
@@ -211,8 +142,9 @@ def _matrix(value_of: callable) -> str:
 
 
 def liggghts_context(scene: Scene) -> dict[str, Any]:
-    """deck_context(scene) plus the LIGGGHTS-only values (per-type-pair matrices, guards)."""
-    check_scene(scene)
+    """deck_context(scene) plus the LIGGGHTS-only values (per-type-pair matrices, guards).
+    deck_context checks the scene's rules for LIGGGHTS first (what LIGGGHTS cannot simulate
+    is refused there: drumlmp.scene.check_deck_rules)."""
     ctx = deck_context(scene, engine=ENGINE)
     d = scene.drum
     sjkr = scene.liggghts.cohesion == "sjkr"
