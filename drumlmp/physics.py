@@ -2,16 +2,39 @@
 cohesive forces, stability bound and cost. Pure functions of the scene, no LAMMPS.
 
 Units: m = d = g = 1 (mass and diameter of a grain, gravity); time in tau = sqrt(d/g).
+
+physics sits below drumlmp.scene (the scene's rules use it) and imports nothing of it, not even
+as a type: the functions take any :class:`SceneLike`, which drumlmp.scene.Scene
+is.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
-if TYPE_CHECKING:
-    from drumlmp.scene import Scene
+
+class SceneLike(Protocol):
+    """What physics reads of a scene (drumlmp.scene.Scene is one): its sections, read as
+    attributes (``scene.drum.radius``, ``scene.numerics.dt``, ...), and the walls' cohesion."""
+
+    @property
+    def drum(self) -> Any: ...  # radius, width, omega, rotation, axis, wall, wall_particle_diameter
+    @property
+    def grains(self) -> Any: ...  # fill, packing, polydispersity
+    @property
+    def contact(self) -> Any: ...  # kn, gamma_n
+    @property
+    def cohesion(self) -> Any: ...  # A, sigma
+    @property
+    def fill(self) -> Any: ...  # settle_time
+    @property
+    def stages(self) -> Any: ...  # equilibrate, production
+    @property
+    def numerics(self) -> Any: ...  # dt, min_steps_per_collision
+    @property
+    def wall_A(self) -> float: ...  # cohesion.wall_A, or cohesion.A when unset
 
 GRAIN_DENSITY = 6.0 / math.pi  # a grain of diameter 1 has mass 1
 DEFAULT_ATOM_STEPS_PER_CORE_SECOND = 1.0e7  # the mini drum here: 1.06e7 per CPU second (README)
@@ -92,7 +115,7 @@ def sjkr_rest_overlap(kn: float, kc: float, ri: float, rj: float | None = None) 
     return 0.5 * (lo + hi)
 
 
-def sjkr_contacts(scene: Scene) -> list[tuple[str, float, float | None]]:
+def sjkr_contacts(scene: SceneLike) -> list[tuple[str, float, float | None]]:
     """(name, ri, rj) of each kind of contact the drum has, with its largest grains (rj None:
     a flat wall)."""
     d = scene.drum
@@ -105,7 +128,7 @@ def sjkr_contacts(scene: Scene) -> list[tuple[str, float, float | None]]:
     return out
 
 
-def max_stable_dt(scene: Scene) -> float:
+def max_stable_dt(scene: SceneLike) -> float:
     """Largest time step allowed: (pi / omega_max) / min_steps_per_collision [tau].
 
     omega_max is the undamped frequency of the stiffest, lightest contact: two of the smallest
@@ -118,19 +141,19 @@ def max_stable_dt(scene: Scene) -> float:
     return math.pi / omega_max / scene.numerics.min_steps_per_collision
 
 
-def drum_volume(scene: Scene) -> float:
+def drum_volume(scene: SceneLike) -> float:
     """Inner volume of the drum, pi R^2 W [d^3]."""
     return math.pi * scene.drum.radius**2 * scene.drum.width
 
 
-def grain_count(scene: Scene) -> int:
+def grain_count(scene: SceneLike) -> int:
     """N = fill * V_drum * packing / <v_grain>."""
     g = scene.grains
     v_grain = math.pi / 6.0 * mean_cubed_diameter(g.polydispersity)
     return max(1, round(g.fill * drum_volume(scene) * g.packing / v_grain))
 
 
-def wall_lattice(scene: Scene) -> tuple[int, int]:
+def wall_lattice(scene: SceneLike) -> tuple[int, int]:
     """(grains around, layers along z) of the rough wall; spacing >= one wall-grain diameter."""
     d = scene.drum
     dw = d.wall_particle_diameter
@@ -139,7 +162,7 @@ def wall_lattice(scene: Scene) -> tuple[int, int]:
     return around, layers
 
 
-def wall_particle_count(scene: Scene) -> int:
+def wall_particle_count(scene: SceneLike) -> int:
     """Frozen grains of the rough wall (0 for a smooth wall)."""
     if scene.drum.wall != "particles":
         return 0
@@ -147,7 +170,7 @@ def wall_particle_count(scene: Scene) -> int:
     return around * layers
 
 
-def steps(scene: Scene, duration: float) -> int:
+def steps(scene: SceneLike, duration: float) -> int:
     """Number of time steps covering ``duration`` tau (rounded to the nearest step)."""
     return int(round(duration / scene.numerics.dt))
 
@@ -175,7 +198,8 @@ class SceneNumbers:
         return asdict(self)
 
 
-def scene_numbers(scene: Scene, atom_steps_per_core_second: float | None = None) -> SceneNumbers:
+def scene_numbers(scene: SceneLike, atom_steps_per_core_second: float | None = None
+                  ) -> SceneNumbers:
     """Everything `drumlmp info` prints."""
     c, d = scene.contact, scene.drum
     tc = collision_time(c.kn, c.gamma_n)
@@ -204,7 +228,7 @@ def scene_numbers(scene: Scene, atom_steps_per_core_second: float | None = None)
     )
 
 
-def frame_warnings(scene: Scene, numbers: SceneNumbers) -> list[str]:
+def frame_warnings(scene: SceneLike, numbers: SceneNumbers) -> list[str]:
     """Why the rotating-gravity frame may be a poor approximation for this scene."""
     if scene.drum.rotation != "gravity":
         return []

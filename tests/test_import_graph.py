@@ -1,10 +1,11 @@
 """The package's import graph: no circles, and no module imports one of a higher layer.
 
 Every module under drumlmp/ is parsed with ast (nothing is imported); every ``import`` and
-``from ... import`` counts, also those inside functions, which is where a circle hides.
-Imports under ``if TYPE_CHECKING:`` are left out: they never run, so they can make neither a
-circle nor a load-time dependency. ``from drumlmp.x import y`` is an edge to ``drumlmp.x.y``
-when that is a module, else to ``drumlmp.x``.
+``from ... import`` counts, also those inside functions, which is where a circle hides, and
+those under ``if TYPE_CHECKING:``: they never run, but a type-only import is a dependence all
+the same (the module's meaning refers to the other one), so it too must point downward.
+``from drumlmp.x import y`` is an edge to ``drumlmp.x.y`` when that is a module, else to
+``drumlmp.x``.
 
 Layers, lowest first: a module may import its own layer and the ones below. The analysis is
 a branch of its own: it may import only the base modules, drumlmp.rundir and itself.
@@ -15,6 +16,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 PACKAGE = Path(__file__).resolve().parents[1] / "drumlmp"
 
 LAYERS: list[tuple[str, ...]] = [
@@ -22,8 +25,8 @@ LAYERS: list[tuple[str, ...]] = [
     ("drumlmp", "drumlmp.errors", "drumlmp.jsonfiles", "drumlmp.plugin_path",
      "drumlmp.lammps_env"),
     ("drumlmp.rundir", "drumlmp.arguments"),
-    # physics takes a Scene only as a type; the scene's rules use its stability bound and
-    # step counts, so it sits below the scene
+    # the scene's rules use physics's stability bound, step counts and SJKR overlap, so it
+    # sits below the scene; it reads a scene through its own protocol (physics.SceneLike)
     ("drumlmp.physics",),
     ("drumlmp.scene", "drumlmp.presets"),
     ("drumlmp.packing", "drumlmp.plugin", "drumlmp.accuracy", "drumlmp.deck"),
@@ -57,14 +60,16 @@ def _type_checking_only(node: ast.AST) -> bool:
         isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
 
 
-def imports_of(name: str, path: Path, modules: set[str]) -> set[str]:
-    """The drumlmp modules that ``name`` (at ``path``) imports, anywhere in its body."""
+def imports_of(name: str, path: Path, modules: set[str], *, type_only: bool = True
+               ) -> set[str]:
+    """The drumlmp modules that ``name`` (at ``path``) imports, anywhere in its body; with
+    ``type_only`` False, without the imports under ``if TYPE_CHECKING:``."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
     is_package = path.name == "__init__.py"
     found: set[str] = set()
 
     def visit(node: ast.AST) -> None:
-        if isinstance(node, ast.If) and _type_checking_only(node):
+        if not type_only and isinstance(node, ast.If) and _type_checking_only(node):
             for child in node.orelse:
                 visit(child)
             return
@@ -88,10 +93,13 @@ def imports_of(name: str, path: Path, modules: set[str]) -> set[str]:
     return {m for m in found if m in modules and m != name}
 
 
-def import_graph() -> dict[str, set[str]]:
+def import_graph(*, type_only: bool = True) -> dict[str, set[str]]:
+    """Module -> the modules it imports (type-only imports included unless ``type_only`` is
+    False)."""
     modules = all_modules()
     names = set(modules)
-    return {name: imports_of(name, path, names) for name, path in modules.items()}
+    return {name: imports_of(name, path, names, type_only=type_only)
+            for name, path in modules.items()}
 
 
 def layer_of(module: str) -> int | None:
@@ -169,19 +177,42 @@ def test_no_upward_imports():
     assert not bad, "imports from a lower layer to a higher one:\n" + "\n".join(bad)
 
 
-def test_the_walker_sees_imports_inside_functions(tmp_path):
+def test_the_walker_sees_imports_inside_functions_and_type_only_ones(tmp_path):
     path = tmp_path / "m.py"
     path.write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import b\n"
                     "def f():\n    from a import x\n    import c.d\n")
-    assert imports_of("m", path, {"a", "a.x", "b", "c.d"}) == {"a.x", "c.d"}
+    assert imports_of("m", path, {"a", "a.x", "b", "c.d"}) == {"a.x", "b", "c.d"}
+    assert imports_of("m", path, {"a", "a.x", "b", "c.d"}, type_only=False) == {"a.x", "c.d"}
+
+
+@pytest.mark.parametrize("guard", ["from typing import TYPE_CHECKING\nif TYPE_CHECKING:",
+                                   "import typing\nif typing.TYPE_CHECKING:"])
+def test_an_upward_type_only_import_is_refused(tmp_path, guard):
+    """physics as it was (Scene imported for its annotations only) fails the layer check."""
+    path = tmp_path / "physics.py"
+    path.write_text(f"{guard}\n    from drumlmp.scene import Scene\n\n"
+                    "def steps(scene: Scene) -> int:\n    return 0\n")
+    modules = set(all_modules())
+    graph = {"drumlmp.physics": imports_of("drumlmp.physics", path, modules)}
+    assert upward_imports(graph) == ["drumlmp.physics (layer 2) -> drumlmp.scene (layer 3)"]
+    runtime = {"drumlmp.physics": imports_of("drumlmp.physics", path, modules, type_only=False)}
+    assert upward_imports(runtime) == []  # what the test saw before type-only imports counted
+
+
+def test_the_package_has_no_type_only_import_that_points_upward():
+    everything, runtime = import_graph(), import_graph(type_only=False)
+    type_only = {m: everything[m] - runtime[m] for m in everything}
+    assert not upward_imports(type_only) and not cycles(everything)
 
 
 if __name__ == "__main__":  # counts for the record: python tests/test_import_graph.py
     g = import_graph()
+    runtime = import_graph(type_only=False)
     found = cycles(g)
     bad = upward_imports(g)
-    print(f"modules {len(g)}, edges {sum(map(len, g.values()))}, circles (strongly connected "
-          f"components) {len(found)}, upward imports {len(bad)}")
+    print(f"modules {len(g)}, edges {sum(map(len, g.values()))} (of which type-only "
+          f"{sum(len(g[m] - runtime[m]) for m in g)}), circles (strongly connected components) "
+          f"{len(found)}, upward imports {len(bad)} (type-only imports included)")
     for c in found:
         print("circle:", " ".join(c))
     for b in bad:
