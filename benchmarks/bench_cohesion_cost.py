@@ -19,6 +19,9 @@ spread of every ratio over the repeats):
   jkr_A       pair granular jkr, the same pull-off (3 pi gamma R) and modulus
   none_gconst, fused_A_gconst   none and fused_A under a constant gravity vector: what the
               energy and virial tallied on every step under variable gravity cost
+  none_grot, fused_tiny_grot, fused_A_grot, dmt_A_grot   the same decks with the plugin's
+              fix gravity/rotating instead of fix gravity with variables (what drumlmp renders
+              for a cohesive scene): the same forces, energy and virial on thermo steps only
 
 With --plugin-dir LABEL=DIR (repeatable) the fused variants also run with the plugin of that
 folder (a DRUMLMP_PLUGIN_DIR, e.g. an older or a -march build), as fused_tiny@LABEL etc.
@@ -104,14 +107,28 @@ def pair_lines(kind: str, gran_args: str, a: float) -> str:
             f"pair_coeff 2 2 gauss/cohesion 0.0 {SIGMA}")  # fmt: skip
 
 
+GRAVITY = {
+    "variable": "fix 3 grains gravity 1.0 vector v_gx v_gy 0.0",
+    "constant": "fix 3 grains gravity 1.0 vector 0.0 -1.0 0.0",
+    "rotating": "fix 3 grains gravity/rotating 1.0 {omega}",
+}
+
+
+def gravity_of(name: str) -> str:
+    """The gravity a variant runs under, from its name's suffix."""
+    if name.endswith("_gconst"):
+        return "constant"
+    return "rotating" if name.endswith("_grot") else "variable"
+
+
 def variant_deck(pair: str, steps: int, omega: float, plugin_so: str | None, contacts: bool,
-                 constant_gravity: bool = False) -> str:
+                 gravity_kind: str = "variable") -> str:
     head = f"plugin load {plugin_so}\n" if plugin_so else ""
     # gravity through equal-style variables (the drum's rotation) makes LAMMPS tally energy
     # and virial on every step; a constant vector does not (the *_gconst variants: what that
-    # costs; over these few tau the bed turns by < 3 degrees, so the work is the same)
-    gravity = ("fix 3 grains gravity 1.0 vector 0.0 -1.0 0.0" if constant_gravity else
-               "fix 3 grains gravity 1.0 vector v_gx v_gy 0.0")  # fmt: skip
+    # costs; over these few tau the bed turns by < 3 degrees, so the work is the same), nor
+    # does the plugin's fix gravity/rotating (the *_grot variants: the same forces)
+    gravity = GRAVITY[gravity_kind].format(omega=omega)
     extra = ""
     if contacts:
         extra = ("compute cc all contact/atom\ncompute nc all reduce sum c_cc\n"
@@ -177,7 +194,9 @@ def main() -> None:
         "hyb_A0": ("hybrid", 0.0, None), "hyb_tiny": ("hybrid", 1e-12, None),
         "hyb_A": ("hybrid", A_COH, None), "dmt_A": ("dmt", A_COH, None),
         "jkr_A": ("jkr", A_COH, None), "none_gconst": ("none", 0.0, None),
-        "fused_A_gconst": ("fused", A_COH, None),
+        "fused_A_gconst": ("fused", A_COH, None), "none_grot": ("none", 0.0, None),
+        "fused_tiny_grot": ("fused", 1e-12, None), "fused_A_grot": ("fused", A_COH, None),
+        "dmt_A_grot": ("dmt", A_COH, None),
     }  # fmt: skip
     variants = dict(base)
     for label, folder in extra_dirs.items():
@@ -205,8 +224,7 @@ def main() -> None:
         steps = max(2000, int(math.ceil(args.min_seconds / loop * 2000 / 1000.0)) * 1000)
         for name, (kind, a, _) in variants.items():
             (run_dir / f"in.{name}").write_text(
-                variant_deck(pair_for(kind, a), steps, omega, None, False,
-                             name.endswith("_gconst")))
+                variant_deck(pair_for(kind, a), steps, omega, None, False, gravity_of(name)))
             if name in ("none", "fused_A"):
                 (run_dir / f"in.count_{name}").write_text(
                     variant_deck(pair_for(kind, a), steps, omega, None, True))  # fmt: skip
@@ -253,11 +271,16 @@ def main() -> None:
         r, q = result["ratios_loop_over_none"][k], result["ratios_pair_over_none"][k]
         print(f"loop {k}/none = {r['median']:.3f} ({r['min']:.3f}-{r['max']:.3f})   "
               f"Pair {q['median']:.3f}")
-    for peer in ("dmt_A", "jkr_A"):
-        if peer in times and "fused_A" in times:
-            r = summary(peer, "fused_A", "loop")
-            result[f"{peer}_over_fused_A_loop"] = r
-            print(f"{peer} / fused_A (loop) = {r['median']:.3f} ({r['min']:.3f}-{r['max']:.3f})")
+    # ratios between variants under the same gravity, and what a user of each deck feels
+    pairs = [("dmt_A", "fused_A"), ("jkr_A", "fused_A"), ("dmt_A_grot", "fused_A_grot"),
+             ("dmt_A", "fused_A_grot"), ("fused_tiny_grot", "none_grot"),
+             ("fused_A_grot", "none_grot"), ("fused_A_grot", "fused_A"),
+             ("none_grot", "none"), ("fused_tiny_grot", "fused_tiny")]
+    for num, den in pairs:
+        if num in times and den in times:
+            r = summary(num, den, "loop")
+            result[f"{num}_over_{den}_loop"] = r
+            print(f"{num} / {den} (loop) = {r['median']:.3f} ({r['min']:.3f}-{r['max']:.3f})")
     print("contact pairs per grain:", result["contact_pairs_per_grain_during_run"])
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -5,7 +5,11 @@ Writes runs/results/perf_profile.json (per variant: the functions above 0.5 % of
 and runs/results/perf_<variant>.txt (perf report's own table). Needs `perf` (linux-perf) and
 a quiet machine.
 
-    .venv/bin/python benchmarks/profile_cohesion.py [--steps 20000]
+    .venv/bin/python benchmarks/profile_cohesion.py [--steps 20000] [--gravity rotating]
+
+--gravity picks the gravity of the decks (bench_cohesion_cost.GRAVITY): "variable" (fix gravity
+with variables, what a dry deck renders; the default), "rotating" (the plugin's fix
+gravity/rotating, what a cohesive deck renders; its files get the suffix _grot) or "constant".
 """
 
 from __future__ import annotations
@@ -32,17 +36,21 @@ ROW = re.compile(r"^\s+([0-9.]+)%\s+(\S+)\s+\[\.\]\s+(.+)$")
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--gravity", choices=sorted(cost.GRAVITY), default="variable")
     args = parser.parse_args()
+    suffix = {"variable": "", "rotating": "_grot", "constant": "_gconst"}[args.gravity]
     perf = shutil.which("perf")
     if perf is None:
         raise SystemExit("perf not found: apt-get install linux-perf")
     scene = cost.mini_bed_scene()
-    result: dict = {"steps": args.steps, "command": "python benchmarks/profile_cohesion.py"}
+    result: dict = {"steps": args.steps, "gravity": args.gravity,
+                    "command": f"python benchmarks/profile_cohesion.py --gravity {args.gravity}"}
     with tempfile.TemporaryDirectory() as tmp:
         run_dir, gran_args, omega = cost.settled_bed(scene, Path(tmp) / "mini")
         for name, (kind, a) in VARIANTS.items():
             (run_dir / f"in.{name}").write_text(cost.variant_deck(
-                cost.pair_lines(kind, gran_args, a), args.steps, omega, None, False))
+                cost.pair_lines(kind, gran_args, a), args.steps, omega, None, False,
+                args.gravity))
             data = run_dir / f"perf.{name}.data"
             subprocess.run([perf, "record", "-q", "-o", str(data), str(lmp_path()), "-in",
                             f"in.{name}", "-screen", "none", "-log", f"log.{name}"],
@@ -51,7 +59,7 @@ def main() -> None:
             report = subprocess.run([perf, "report", "-i", str(data), "--no-children",
                                      "--stdio", "--sort", "dso,symbol"],
                                     capture_output=True, text=True, check=True).stdout  # fmt: skip
-            (RESULTS / f"perf_{name}.txt").write_text(report)
+            (RESULTS / f"perf_{name}{suffix}.txt").write_text(report)
             shares = {}
             for line in report.splitlines():
                 m = ROW.match(line)
@@ -62,7 +70,7 @@ def main() -> None:
                             "percent_of_samples": shares}  # fmt: skip
             top = ", ".join(f"{k.split('::')[-1]} {v:.1f}%" for k, v in list(shares.items())[:5])
             print(f"{name}: loop {loop['loop']:.2f} s; {top}", flush=True)
-    (RESULTS / "perf_profile.json").write_text(json.dumps(result, indent=2) + "\n")
+    (RESULTS / f"perf_profile{suffix}.json").write_text(json.dumps(result, indent=2) + "\n")
 
 
 if __name__ == "__main__":
