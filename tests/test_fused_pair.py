@@ -224,6 +224,18 @@ def test_cohesive_matches_hybrid_overlay(fused_so, tmp_path, newton):
     assert np.abs(load_dump(tmp_path / "gran.dump")[:, 1:4] - f[:, 1:4]).max() > 1e-4
 
 
+def test_short_cutoff_matches_hybrid_overlay(fused_so, tmp_path):
+    """cutoff_extra 0.5 < 1: the well ends inside contact (at ri + rj - sigma/2), so touching
+    pairs closer than that have the well and the others not; both styles cut it there."""
+    fused_short = fused(A, A, f"{GRAN_ARGS} cutoff_extra 0.5")
+    hybrid_short = hybrid(A, A).replace("gauss/cohesion 3", "gauss/cohesion 0.5")
+    for name, pair in (("hyb", hybrid_short), ("fused", fused_short), ("full", fused(A, A))):
+        run_lmp(bed(fused_so, pair, "run 2000", f"{name}.dump"), tmp_path, name)
+    h, f, full = (load_dump(tmp_path / f"{k}.dump") for k in ("hyb", "fused", "full"))
+    assert np.abs(h[:, 1:4] - f[:, 1:4]).max() <= 1e-9
+    assert np.abs(full[:, 1:4] - f[:, 1:4]).max() > 1e-6  # the shorter well did differ
+
+
 ENERGY_VIRIAL = """
 compute pe all pe pair
 compute press all pressure NULL virial
