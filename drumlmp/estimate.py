@@ -58,10 +58,16 @@ def cache_file() -> Path:
 
 
 def _key(cohesive: bool) -> str:
+    """The cache key of a calibration: host, lammps wheel and, for a cohesive one, the plugin's
+    source hash (a plugin change, such as its rotating-gravity fix, changes the cohesive rate)."""
     from drumlmp.plugin_path import lammps_wheel_version
 
-    return f"{socket.gethostname()}|lammps-{lammps_wheel_version()}|" + (
-        "cohesive" if cohesive else "dry")
+    key = f"{socket.gethostname()}|lammps-{lammps_wheel_version()}|"
+    if not cohesive:
+        return key + "dry"
+    from drumlmp.plugin import source_hash  # local: hashes the shipped sources, builds nothing
+
+    return key + f"cohesive|plugin-{source_hash()[:12]}"
 
 
 def _loop_rate(log: Path) -> float:
@@ -93,7 +99,8 @@ def read_cache(path: Path) -> dict[str, dict[str, Any]]:
 
 
 def calibrate(cohesive: bool, *, force: bool = False, progress: bool = False) -> dict[str, Any]:
-    """Atom-steps per core-second of a settled, rotating mini drum (cached per host and wheel)."""
+    """Atom-steps per core-second of a settled, rotating mini drum (cached per host and wheel,
+    and for a cohesive drum per plugin source)."""
     path = cache_file()
     try:
         stored = read_cache(path)

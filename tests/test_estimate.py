@@ -76,6 +76,21 @@ def test_calibration_is_measured_once_and_reused(tmp_path, monkeypatch):
     assert list(stored.values())[0] == first
 
 
+def test_a_cohesive_calibration_is_not_reused_across_plugin_sources(monkeypatch):
+    """The plugin's code sets the cohesive rate (its rotating-gravity fix took 13 % off a
+    cohesive loop), so a cohesive calibration is keyed by the plugin's source hash; a dry one
+    does not depend on the plugin."""
+    from drumlmp import plugin
+
+    keys = {}
+    for digest in ("a" * 64, "b" * 64):
+        monkeypatch.setattr(plugin, "source_hash", lambda version=None, d=digest: d)
+        keys[digest] = (est._key(True), est._key(False))
+    (coh_a, dry_a), (coh_b, dry_b) = keys.values()
+    assert coh_a != coh_b and coh_a.endswith("plugin-" + "a" * 12)
+    assert dry_a == dry_b and dry_a.endswith("|dry")
+
+
 def test_campaign_estimate_sums_its_state_points(tmp_path):
     campaign = tmp_path / "omega.toml"
     campaign.write_text('name = "omega"\nbase = "mini"\n[sweep]\n"drum.omega" = [0.01, 0.02]\n')
