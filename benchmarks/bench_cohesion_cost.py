@@ -114,11 +114,13 @@ GRAVITY = {
 }
 
 
+# a variant's name ends in the suffix of its gravity (none for the variables)
+GRAVITY_SUFFIX = {"constant": "_gconst", "rotating": "_grot", "variable": ""}
+
+
 def gravity_of(name: str) -> str:
     """The gravity a variant runs under, from its name's suffix."""
-    if name.endswith("_gconst"):
-        return "constant"
-    return "rotating" if name.endswith("_grot") else "variable"
+    return next(kind for kind, suffix in GRAVITY_SUFFIX.items() if name.endswith(suffix))
 
 
 def variant_deck(pair: str, steps: int, omega: float, plugin_so: str | None, contacts: bool,

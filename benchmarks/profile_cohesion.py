@@ -38,7 +38,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20000)
     parser.add_argument("--gravity", choices=sorted(cost.GRAVITY), default="variable")
     args = parser.parse_args()
-    suffix = {"variable": "", "rotating": "_grot", "constant": "_gconst"}[args.gravity]
+    suffix = cost.GRAVITY_SUFFIX[args.gravity]
     perf = shutil.which("perf")
     if perf is None:
         raise SystemExit("perf not found: apt-get install linux-perf")

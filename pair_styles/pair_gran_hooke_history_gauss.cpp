@@ -437,8 +437,8 @@ void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
   }
 
   // global energy and virial only, summed here (what ev_tally_xyz would add, without a call
-  // per pair: rotating gravity through equal-style variables makes LAMMPS ask for energy and
-  // virial on every step)
+  // per pair: a deck that turns gravity through equal-style variables, rather than with fix
+  // gravity/rotating, makes LAMMPS ask for energy and virial on every step)
   double e = 0.0, v0 = 0.0, v1 = 0.0, v2 = 0.0, v3 = 0.0, v4 = 0.0, v5 = 0.0;
   for (int k = 0; k < n; k++) {
     const double wt = newton_pair ? 1.0 : 0.5 * ((w.i[k] < nlocal) + (w.j[k] < nlocal));

@@ -272,8 +272,8 @@ def test_cohesive_energy_and_virial_match_hybrid(fused_so, small_batch_so, tmp_p
     (LAMMPS' ev_tally on every pair) on the same positions, to 1e-12 relative.  1728 grains
     of two sizes on a jittered lattice of spacing 0.995 d: about 5000 pairs inside the well,
     touching or not, so the default batch (1024) ends several times and the 5-pair one in
-    every neighbour list.  Rotating gravity through variables makes LAMMPS ask for energy and
-    virial on every step, so this path runs all the time in a drum."""
+    every neighbour list.  A deck that turns gravity through variables (stock fix gravity)
+    makes LAMMPS ask for energy and virial on every step, so this path can run on every step."""
     so = fused_so if which == "default" else small_batch_so
     # kt = 0: no tangential force, whose history a switch of pair style would drop
     frictionless = f"{KN} 0 {GN} 0 {MU} 0"
