@@ -19,9 +19,10 @@ spread of every ratio over the repeats):
   jkr_A       pair granular jkr, the same pull-off (3 pi gamma R) and modulus
   none_gconst, fused_A_gconst   none and fused_A under a constant gravity vector: what the
               energy and virial tallied on every step under variable gravity cost
-  none_grot, fused_tiny_grot, fused_A_grot, dmt_A_grot   the same decks with the plugin's
-              fix gravity/rotating instead of fix gravity with variables (what drumlmp renders
-              for a cohesive scene): the same forces, energy and virial on thermo steps only
+  none_grot, fused_tiny_grot, fused_A_grot, dmt_A_grot, jkr_A_grot   the same decks with the
+              plugin's fix gravity/rotating instead of fix gravity with variables (what
+              drumlmp renders for a cohesive scene): the same forces, energy and virial on
+              thermo steps only
 
 With --plugin-dir LABEL=DIR (repeatable) the fused variants also run with the plugin of that
 folder (a DRUMLMP_PLUGIN_DIR, e.g. an older or a -march build), as fused_tiny@LABEL etc.
@@ -119,8 +120,9 @@ GRAVITY_SUFFIX = {"constant": "_gconst", "rotating": "_grot", "variable": ""}
 
 
 def gravity_of(name: str) -> str:
-    """The gravity a variant runs under, from its name's suffix."""
-    return next(kind for kind, suffix in GRAVITY_SUFFIX.items() if name.endswith(suffix))
+    """The gravity a variant runs under, from its name's suffix (before any @LABEL)."""
+    base = name.split("@", 1)[0]
+    return next(kind for kind, suffix in GRAVITY_SUFFIX.items() if base.endswith(suffix))
 
 
 def variant_deck(pair: str, steps: int, omega: float, plugin_so: str | None, contacts: bool,
@@ -198,11 +200,11 @@ def main() -> None:
         "jkr_A": ("jkr", A_COH, None), "none_gconst": ("none", 0.0, None),
         "fused_A_gconst": ("fused", A_COH, None), "none_grot": ("none", 0.0, None),
         "fused_tiny_grot": ("fused", 1e-12, None), "fused_A_grot": ("fused", A_COH, None),
-        "dmt_A_grot": ("dmt", A_COH, None),
+        "dmt_A_grot": ("dmt", A_COH, None), "jkr_A_grot": ("jkr", A_COH, None),
     }  # fmt: skip
     variants = dict(base)
     for label, folder in extra_dirs.items():
-        for name in ("fused_A0", "fused_tiny", "fused_A"):
+        for name in ("fused_A0", "fused_tiny", "fused_A", "fused_tiny_grot", "fused_A_grot"):
             kind, a, _ = base[name]
             variants[f"{name}@{label}"] = (kind, a, os.path.abspath(folder))
     if args.only:
@@ -255,6 +257,8 @@ def main() -> None:
         "grains": n, "steps": steps, "repeats": args.repeats, "A": A_COH, "sigma": SIGMA,
         "plugin_dirs": extra_dirs,
         "median_breakdown_s": med,
+        # every repeat's loop time, in the order run, so any ratio can be formed afterwards
+        "loop_s": {k: [t["loop"] for t in v] for k, v in times.items()},
         "ratios_loop_over_none": {k: summary(k, "none", "loop") for k in others},
         "ratios_pair_over_none": {k: summary(k, "none", "Pair") for k in others},
         "atom_step_rate_M": {k: n * steps / m["loop"] / 1e6 for k, m in med.items()},
@@ -275,9 +279,12 @@ def main() -> None:
               f"Pair {q['median']:.3f}")
     # ratios between variants under the same gravity, and what a user of each deck feels
     pairs = [("dmt_A", "fused_A"), ("jkr_A", "fused_A"), ("dmt_A_grot", "fused_A_grot"),
+             ("jkr_A_grot", "fused_A_grot"),
              ("dmt_A", "fused_A_grot"), ("fused_tiny_grot", "none_grot"),
              ("fused_A_grot", "none_grot"), ("fused_A_grot", "fused_A"),
              ("none_grot", "none"), ("fused_tiny_grot", "fused_tiny")]
+    for label in extra_dirs:
+        pairs += [(f"fused_tiny_grot@{label}", "none_grot"), (f"fused_A_grot@{label}", "none_grot")]
     for num, den in pairs:
         if num in times and den in times:
             r = summary(num, den, "loop")

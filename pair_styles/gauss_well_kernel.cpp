@@ -25,3 +25,20 @@ void GaussWellKernel::evaluate(int n, const double *__restrict rsq, const double
     g[k] = gk;
   }
 }
+
+void GaussWellKernel::evaluate_uniform(int n, const double *__restrict dx,
+                                       const double *__restrict dy, const double *__restrict dz,
+                                       const double *__restrict rc, double inv_sig2,
+                                       double coef_f, double *__restrict fpair,
+                                       double *__restrict g)
+{
+  for (int k = 0; k < n; k++) {
+    // the contact loop's rsq, in its order of operations: the same bits
+    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+    const double r = std::sqrt(rsq);
+    const double dr = r - rc[k];
+    const double gk = DrumlmpFastExp::exp_nonpos(-dr * dr * inv_sig2);
+    fpair[k] = -coef_f * dr / r * gk;
+    g[k] = gk;
+  }
+}

@@ -22,6 +22,12 @@ namespace GaussWellKernel {
 void evaluate(int n, const double *rsq, const double *rc, const double *inv_sig2,
               const double *coef_f, double *fpair, double *g);
 
+// the same for pairs sharing one well: the separations dx, dy, dz instead of rsq, the
+// constants as scalars
+void evaluate_uniform(int n, const double *dx, const double *dy, const double *dz,
+                      const double *rc, double inv_sig2, double coef_f, double *fpair,
+                      double *g);
+
 }    // namespace GaussWellKernel
 
 #endif

@@ -82,6 +82,8 @@ PairGranHookeHistoryGauss::PairGranHookeHistoryGauss(LAMMPS *lmp) : Pair(lmp)
   a = sigma = cut_extra = reach = coef_f = inv_sig2 = offset = nullptr;
   cohesive = nullptr;
   any_cohesive = 0;
+  uniform_well = 0;
+  uniform_stale = 1;
   well.grow(WellBatch::CHUNK);
 
   // placeholder fix, replaced by FixNeighHistory in init_style(), so that the
@@ -134,10 +136,42 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
   // the plain list is cut at the radii seen at init: catch growth
   if (neighbor->ago == 0) check_radii();
 
-  if (any_cohesive)
-    eval<1>(eflag);
+  if (uniform_stale) resolve_uniform();
+
+  if (!any_cohesive)
+    eval<0, 0>(eflag);
+  else if (uniform_well)
+    eval<1, 1>(eflag);
   else
-    eval<0>(eflag);
+    eval<1, 0>(eflag);
+}
+
+/* ----------------------------------------------------------------------
+   one well for every cohesive type pair (bit for bit): the batch need not
+   carry the constants
+------------------------------------------------------------------------- */
+
+void PairGranHookeHistoryGauss::resolve_uniform()
+{
+  uniform_stale = 0;
+  uniform_well = 0;
+  const CohParam *first = nullptr;
+  for (const CohParam &cp : cohpar) {
+    if (!cp.coh) continue;
+    if (!first) {
+      first = &cp;
+      continue;
+    }
+    if (memcmp(&cp.sigma, &first->sigma, sizeof(double)) != 0 ||
+        memcmp(&cp.inv_sig2, &first->inv_sig2, sizeof(double)) != 0 ||
+        memcmp(&cp.coef_f, &first->coef_f, sizeof(double)) != 0 ||
+        memcmp(&cp.a, &first->a, sizeof(double)) != 0 ||
+        memcmp(&cp.offset, &first->offset, sizeof(double)) != 0)
+      return;
+  }
+  if (!first) return;
+  well_par = *first;
+  uniform_well = 1;
 }
 
 /* ----------------------------------------------------------------------
@@ -147,7 +181,7 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
    the contact force of a touching pair wherever it is summed)
 ------------------------------------------------------------------------- */
 
-template <int COH> void PairGranHookeHistoryGauss::eval(int eflag)
+template <int COH, int UNIFORM> void PairGranHookeHistoryGauss::eval(int eflag)
 {
   double fx, fy, fz, evdwl;
   double r, rinv, rsqinv;
@@ -231,14 +265,16 @@ template <int COH> void PairGranHookeHistoryGauss::eval(int eflag)
         const double cut = radsum + cp.reach;
         w.i[nwell] = i;
         w.j[nwell] = j;
-        w.p[nwell] = (int) (&cp - cpar);
         w.dx[nwell] = delx;
         w.dy[nwell] = dely;
         w.dz[nwell] = delz;
-        w.rsq[nwell] = rsq;
         w.rc[nwell] = radsum - cp.sigma;
-        w.inv_sig2[nwell] = cp.inv_sig2;
-        w.coef_f[nwell] = cp.coef_f;
+        if (!UNIFORM) {
+          w.p[nwell] = (int) (&cp - cpar);
+          w.rsq[nwell] = rsq;
+          w.inv_sig2[nwell] = cp.inv_sig2;
+          w.coef_f[nwell] = cp.coef_f;
+        }
         nwell += cp.coh & (rsq < cut * cut);
       }
 
@@ -388,8 +424,9 @@ template <int COH> void PairGranHookeHistoryGauss::eval(int eflag)
   if (COH) flush_well(nwell, eflag);
 }
 
-template void PairGranHookeHistoryGauss::eval<0>(int);
-template void PairGranHookeHistoryGauss::eval<1>(int);
+template void PairGranHookeHistoryGauss::eval<0, 0>(int);
+template void PairGranHookeHistoryGauss::eval<1, 0>(int);
+template void PairGranHookeHistoryGauss::eval<1, 1>(int);
 
 /* ----------------------------------------------------------------------
    the Gaussian well of the n pairs in the batch: forces (after the Coulomb
@@ -401,7 +438,12 @@ void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
 {
   if (n == 0) return;
   WellBatch::Slots w = well.slots();
-  GaussWellKernel::evaluate(n, w.rsq, w.rc, w.inv_sig2, w.coef_f, w.fpair, w.g);
+  const int uni = uniform_well;
+  if (uni)
+    GaussWellKernel::evaluate_uniform(n, w.dx, w.dy, w.dz, w.rc, well_par.inv_sig2,
+                                      well_par.coef_f, w.fpair, w.g);
+  else
+    GaussWellKernel::evaluate(n, w.rsq, w.rc, w.inv_sig2, w.coef_f, w.fpair, w.g);
 
   double **f = atom->f;
   const int nlocal = atom->nlocal;
@@ -427,7 +469,7 @@ void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
   // per-atom tallies: LAMMPS' own bookkeeping
   if (eflag_atom || vflag_atom || cvflag_atom) {
     for (int k = 0; k < n; k++) {
-      const CohParam &cp = cpar[w.p[k]];
+      const CohParam &cp = uni ? well_par : cpar[w.p[k]];
       const double evdwl = eflag ? -cp.a * w.g[k] - cp.offset : 0.0;
       const double fp = w.fpair[k];
       ev_tally_xyz(w.i[k], w.j[k], nlocal, newton_pair, evdwl, 0.0, w.dx[k] * fp, w.dy[k] * fp,
@@ -442,7 +484,7 @@ void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
   double e = 0.0, v0 = 0.0, v1 = 0.0, v2 = 0.0, v3 = 0.0, v4 = 0.0, v5 = 0.0;
   for (int k = 0; k < n; k++) {
     const double wt = newton_pair ? 1.0 : 0.5 * ((w.i[k] < nlocal) + (w.j[k] < nlocal));
-    const CohParam &cp = cpar[w.p[k]];
+    const CohParam &cp = uni ? well_par : cpar[w.p[k]];
     e += wt * (-cp.a * w.g[k] - cp.offset);
     const double fp = wt * w.fpair[k];
     const double dx = w.dx[k], dy = w.dy[k], dz = w.dz[k];
@@ -625,6 +667,7 @@ void PairGranHookeHistoryGauss::init_style()
 
   dt = update->dt;
   any_cohesive = 0;
+  uniform_stale = 1;
   cohpar.assign((size_t) (atom->ntypes + 1) * (atom->ntypes + 1), CohParam());
 
   // first init: create the history fix in place of the placeholder

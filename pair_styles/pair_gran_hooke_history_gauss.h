@@ -87,6 +87,12 @@ class PairGranHookeHistoryGauss : public Pair {
   };
   std::vector<CohParam> cohpar;
   int any_cohesive;    // some type pair has A > 0
+  // every cohesive type pair has the same well (the usual drum: grains and wall alike): the
+  // batch then keeps six numbers per pair instead of ten, the constants stay scalars
+  int uniform_well;
+  int uniform_stale;    // set by init_style(), resolved by compute() after every init_one()
+  CohParam well_par;    // the shared constants when uniform_well
+  void resolve_uniform();
 
   // pairs inside the well, collected by the contact loop and evaluated in batches of about
   // CHUNK (in cache) by gauss_well_kernel.h; structure of arrays, so the kernel vectorises
@@ -107,7 +113,7 @@ class PairGranHookeHistoryGauss : public Pair {
   };
   WellBatch well;
 
-  template <int COH> void eval(int eflag);
+  template <int COH, int UNIFORM> void eval(int eflag);
   void flush_well(int n, int eflag);
 
   void allocate();

@@ -22,8 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drumlmp.lammps_env import child_env
-from tests.test_fused_pair import GRAN, bed, build_plugin, fused, load_dump, run_lmp
+from tests.test_fused_pair import GRAN, bed, build_plugin, fused, load_dump, own_plugin_env, run_lmp
 
 OMEGA = 40.0
 STOCK = textwrap.dedent(
@@ -116,7 +115,7 @@ def test_energy_is_tallied_only_when_output_needs_it(so, tmp_path, gravity, expe
     script = tmp_path / "tally.py"
     script.write_text(TALLY)
     res = subprocess.run([sys.executable, str(script), str(so), gravity], capture_output=True,
-                         text=True, env=child_env(), timeout=120)  # fmt: skip
+                         text=True, env=own_plugin_env(tmp_path), timeout=120)  # fmt: skip
     assert res.returncode == 0, res.stderr[-2000:]
     steps, tallied = (int(v) for v in res.stdout.split()[-2:])
     assert (steps, tallied) == (201, expected)

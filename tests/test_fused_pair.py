@@ -70,16 +70,26 @@ def small_batch_so(tmp_path_factory) -> Path:
     return build_plugin(tmp_path_factory.mktemp("fused_small_batch"), "-DDRUMLMP_WELL_CHUNK=5")
 
 
+def own_plugin_env(workdir: Path) -> dict[str, str]:
+    """child_env() with no plugin to auto-load.  The wheel's lmp loads every plugin of the
+    drumlmp cache at start, and LAMMPS then ignores a `plugin load` of styles it already
+    has ("Ignoring load of pair style ..."): the deck would run the cached build, not the
+    one under test.  A plugin folder that does not exist leaves `plugin load` the only one."""
+    return dict(child_env(), DRUMLMP_PLUGIN_DIR=str(workdir / "no-plugins"))
+
+
 def run_lmp(deck: str, workdir: Path, name: str, np_: int = 1, check: bool = True):
-    """Run `lmp -in` (optionally under mpirun); return (returncode, screen output)."""
+    """Run `lmp -in` (optionally under mpirun) with the plugin the deck loads and no other;
+    return (returncode, screen output)."""
     inp = workdir / f"in.{name}"
     inp.write_text(textwrap.dedent(deck))
     cmd = [str(lmp_path()), "-in", str(inp), "-log", str(workdir / f"log.{name}")]
     if np_ > 1:
         cmd = [str(mpirun_path()), "-np", str(np_)] + cmd
-    res = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, env=child_env(),
-                         timeout=120)  # fmt: skip
+    res = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True,
+                         env=own_plugin_env(workdir), timeout=120)  # fmt: skip
     out = res.stdout + res.stderr
+    assert "Ignoring load" not in out, "a cached plugin shadows the one under test"
     if check:
         assert res.returncode == 0, out[-3000:]
     return res.returncode, out
@@ -210,9 +220,12 @@ def test_cohesive_restart_keeps_the_well(fused_so, tmp_path):
 
 
 @pytest.mark.parametrize("newton", ["on", "off"])
-def test_cohesive_matches_hybrid_overlay(fused_so, tmp_path, newton):
-    """A > 0: hybrid/overlay gran/hooke/history + gauss/cohesion, to <= 1e-9 in 2000 steps."""
-    for name, pair in (("hyb", hybrid(A, A)), ("fused", fused(A, A))):
+@pytest.mark.parametrize("a12", [A, 0.5 * A], ids=["one_well", "two_wells"])
+def test_cohesive_matches_hybrid_overlay(fused_so, tmp_path, newton, a12):
+    """A > 0: hybrid/overlay gran/hooke/history + gauss/cohesion, to <= 1e-9 in 2000 steps;
+    with one well for grain-grain and grain-floor pairs (the batch keeps the separations
+    alone, the constants are scalars) and with two (the batch keeps each pair's constants)."""
+    for name, pair in (("hyb", hybrid(A, a12)), ("fused", fused(A, a12))):
         run_lmp(bed(fused_so, pair, "run 2000", f"{name}.dump", newton=newton), tmp_path, name)
     h = load_dump(tmp_path / "hyb.dump")
     f = load_dump(tmp_path / "fused.dump")
@@ -222,6 +235,18 @@ def test_cohesive_matches_hybrid_overlay(fused_so, tmp_path, newton):
     # cohesion did something: the cohesionless bed differs
     run_lmp(bed(fused_so, GRAN, "run 2000", "gran.dump", newton=newton), tmp_path, "gran")
     assert np.abs(load_dump(tmp_path / "gran.dump")[:, 1:4] - f[:, 1:4]).max() > 1e-4
+
+
+def test_one_well_path_is_the_per_pair_path_bitwise(fused_so, tmp_path):
+    """The batch of a style whose cohesive type pairs share one well keeps six numbers per
+    pair; a second well anywhere (here floor-floor, whose pairs the list excludes, so the
+    physics is the same) makes it keep each pair's constants.  Both must give the same bits."""
+    one = fused(A, A)
+    two = one.replace(f"pair_coeff 2 2 0.0 {SIG}", f"pair_coeff 2 2 {0.5 * A} {SIG}")
+    assert one != two
+    for name, pair in (("one", one), ("two", two)):
+        run_lmp(bed(fused_so, pair, "run 2000", f"{name}.dump"), tmp_path, name)
+    assert np.array_equal(load_dump(tmp_path / "one.dump"), load_dump(tmp_path / "two.dump"))
 
 
 def test_short_cutoff_matches_hybrid_overlay(fused_so, tmp_path):
@@ -265,18 +290,22 @@ def thermo_rows(log: str) -> list[list[float]]:
 
 @pytest.mark.parametrize("newton", ["on", "off"])
 @pytest.mark.parametrize("which", ["default", "small_batch"])
+@pytest.mark.parametrize("wells", ["one", "two"])
 def test_cohesive_energy_and_virial_match_hybrid(fused_so, small_batch_so, tmp_path, newton,
-                                                 which):  # fmt: skip
+                                                 which, wells):  # fmt: skip
     """The well's energy and virial, global and per atom: the fused style (which sums the
     well of its batches itself) against hybrid/overlay gran/hooke/history + gauss/cohesion
     (LAMMPS' ev_tally on every pair) on the same positions, to 1e-12 relative.  1728 grains
     of two sizes on a jittered lattice of spacing 0.995 d: about 5000 pairs inside the well,
     touching or not, so the default batch (1024) ends several times and the 5-pair one in
     every neighbour list.  A deck that turns gravity through variables (stock fix gravity)
-    makes LAMMPS ask for energy and virial on every step, so this path can run on every step."""
+    makes LAMMPS ask for energy and virial on every step, so this path can run on every step.
+    With two wells the small grains are a second type, with A/2 to the large ones (and none
+    among themselves), so the batch keeps each pair's constants."""
     so = fused_so if which == "default" else small_batch_so
     # kt = 0: no tangential force, whose history a switch of pair style would drop
     frictionless = f"{KN} 0 {GN} 0 {MU} 0"
+    a12 = A if wells == "one" else 0.5 * A
     deck = textwrap.dedent(
         f"""
         plugin load {so}
@@ -295,9 +324,15 @@ def test_cohesive_energy_and_virial_match_hybrid(fused_so, small_batch_so, tmp_p
         comm_modify vel yes
         neighbor 0.1 bin
         """
-    ) + ENERGY_VIRIAL + (f"{fused(A, A, frictionless)}\nrun 0\n"
-                          f"{hybrid(A, A, frictionless)}\nrun 0\n")  # fmt: skip
-    run_lmp(deck.replace("pair_coeff 1 2 ", "#").replace("pair_coeff 2 2 ", "#"), tmp_path, "ev")
+    ) + ENERGY_VIRIAL + (f"{fused(A, a12, frictionless)}\nrun 0\n"
+                          f"{hybrid(A, a12, frictionless)}\nrun 0\n")  # fmt: skip
+    if wells == "one":
+        deck = deck.replace("pair_coeff 1 2 ", "#").replace("pair_coeff 2 2 ", "#")
+    else:
+        small = "set group small diameter 0.99"
+        deck = deck.replace("create_box 1 box", "create_box 2 box").replace(
+            small, f"{small}\nset group small type 2")
+    run_lmp(deck, tmp_path, "ev")
     rows = thermo_rows((tmp_path / "log.ev").read_text())
     fused_row, hyb_row = np.array(rows[-2][1:]), np.array(rows[-1][1:])
     assert fused_row[0] < -1000 * A  # thousands of pairs inside the well (measured -130)
