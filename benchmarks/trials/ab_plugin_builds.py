@@ -1,0 +1,92 @@
+"""A/B of plugin builds on the settled mini bed, under fix gravity/rotating.
+
+Settles the mini bed once (as bench_cohesion_cost.py does, kept in --bed), then runs
+gran/hooke/history (`none`) and, for every LABEL=DIR build (a DRUMLMP_PLUGIN_DIR), the fused
+style at A = 1e-12 (`tiny_grot`, the well's own cost) and A = 0.1 (`A_grot`), alternated and
+repeated; prints medians and the per-repeat ratios (build / first build, variant / none).
+Used for the compact batch (cohesion_cost_compact_ab.log) and the batch size
+(cohesion_cost_chunk_ab.log, .json).
+
+    .venv/bin/python benchmarks/trials/ab_plugin_builds.py 7 new=DIR1 old=DIR2 [--vars tiny_grot]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import bench_cohesion_cost as bench  # noqa: E402
+
+from drumlmp.lammps_env import child_env, lmp_path  # noqa: E402
+
+VARIANTS = {"none_grot": ("none", 0.0), "tiny_grot": ("fused", 1e-12), "A_grot": ("fused", 0.1)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("repeats", type=int)
+    parser.add_argument("builds", nargs="+", metavar="LABEL=DIR")
+    parser.add_argument("--vars", default="tiny_grot,A_grot")
+    parser.add_argument("--bed", default="/tmp/ab/bed")
+    parser.add_argument("--steps", type=int, default=28000)
+    parser.add_argument("--output", default="")
+    args = parser.parse_args()
+    builds = dict(item.split("=", 1) for item in args.builds)
+    names = args.vars.split(",")
+
+    root = Path(args.bed)
+    run_dir = root / "mini"
+    if not (run_dir / "settled.restart").exists():
+        _, gran, omega = bench.settled_bed(bench.mini_bed_scene(), run_dir)
+        (root / "meta.json").write_text(json.dumps({"gran": gran, "omega": omega}))
+    meta = json.loads((root / "meta.json").read_text())
+    for name, (kind, a) in VARIANTS.items():
+        deck = bench.variant_deck(bench.pair_lines(kind, meta["gran"], a), args.steps,
+                                  meta["omega"], None, False, "rotating")  # fmt: skip
+        (run_dir / f"in.{name}").write_text(deck)
+
+    def run(name: str, folder: str | None) -> dict:
+        env = child_env()
+        if folder:
+            env["DRUMLMP_PLUGIN_DIR"] = folder
+        subprocess.run([str(lmp_path()), "-in", f"in.{name}", "-screen", "none", "-log",
+                        f"log.{name}"], cwd=run_dir, env=env, check=True)  # fmt: skip
+        loop = bench.last_loop((run_dir / f"log.{name}").read_text())
+        return {"loop": loop["loop"], "pair": loop["Pair"]}
+
+    jobs = [("none_grot", None, "none")]
+    jobs += [(v, folder, f"{v}@{label}") for label, folder in builds.items() for v in names]
+    data: dict[str, list[dict]] = {key: [] for _, _, key in jobs}
+    for rep in range(args.repeats):
+        for name, folder, key in jobs:
+            data[key].append(run(name, folder))
+        print("repeat", rep + 1, flush=True)
+    if args.output:
+        Path(args.output).write_text(json.dumps(data, indent=1) + "\n")
+
+    def ratio(num: str, den: str, part: str) -> str:
+        r = [a[part] / b[part] for a, b in zip(data[num], data[den], strict=True)]
+        return f"{statistics.median(r):.3f} ({min(r):.3f}-{max(r):.3f})"
+
+    for key, runs in data.items():
+        print(f"{key:>20} loop {statistics.median(x['loop'] for x in runs):.3f} "
+              f"pair {statistics.median(x['pair'] for x in runs):.3f}")
+    for key in data:
+        if key != "none":
+            print(f"{key}/none loop: {ratio(key, 'none', 'loop')}  "
+                  f"pair: {ratio(key, 'none', 'pair')}")
+    labels = list(builds)
+    for label in labels[1:]:
+        for v in names:
+            num, den = f"{v}@{label}", f"{v}@{labels[0]}"
+            print(f"{v}: {label}/{labels[0]} loop: {ratio(num, den, 'loop')}  "
+                  f"pair: {ratio(num, den, 'pair')}")
+
+
+if __name__ == "__main__":
+    main()
