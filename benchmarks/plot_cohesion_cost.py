@@ -1,0 +1,73 @@
+"""Figure of what cohesion costs: loop time / gran/hooke/history, from bench_cohesion_cost.py.
+
+Reads a result of bench_cohesion_cost.py that holds every repeat's loop time (`loop_s`) and
+draws, per variant, the median of the per-repeat ratios to the cohesionless reference under
+the same gravity, with their min-max range. Writes runs/results/cohesion_cost_loop_ratios.png.
+
+    .venv/bin/python benchmarks/plot_cohesion_cost.py [--input RESULT.json] [--output FIG.png]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
+REFERENCE = "none_grot"
+LABELS = {
+    "fused_tiny_grot": "ours, A = 1e-12\n(the well's own cost)",
+    "fused_A_grot": "ours, A = 0.1",
+    "dmt_A_grot": "pair granular dmt\n(same pull-off, stiffness)",
+    "jkr_A_grot": "pair granular jkr\n(same pull-off, modulus)",
+}
+
+
+def ratios(loops: dict[str, list[float]], name: str) -> list[float]:
+    """Per-repeat loop-time ratios of ``name`` to the reference (repeats were alternated)."""
+    return [a / b for a, b in zip(loops[name], loops[REFERENCE], strict=True)]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--input", default=str(RESULTS / "cohesion_cost_compact.json"))
+    parser.add_argument("--output", default=str(RESULTS / "cohesion_cost_loop_ratios.png"))
+    args = parser.parse_args()
+    data = json.loads(Path(args.input).read_text())
+    loops = data["loop_s"]
+    names = [n for n in LABELS if n in loops]
+    meds, lows, highs = [], [], []
+    for name in names:
+        r = ratios(loops, name)
+        med = statistics.median(r)
+        meds.append(med)
+        lows.append(med - min(r))
+        highs.append(max(r) - med)
+    fig, ax = plt.subplots(figsize=(6.4, 3.2))
+    y = range(len(names))
+    ax.barh(y, meds, xerr=[lows, highs], color="#4c72b0", capsize=4)
+    ax.axvline(1.0, color="k", lw=0.8)
+    ax.axvline(data.get("goal_well_cost", 1.25), color="#c44e52", ls="--", lw=1,
+               label="goal for the well's own cost")  # fmt: skip
+    for yi, med in zip(y, meds, strict=True):
+        ax.text(med + 0.05, yi + 0.3, f"{med:.2f}", va="center", fontsize=8)
+    ax.set_yticks(list(y), [LABELS[n] for n in names], fontsize=8)
+    ax.invert_yaxis()
+    ax.set_xlabel("loop time / gran/hooke/history (same gravity)", fontsize=9)
+    ax.set_title(f"settled mini bed, {data['grains']} grains, {data['steps']} steps, "
+                 f"{data['repeats']} repeats: median, min-max", fontsize=9)  # fmt: skip
+    ax.legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(args.output, dpi=120)
+    for name, med in zip(names, meds, strict=True):
+        print(f"{name}: {med:.3f}")
+
+
+if __name__ == "__main__":
+    main()
