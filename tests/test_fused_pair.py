@@ -74,8 +74,12 @@ def own_plugin_env(workdir: Path) -> dict[str, str]:
     """child_env() with no plugin to auto-load.  The wheel's lmp loads every plugin of the
     drumlmp cache at start, and LAMMPS then ignores a `plugin load` of styles it already
     has ("Ignoring load of pair style ..."): the deck would run the cached build, not the
-    one under test.  A plugin folder that does not exist leaves `plugin load` the only one."""
-    return dict(child_env(), DRUMLMP_PLUGIN_DIR=str(workdir / "no-plugins"))
+    one under test.  A plugin folder that does not exist leaves `plugin load` the only one;
+    LAMMPS_PLUGIN_PATH goes too, since `import lammps` in this process has put the cache on
+    it, and lmp would add the inherited path to its own."""
+    env = dict(child_env(), DRUMLMP_PLUGIN_DIR=str(workdir / "no-plugins"))
+    env.pop("LAMMPS_PLUGIN_PATH", None)
+    return env
 
 
 def run_lmp(deck: str, workdir: Path, name: str, np_: int = 1, check: bool = True):
