@@ -6,6 +6,19 @@ import numpy as np
 import pytest
 
 from drumlmp.lammps_env import open_lammps
+from drumlmp.plugin import PluginError, ensure_plugin
+
+
+def pytest_sessionstart(session) -> None:
+    """Build the plugin from the current sources before any test opens LAMMPS in this process.
+    An in-process LAMMPS keeps the plugin it loaded first: after an edit of pair_styles/, a
+    rebuild half-way through the session would leave the in-process tests on the old build
+    (a 1e-6 error in the wall's force then passed a direct `pytest tests/`; `bash run.sh
+    test` builds first). Where no compiler is found the plugin's tests say so themselves."""
+    try:
+        ensure_plugin()
+    except PluginError:
+        pass
 
 
 @pytest.fixture
