@@ -374,8 +374,15 @@ def test_dampflag_1_applies_gamma_t_as_gran_hooke_history_does(fused_so, tmp_pat
 
 
 @pytest.mark.parametrize("sep", [0.999, 0.9995, 1.004, 1.012, 1.025])
-def test_single_gives_contact_plus_cohesion(fused_so, tmp_path, sep):
-    """compute pair/local (single()) and compute pe / the atom forces agree with the closed form."""
+@pytest.mark.parametrize("shift", ["no", "yes"])
+@pytest.mark.parametrize("tally", ["global", "atom"])
+def test_single_gives_contact_plus_cohesion(fused_so, tmp_path, sep, shift, tally):
+    """compute pair/local (single()) and compute pe / the atom forces agree with the closed form;
+    with pair_modify shift yes the energy is U(r) - U(rc + 3 sigma) inside the cut, 0 beyond.
+    The batch sums the energy itself unless per-atom energy is asked for (tally = atom: then
+    through LAMMPS' ev_tally), so both ways are checked."""
+    per_atom = ("compute pea all pe/atom pair\ncompute spe all reduce sum c_pea\n"
+                if tally == "atom" else "")  # fmt: skip
     deck = textwrap.dedent(
         f"""
         plugin load {fused_so}
@@ -391,24 +398,30 @@ def test_single_gives_contact_plus_cohesion(fused_so, tmp_path, sep):
         set type 1 mass 1.0
         pair_style gran/hooke/history/gauss {GRAN_ARGS}
         pair_coeff 1 1 {A} {SIG}
+        pair_modify shift {shift}
         neighbor 0.1 bin
         compute pl all pair/local dist eng force
         compute sum all reduce sum c_pl[2] c_pl[3] inputs local
         compute pe all pe pair
-        variable fx1 equal fx[1]
-        thermo_style custom step c_sum[1] c_sum[2] c_pe v_fx1
+        {{per_atom}}variable fx1 equal fx[1]
+        thermo_style custom step c_sum[1] c_sum[2] c_pe v_fx1{{spe}}
         thermo_modify norm no format float %.17g
         run 0
         """
-    )
+    ).replace("{per_atom}", per_atom).replace("{spe}", " c_spe" if per_atom else "")
     _, out = run_lmp(deck, tmp_path, "single")
     lines = out.splitlines()
     i = next(k for k, ln in enumerate(lines) if ln.split()[:1] == ["Step"])
-    _, eng_single, f_single, pe, fx1 = (float(v) for v in lines[i + 1].split())
+    _, eng_single, f_single, pe, fx1, *spe = (float(v) for v in lines[i + 1].split())
     r, radsum = sep, 1.0
     rc = radsum - SIG
-    g = math.exp(-(((r - rc) / SIG) ** 2)) if r < rc + 3 * SIG else 0.0
+    inside = r < rc + 3 * SIG
+    g = math.exp(-(((r - rc) / SIG) ** 2)) if inside else 0.0
     u = -A * g
+    if shift == "yes" and inside:
+        u += A * math.exp(-9.0)  # minus U at the cut, rc + 3 sigma
+    if tally == "atom":
+        assert spe[0] == pytest.approx(u, rel=1e-12, abs=1e-300)
     f_coh = -2 * A * (r - rc) / SIG**2 * g  # radial force on atom 1 along (x1 - x2) / r
     f_contact = KN * (radsum - r) if r < radsum else 0.0  # at rest: no damping, no shear
     f_tot = f_contact + f_coh
