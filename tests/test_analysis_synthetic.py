@@ -125,6 +125,31 @@ def test_shape_classification_threshold():
     assert a.shape == "flat"
 
 
+def test_angle_fit_ranges_on_a_cubic_surface():
+    """theta_top and theta_bottom are fits over the upper and lower third, the overall angle
+    over the middle 80 % (docs/analysis.md). On h = b x + q x^2 + d x^3 over [-L/2, L/2] a
+    least-squares line over the third centred at c, half-width w, has the slope
+    b + 2 q c + d (3 w^2 / 5 + 3 c^2) (continuum moments of a uniform grid: <u^4>/<u^2> =
+    3 w^2 / 5), so each angle is known in closed form and depends on its range: a top fit
+    over the upper half instead would be 0.36 deg off, an overall fit over the middle 70 %
+    0.21 deg. 20 001 points put the grid's own error below 1e-3 deg."""
+    length, b, q, d = 20.0, -0.5, 0.01, 0.0005
+    x = np.linspace(-length / 2, length / 2, 20001)
+    a = surface_angles(x, b * x + q * x**2 + d * x**3)
+
+    def angle(slope: float) -> float:
+        return math.degrees(math.atan(-slope))
+
+    w, c = length / 6, length / 3
+    top = angle(b - 2 * q * c + d * (3 * w * w / 5 + 3 * c * c))  # the upper (left) third
+    bottom = angle(b + 2 * q * c + d * (3 * w * w / 5 + 3 * c * c))
+    overall = angle(b + d * 3 * (0.4 * length) ** 2 / 5)
+    assert a.theta_top == pytest.approx(top, abs=5e-3)
+    assert a.theta_bottom == pytest.approx(bottom, abs=5e-3)
+    assert a.overall_angle == pytest.approx(overall, abs=5e-3)
+    assert a.delta_theta == pytest.approx(top - bottom, abs=1e-2)
+
+
 # --------------------------------------------------------------------------- velocity field
 
 def stream_flow(theta=25.0, offset=-2.5, c=1e-3, rb=R - 0.5):
