@@ -14,15 +14,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
-import subprocess
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import bench_cohesion_cost as bench  # noqa: E402
-
-from drumlmp.lammps_env import child_env, lmp_path  # noqa: E402
 
 VARIANTS = {"none_grot": ("none", 0.0), "tiny_grot": ("fused", 1e-12), "A_grot": ("fused", 0.1)}
 
@@ -36,7 +34,8 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=28000)
     parser.add_argument("--output", default="")
     args = parser.parse_args()
-    builds = dict(item.split("=", 1) for item in args.builds)
+    builds = {label: os.path.abspath(folder)
+              for label, folder in (item.split("=", 1) for item in args.builds)}
     names = args.vars.split(",")
 
     root = Path(args.bed)
@@ -51,12 +50,7 @@ def main() -> None:
         (run_dir / f"in.{name}").write_text(deck)
 
     def run(name: str, folder: str | None) -> dict:
-        env = child_env()
-        if folder:
-            env["DRUMLMP_PLUGIN_DIR"] = folder
-        subprocess.run([str(lmp_path()), "-in", f"in.{name}", "-screen", "none", "-log",
-                        f"log.{name}"], cwd=run_dir, env=env, check=True)  # fmt: skip
-        loop = bench.last_loop((run_dir / f"log.{name}").read_text())
+        loop = bench.last_loop(bench.lmp(run_dir, f"in.{name}", folder))
         return {"loop": loop["loop"], "pair": loop["Pair"]}
 
     jobs = [("none_grot", None, "none")]
