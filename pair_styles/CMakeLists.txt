@@ -47,6 +47,13 @@ set(DRUMLMP_PLUGIN_SOURCES
 # instruction; its inputs are finite distances, so these flags change no result there
 set_source_files_properties(gauss_well_kernel.cpp PROPERTIES
   COMPILE_OPTIONS "-ffinite-math-only;-fno-signed-zeros")
+# an AVX2 and a baseline clone of the well's kernel, picked at load time by the CPU
+# (gauss_well_kernel.cpp); OFF builds the baseline alone
+option(DRUMLMP_KERNEL_CLONES "AVX2 + baseline clones of the well's kernel (x86-64, glibc)" ON)
+if(DRUMLMP_KERNEL_CLONES)
+  set_property(SOURCE gauss_well_kernel.cpp APPEND PROPERTY
+    COMPILE_DEFINITIONS DRUMLMP_KERNEL_CLONES)
+endif()
 add_library(gausscohesionplugin MODULE ${DRUMLMP_PLUGIN_SOURCES})
 set_target_properties(gausscohesionplugin PROPERTIES
   PREFIX ""

@@ -12,6 +12,23 @@
 
 #include <cmath>
 
+// Each kernel is compiled twice, for AVX2 (four doubles per instruction) and for baseline
+// x86-64 (SSE2, two); the dynamic loader picks the clone the CPU has (an ifunc), so one build
+// runs on every x86-64 node of a cluster and uses AVX2 where it exists.  The AVX2 clone has
+// no FMA: every operation rounds as in the baseline clone, elementwise, so both give the same
+// bits (tests/test_fused_pair.py compares the trajectories with a build without clones).
+// Elsewhere (no x86-64, no glibc ifuncs, or -DDRUMLMP_KERNEL_CLONES=OFF) one plain copy.
+#if defined(DRUMLMP_KERNEL_CLONES) && defined(__x86_64__) && defined(__GLIBC__) && \
+    defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define DRUMLMP_KERNEL_TARGETS __attribute__((target_clones("avx2", "default")))
+#endif
+#endif
+#ifndef DRUMLMP_KERNEL_TARGETS
+#define DRUMLMP_KERNEL_TARGETS
+#endif
+
+DRUMLMP_KERNEL_TARGETS
 void GaussWellKernel::evaluate(int n, const double *__restrict rsq, const double *__restrict rc,
                                const double *__restrict inv_sig2,
                                const double *__restrict coef_f, double *__restrict fpair,
@@ -26,6 +43,7 @@ void GaussWellKernel::evaluate(int n, const double *__restrict rsq, const double
   }
 }
 
+DRUMLMP_KERNEL_TARGETS
 void GaussWellKernel::evaluate_uniform(int n, const double *__restrict dx,
                                        const double *__restrict dy, const double *__restrict dz,
                                        const double *__restrict rc, double inv_sig2,

@@ -15,6 +15,8 @@ what the auto-loaded copy contains.  Simulation units: m = d = g = 1.
 from __future__ import annotations
 
 import math
+import platform
+import re
 import shutil
 import subprocess
 import textwrap
@@ -32,8 +34,9 @@ GRAN_ARGS = f"{KN} {KT} {GN} {GT} {MU} 0"
 A, SIG = 0.1, 0.01
 
 
-def build_plugin(src: Path, cxx_flags: str = "") -> Path:
-    """Build gausscohesionplugin.so from the package sources into src (extra CXX flags)."""
+def build_plugin(src: Path, cxx_flags: str = "", *cmake_options: str) -> Path:
+    """Build gausscohesionplugin.so from the package sources into src (extra CXX flags and
+    CMake options)."""
     pkg = resources.files("drumlmp.pair_styles")
     for entry in pkg.iterdir():
         if entry.name.endswith((".cpp", ".h")) or entry.name == "CMakeLists.txt":
@@ -47,7 +50,7 @@ def build_plugin(src: Path, cxx_flags: str = "") -> Path:
         f"-DLAMMPS_INCLUDE_DIR={plugin.lammps_include_dir()}",
         f"-DMPI_INCLUDE_DIR={plugin.mpi_include_dir()}",
         f"-DDRUMLMP_LAMMPS_VERSION={plugin.lammps_version_string()}",
-        f"-DCMAKE_CXX_FLAGS={cxx_flags}",
+        f"-DCMAKE_CXX_FLAGS={cxx_flags}", *cmake_options,
     ]  # fmt: skip
     for cmd in (cfg, [cmake, "--build", str(build), "-j", "2"]):
         res = subprocess.run(cmd, capture_output=True, text=True)
@@ -68,6 +71,24 @@ def small_batch_so(tmp_path_factory) -> Path:
     """The same with the well's batch cut at 5 pairs: batches end inside every neighbour list,
     and lists longer than a batch make it grow."""
     return build_plugin(tmp_path_factory.mktemp("fused_small_batch"), "-DDRUMLMP_WELL_CHUNK=5")
+
+
+@pytest.fixture(scope="module")
+def no_clones_so(tmp_path_factory) -> Path:
+    """The same with the well's kernel built once, for baseline x86-64 (no AVX2 clone)."""
+    return build_plugin(tmp_path_factory.mktemp("fused_no_clones"), "",
+                        "-DDRUMLMP_KERNEL_CLONES=OFF")  # fmt: skip
+
+
+def kernel_clones(so: Path) -> set[str]:
+    """The target clones of the well's kernels that a built plugin holds (symbol names)."""
+    names = re.findall(rb"GaussWellKernel\w+\.(avx2|default)\b", so.read_bytes())
+    return {n.decode() for n in names}
+
+
+def cpu_has_avx2() -> bool:
+    cpuinfo = Path("/proc/cpuinfo")
+    return cpuinfo.is_file() and " avx2" in cpuinfo.read_text()
 
 
 def own_plugin_env(workdir: Path) -> dict[str, str]:
@@ -251,6 +272,29 @@ def test_one_well_path_is_the_per_pair_path_bitwise(fused_so, tmp_path):
     for name, pair in (("one", one), ("two", two)):
         run_lmp(bed(fused_so, pair, "run 2000", f"{name}.dump"), tmp_path, name)
     assert np.array_equal(load_dump(tmp_path / "one.dump"), load_dump(tmp_path / "two.dump"))
+
+
+@pytest.mark.skipif(platform.machine() != "x86_64", reason="the clones are for x86-64")
+def test_avx2_clone_gives_the_baseline_bits(fused_so, no_clones_so, tmp_path):
+    """The well's kernel carries an AVX2 clone that the loader picks on a CPU with AVX2; it
+    has no FMA, so every operation rounds as in the baseline build: the same trajectory bit
+    for bit, with one well and with two (both kernels)."""
+    assert kernel_clones(fused_so) == {"avx2", "default"}
+    assert kernel_clones(no_clones_so) == set()
+    if not cpu_has_avx2():
+        pytest.skip("this CPU has no AVX2: the loader picks the baseline clone")
+    one = fused(A, A)
+    two = one.replace(f"pair_coeff 2 2 0.0 {SIG}", f"pair_coeff 2 2 {0.5 * A} {SIG}")
+    for wells, pair in (("one", one), ("two", two)):
+        for label, so in (("clones", fused_so), ("baseline", no_clones_so)):
+            run_lmp(bed(so, pair, "run 2000",
+                        f"{wells}_{label}.dump"), tmp_path, f"{wells}_{label}")  # fmt: skip
+        assert np.array_equal(load_dump(tmp_path / f"{wells}_clones.dump"),
+                              load_dump(tmp_path / f"{wells}_baseline.dump"))  # fmt: skip
+    # and the well acted: the cohesive trajectory is not the cohesionless one
+    run_lmp(bed(fused_so, GRAN, "run 2000", "gran.dump"), tmp_path, "gran")
+    assert np.abs(load_dump(tmp_path / "gran.dump")[:, 1:4]
+                  - load_dump(tmp_path / "one_clones.dump")[:, 1:4]).max() > 1e-4  # fmt: skip
 
 
 def test_short_cutoff_matches_hybrid_overlay(fused_so, tmp_path):
