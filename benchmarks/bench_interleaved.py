@@ -190,6 +190,9 @@ def main() -> None:
 
     ratios = {k: [a / b for a, b in zip(loops[k], loops[REFERENCE])]
               for k in keys if k != REFERENCE}  # fmt: skip
+    # a build against the default build, variant by variant, round by round: the A/B itself
+    builds = {k: [a / b for a, b in zip(loops[k], loops[k.split("@", 1)[0]])]
+              for k in keys if "@" in k and k.split("@", 1)[0] in loops}  # fmt: skip
     result = {
         "steps_per_chunk": steps, "rounds": args.rounds, "warmup_rounds": args.warmup,
         "reference": REFERENCE, "plugin_dirs": dict(i.split("=", 1) for i in args.plugin_dir),
@@ -197,6 +200,7 @@ def main() -> None:
         "ratio_over_reference": {k: summarise(v) for k, v in ratios.items()},
         # the bed keeps evolving from the saved restart (each process its own trajectory), and
         # with it the pairs per contact: the median of each third of the rounds shows a trend
+        "build_over_default": {k: summarise(v) for k, v in builds.items()},
         "ratio_median_by_third": {k: [statistics.median(v[t * len(v) // 3:(t + 1) * len(v) // 3])
                                       for t in range(3)] for k, v in ratios.items()},
         "loop_s": loops,
@@ -211,6 +215,10 @@ def main() -> None:
         thirds = " ".join(f"{x:.3f}" for x in result["ratio_median_by_third"][k])
         print(f"{k:>26} / {REFERENCE}: {s['median']:.4f}  95% CI of median {lo:.4f}-{hi:.4f}"
               f"  quartiles {s['quartiles'][0]:.4f}-{s['quartiles'][1]:.4f}  thirds {thirds}")
+    for k, s in result["build_over_default"].items():
+        lo, hi = s["ci95_median"]
+        print(f"{k:>26} / {k.split('@', 1)[0]}: {s['median']:.4f}  95% CI of median "
+              f"{lo:.4f}-{hi:.4f}")
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
