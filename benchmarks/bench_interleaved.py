@@ -38,7 +38,7 @@ import bench_cohesion_cost as bench  # noqa: E402
 
 from drumlmp.lammps_env import child_env, lmp_path  # noqa: E402
 
-LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on")
+LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for \d+ steps with (\d+) atoms")
 VARIANTS = {
     "none_grot": ("none", 0.0),
     "none_again_grot": ("none", 0.0),  # a second reference process: the A/A check
@@ -63,6 +63,7 @@ class Worker:
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE)  # fmt: skip
         self.first = True
         self.marks = 0
+        self.atoms = 0
         self._send(setup)
 
     def _send(self, text: str) -> None:
@@ -84,6 +85,7 @@ class Worker:
             hit = LOOP.match(line)
             if hit:
                 loop = float(hit.group(1))
+                self.atoms = int(hit.group(2))
             if line.strip() == mark:
                 break
         else:
@@ -184,6 +186,7 @@ def main() -> None:
                 if (rnd + 1) % 10 == 0 or rnd + 1 == total:
                     print(f"round {rnd + 1}/{total} ({time.monotonic() - started:.0f} s)",
                           flush=True)
+            workers_atoms = workers[REFERENCE].atoms
         finally:
             for worker in workers.values():
                 worker.close()
@@ -194,7 +197,8 @@ def main() -> None:
     builds = {k: [a / b for a, b in zip(loops[k], loops[k.split("@", 1)[0]])]
               for k in keys if "@" in k and k.split("@", 1)[0] in loops}  # fmt: skip
     result = {
-        "steps_per_chunk": steps, "rounds": args.rounds, "warmup_rounds": args.warmup,
+        "atoms": workers_atoms, "steps_per_chunk": steps, "rounds": args.rounds,
+        "warmup_rounds": args.warmup,
         "reference": REFERENCE, "plugin_dirs": dict(i.split("=", 1) for i in args.plugin_dir),
         "chunk_loop_s": {k: summarise(v) for k, v in loops.items()},
         "ratio_over_reference": {k: summarise(v) for k, v in ratios.items()},

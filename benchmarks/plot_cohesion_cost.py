@@ -1,8 +1,10 @@
-"""Figure of what cohesion costs: loop time / gran/hooke/history, from bench_cohesion_cost.py.
+"""Figure of what cohesion costs: loop time / gran/hooke/history, from the benchmarks.
 
-Reads a result of bench_cohesion_cost.py that holds every repeat's loop time (`loop_s`) and
-draws, per variant, the median of the per-repeat ratios to the cohesionless reference under
-the same gravity, with their min-max range. Writes runs/results/cohesion_cost_loop_ratios.png.
+Reads a result of bench_interleaved.py (the default: chunks of persistent processes,
+interleaved) or of bench_cohesion_cost.py (whole runs, alternated) that holds every round's or
+repeat's loop time (`loop_s`) and draws, per variant, the median of the per-round ratios to the
+cohesionless reference under the same gravity: bars with the quartiles for interleaved rounds,
+the min-max range for whole repeats. Writes runs/results/cohesion_cost_loop_ratios.png.
 
     .venv/bin/python benchmarks/plot_cohesion_cost.py [--input RESULT.json] [--output FIG.png]
 """
@@ -23,6 +25,7 @@ RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
 REFERENCE = "none_grot"
 LABELS = {
     "fused_tiny_grot": "ours, A = 1e-12\n(the well's own cost)",
+    "fused_tiny_grot@baseline": "the same, SSE2 kernel\n(no AVX2 clone)",
     "fused_A_grot": "ours, A = 0.1",
     "dmt_A_grot": "pair granular dmt\n(same pull-off, stiffness)",
     "jkr_A_grot": "pair granular jkr\n(same pull-off, modulus)",
@@ -36,19 +39,21 @@ def ratios(loops: dict[str, list[float]], name: str) -> list[float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--input", default=str(RESULTS / "cohesion_cost_compact.json"))
+    parser.add_argument("--input", default=str(RESULTS / "cohesion_cost_interleaved.json"))
     parser.add_argument("--output", default=str(RESULTS / "cohesion_cost_loop_ratios.png"))
     args = parser.parse_args()
     data = json.loads(Path(args.input).read_text())
     loops = data["loop_s"]
     names = [n for n in LABELS if n in loops]
+    interleaved = "steps_per_chunk" in data
     meds, lows, highs = [], [], []
     for name in names:
         r = ratios(loops, name)
         med = statistics.median(r)
+        low, high = statistics.quantiles(r, n=4)[::2] if interleaved else (min(r), max(r))
         meds.append(med)
-        lows.append(med - min(r))
-        highs.append(max(r) - med)
+        lows.append(med - low)
+        highs.append(high - med)
     fig, ax = plt.subplots(figsize=(6.4, 3.2))
     y = range(len(names))
     ax.barh(y, meds, xerr=[lows, highs], color="#4c72b0", capsize=4)
@@ -60,8 +65,13 @@ def main() -> None:
     ax.set_yticks(list(y), [LABELS[n] for n in names], fontsize=8)
     ax.invert_yaxis()
     ax.set_xlabel("loop time / gran/hooke/history (same gravity)", fontsize=9)
-    ax.set_title(f"settled mini bed, {data['grains']} grains, {data['steps']} steps, "
-                 f"{data['repeats']} repeats: median, min-max", fontsize=9)  # fmt: skip
+    if interleaved:
+        title = (f"settled mini bed, {data['rounds']} interleaved chunks of "
+                 f"{data['steps_per_chunk']} steps: median, quartiles")  # fmt: skip
+    else:
+        title = (f"settled mini bed, {data['grains']} grains, {data['steps']} steps, "
+                 f"{data['repeats']} repeats: median, min-max")  # fmt: skip
+    ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8, loc="upper right")
     fig.tight_layout()
     fig.savefig(args.output, dpi=120)

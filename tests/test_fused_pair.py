@@ -86,6 +86,23 @@ def kernel_clones(so: Path) -> set[str]:
     return {n.decode() for n in names}
 
 
+def clone_instructions(so: Path) -> dict[str, list[str]]:
+    """The disassembled instructions of each clone of the well's kernels (objdump)."""
+    out = subprocess.run(["objdump", "-d", "--no-show-raw-insn", "-C", str(so)],
+                         capture_output=True, text=True, check=True).stdout  # fmt: skip
+    clones: dict[str, list[str]] = {}
+    current = None
+    for line in out.splitlines():
+        head = re.match(r"^[0-9a-f]+ <GaussWellKernel::\w+\(.*\) \[clone \.(\w+)\]>:$", line)
+        if head:
+            current = clones.setdefault(head.group(1), [])
+        elif not line.strip():
+            current = None
+        elif current is not None:
+            current.append(line)
+    return clones
+
+
 def cpu_has_avx2() -> bool:
     cpuinfo = Path("/proc/cpuinfo")
     return cpuinfo.is_file() and " avx2" in cpuinfo.read_text()
@@ -281,6 +298,12 @@ def test_avx2_clone_gives_the_baseline_bits(fused_so, no_clones_so, tmp_path):
     for bit, with one well and with two (both kernels)."""
     assert kernel_clones(fused_so) == {"avx2", "default"}
     assert kernel_clones(no_clones_so) == set()
+    if shutil.which("objdump"):
+        # the clone a CPU without AVX2 runs holds no 256-bit instruction; the other does
+        code = clone_instructions(fused_so)
+        assert code["default"] and not any("ymm" in ins for ins in code["default"])
+        assert any("ymm" in ins for ins in code["avx2"])
+        assert not any("vfmadd" in ins or "vfnmadd" in ins for ins in code["avx2"])
     if not cpu_has_avx2():
         pytest.skip("this CPU has no AVX2: the loader picks the baseline clone")
     one = fused(A, A)
