@@ -135,6 +135,8 @@ def main() -> None:
     parser.add_argument("--bed", default="", help="keep the settled bed in this folder")
     parser.add_argument("--output", default=str(bench.RESULTS / "cohesion_cost_interleaved.json"))
     args = parser.parse_args()
+    if args.rounds < 2 or args.warmup < 0 or args.chunk_seconds <= 0:
+        parser.error("needs --rounds >= 2, --warmup >= 0 and --chunk-seconds > 0")
 
     names = args.only.split(",")
     if REFERENCE not in names:
