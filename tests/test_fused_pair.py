@@ -5,7 +5,8 @@
 (2) A > 0: the trajectory of hybrid/overlay gran/hooke/history + gauss/cohesion to 1e-9;
 (3) single() (compute pair/local): contact + cohesion force and the cohesive energy;
 (4) 2 MPI ranks against 1;
-(5) bad arguments stop with error->all messages.
+(5) bad arguments stop with error->all messages;
+(6) the kernel's AVX2 clone gives the bits of a build without clones.
 
 The plugin is built here from the package's sources into a temporary folder (the same CMake
 arguments as drumlmp.plugin) and loaded with `plugin load`, so the test does not depend on
@@ -301,6 +302,7 @@ def test_avx2_clone_gives_the_baseline_bits(fused_so, no_clones_so, tmp_path):
     if shutil.which("objdump"):
         # the clone a CPU without AVX2 runs holds no 256-bit instruction; the other does
         code = clone_instructions(fused_so)
+        assert {"default", "avx2"} <= set(code), f"objdump shows the clones {sorted(code)}"
         assert code["default"] and not any("ymm" in ins for ins in code["default"])
         assert any("ymm" in ins for ins in code["avx2"])
         assert not any("vfmadd" in ins or "vfnmadd" in ins for ins in code["avx2"])
