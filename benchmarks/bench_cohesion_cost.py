@@ -108,6 +108,13 @@ def pair_lines(kind: str, gran_args: str, a: float) -> str:
             f"pair_coeff 2 2 gauss/cohesion 0.0 {SIGMA}")  # fmt: skip
 
 
+def pair_for(kind: str, gran_args: str, a: float) -> str:
+    """The pair lines of a variant kind: none, fused, hybrid, or the peers dmt and jkr."""
+    if kind in ("dmt", "jkr"):
+        return peer_lines(kind, gran_args, a)
+    return pair_lines(kind, gran_args, a)
+
+
 GRAVITY = {
     "variable": "fix 3 grains gravity 1.0 vector v_gx v_gy 0.0",
     "constant": "fix 3 grains gravity 1.0 vector 0.0 -1.0 0.0",
@@ -174,6 +181,16 @@ def settled_bed(scene, run_dir: Path) -> tuple[Path, str, float]:
     return run_dir, gran_args, omega
 
 
+def cached_bed(root: Path) -> tuple[Path, dict]:
+    """The settled mini bed kept in root/mini (settled on first use, then reused) and its
+    deck's numbers, {"gran": gran/hooke/history arguments, "omega": Omega}, in root/meta.json."""
+    run_dir, meta_file = root / "mini", root / "meta.json"
+    if not (run_dir / "settled.restart").exists() or not meta_file.exists():
+        _, gran, omega = settled_bed(mini_bed_scene(), run_dir)
+        meta_file.write_text(json.dumps({"gran": gran, "omega": omega}))
+    return run_dir, json.loads(meta_file.read_text())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -216,22 +233,18 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         run_dir, gran_args, omega = settled_bed(scene, Path(tmp) / "mini")
 
-        def pair_for(kind: str, a: float) -> str:
-            if kind in ("dmt", "jkr"):
-                return peer_lines(kind, gran_args, a)
-            return pair_lines(kind, gran_args, a)
-
         # calibrate: steps for a `none` loop of at least --min-seconds
         (run_dir / "in.calib").write_text(
-            variant_deck(pair_for("none", 0.0), 2000, omega, None, False))
+            variant_deck(pair_for("none", gran_args, 0.0), 2000, omega, None, False))
         loop = last_loop(lmp(run_dir, "in.calib"))["loop"]
         steps = max(2000, int(math.ceil(args.min_seconds / loop * 2000 / 1000.0)) * 1000)
         for name, (kind, a, _) in variants.items():
+            pair = pair_for(kind, gran_args, a)
             (run_dir / f"in.{name}").write_text(
-                variant_deck(pair_for(kind, a), steps, omega, None, False, gravity_of(name)))
+                variant_deck(pair, steps, omega, None, False, gravity_of(name)))
             if name in ("none", "fused_A"):
                 (run_dir / f"in.count_{name}").write_text(
-                    variant_deck(pair_for(kind, a), steps, omega, None, True))  # fmt: skip
+                    variant_deck(pair, steps, omega, None, True))
                 log = lmp(run_dir, f"in.count_{name}")
                 block = log.rsplit("Step", 1)[1].split("Loop time")[0].split("\n")[1:]
                 vals = [float(ln.split()[1]) for ln in block if ln.strip()]

@@ -135,9 +135,11 @@ def main() -> None:
     parser.add_argument("--bed", default="", help="keep the settled bed in this folder")
     parser.add_argument("--output", default=str(bench.RESULTS / "cohesion_cost_interleaved.json"))
     args = parser.parse_args()
-    if args.rounds < 2 or args.warmup < 0 or args.chunk_seconds <= 0:
-        parser.error("needs --rounds >= 2, --warmup >= 0 and --chunk-seconds > 0")
+    if args.rounds < 3 or args.warmup < 0 or args.chunk_seconds <= 0:
+        parser.error("needs --rounds >= 3 (the thirds), --warmup >= 0, --chunk-seconds > 0")
 
+    if any("=" not in item for item in args.plugin_dir):
+        parser.error("--plugin-dir takes LABEL=DIR")
     names = args.only.split(",")
     if REFERENCE not in names:
         names.insert(0, REFERENCE)
@@ -152,17 +154,10 @@ def main() -> None:
                 jobs[f"{n}@{label}"] = (*VARIANTS[n], os.path.abspath(folder))
 
     with tempfile.TemporaryDirectory() as tmp:
-        root = Path(args.bed) if args.bed else Path(tmp)
-        run_dir = root / "mini"
-        meta_file = root / "meta.json"
-        if not (run_dir / "settled.restart").exists() or not meta_file.exists():
-            _, gran, omega = bench.settled_bed(bench.mini_bed_scene(), run_dir)
-            meta_file.write_text(json.dumps({"gran": gran, "omega": omega}))
-        meta = json.loads(meta_file.read_text())
+        run_dir, meta = bench.cached_bed(Path(args.bed) if args.bed else Path(tmp))
 
         def setup(kind: str, a: float) -> str:
-            lines = (bench.peer_lines(kind, meta["gran"], a) if kind in ("dmt", "jkr")
-                     else bench.pair_lines(kind, meta["gran"], a))  # fmt: skip
+            lines = bench.pair_for(kind, meta["gran"], a)
             deck = bench.variant_deck(lines, 1, meta["omega"], None, False, "rotating")
             return deck.rsplit("run ", 1)[0]  # every line but the run
 
@@ -188,7 +183,7 @@ def main() -> None:
                 if (rnd + 1) % 10 == 0 or rnd + 1 == total:
                     print(f"round {rnd + 1}/{total} ({time.monotonic() - started:.0f} s)",
                           flush=True)
-            workers_atoms = workers[REFERENCE].atoms
+            atoms = workers[REFERENCE].atoms
         finally:
             for worker in workers.values():
                 worker.close()
@@ -199,7 +194,7 @@ def main() -> None:
     builds = {k: [a / b for a, b in zip(loops[k], loops[k.split("@", 1)[0]])]
               for k in keys if "@" in k and k.split("@", 1)[0] in loops}  # fmt: skip
     result = {
-        "atoms": workers_atoms, "steps_per_chunk": steps, "rounds": args.rounds,
+        "atoms": atoms, "steps_per_chunk": steps, "rounds": args.rounds,
         "warmup_rounds": args.warmup,
         "reference": REFERENCE, "plugin_dirs": dict(i.split("=", 1) for i in args.plugin_dir),
         "chunk_loop_s": {k: summarise(v) for k, v in loops.items()},

@@ -38,12 +38,7 @@ def main() -> None:
               for label, folder in (item.split("=", 1) for item in args.builds)}
     names = args.vars.split(",")
 
-    root = Path(args.bed)
-    run_dir = root / "mini"
-    if not (run_dir / "settled.restart").exists():
-        _, gran, omega = bench.settled_bed(bench.mini_bed_scene(), run_dir)
-        (root / "meta.json").write_text(json.dumps({"gran": gran, "omega": omega}))
-    meta = json.loads((root / "meta.json").read_text())
+    run_dir, meta = bench.cached_bed(Path(args.bed))
     for name, (kind, a) in VARIANTS.items():
         deck = bench.variant_deck(bench.pair_lines(kind, meta["gran"], a), args.steps,
                                   meta["omega"], None, False, "rotating")  # fmt: skip
