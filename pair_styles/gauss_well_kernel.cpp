@@ -60,3 +60,19 @@ void GaussWellKernel::evaluate_uniform(int n, const double *__restrict dx,
     g[k] = gk;
   }
 }
+
+DRUMLMP_KERNEL_TARGETS
+void GaussWellKernel::evaluate_equal(int n, const double *__restrict dx,
+                                     const double *__restrict dy, const double *__restrict dz,
+                                     double rc, double inv_sig2, double coef_f,
+                                     double *__restrict fpair, double *__restrict g)
+{
+  for (int k = 0; k < n; k++) {
+    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+    const double r = std::sqrt(rsq);
+    const double dr = r - rc;
+    const double gk = DrumlmpFastExp::exp_nonpos(-dr * dr * inv_sig2);
+    fpair[k] = -coef_f * dr / r * gk;
+    g[k] = gk;
+  }
+}

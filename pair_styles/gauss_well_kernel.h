@@ -28,6 +28,10 @@ void evaluate_uniform(int n, const double *dx, const double *dy, const double *d
                       const double *rc, double inv_sig2, double coef_f, double *fpair,
                       double *g);
 
+// the same for pairs of equal radii as well: rc one number
+void evaluate_equal(int n, const double *dx, const double *dy, const double *dz, double rc,
+                    double inv_sig2, double coef_f, double *fpair, double *g);
+
 }    // namespace GaussWellKernel
 
 #endif

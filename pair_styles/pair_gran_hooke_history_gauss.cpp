@@ -84,6 +84,7 @@ PairGranHookeHistoryGauss::PairGranHookeHistoryGauss(LAMMPS *lmp) : Pair(lmp)
   any_cohesive = 0;
   uniform_well = 0;
   uniform_stale = 1;
+  radius_equal = 0.0;
   well.grow(WellBatch::CHUNK);
 
   // placeholder fix, replaced by FixNeighHistory in init_style(), so that the
@@ -140,6 +141,8 @@ void PairGranHookeHistoryGauss::compute(int eflag, int vflag)
 
   if (!any_cohesive)
     eval<0, 0>(eflag);
+  else if (uniform_well && equal_radii())
+    eval<1, 2>(eflag);
   else if (uniform_well)
     eval<1, 1>(eflag);
   else
@@ -172,6 +175,23 @@ void PairGranHookeHistoryGauss::resolve_uniform()
   if (!first) return;
   well_par = *first;
   uniform_well = 1;
+}
+
+/* ----------------------------------------------------------------------
+   1 if every owned and ghost atom has one radius (kept in radius_equal);
+   run on every step, since fix adapt may change radii between list builds
+------------------------------------------------------------------------- */
+
+int PairGranHookeHistoryGauss::equal_radii()
+{
+  const double *radius = atom->radius;
+  const int nall = atom->nlocal + atom->nghost;
+  if (nall == 0) return 0;
+  const double r0 = radius[0];
+  int differ = 0;
+  for (int i = 0; i < nall; i++) differ |= radius[i] != r0;    // no early exit: vectorises
+  radius_equal = r0;
+  return !differ;
 }
 
 /* ----------------------------------------------------------------------
@@ -243,7 +263,7 @@ template <int COH, int UNIFORM> void PairGranHookeHistoryGauss::eval(int eflag)
     const int jnum = numneigh[i];
 
     if (COH && nwell + jnum > well.capacity()) {
-      flush_well(nwell, eflag);
+      flush_well<UNIFORM>(nwell, eflag);
       nwell = 0;
       if (jnum > well.capacity()) well.grow(jnum);
       w = well.slots();
@@ -263,12 +283,11 @@ template <int COH, int UNIFORM> void PairGranHookeHistoryGauss::eval(int eflag)
       if (COH) {
         const CohParam &cp = cp_i[type[j]];
         const double cut = radsum + cp.reach;
-        w.i[nwell] = i;
-        w.j[nwell] = j;
+        w.ij[nwell] = pack_pair(i, j);
         w.dx[nwell] = delx;
         w.dy[nwell] = dely;
         w.dz[nwell] = delz;
-        w.rc[nwell] = radsum - cp.sigma;
+        if (UNIFORM != 2) w.rc[nwell] = radsum - cp.sigma;
         if (!UNIFORM) {
           w.p[nwell] = (int) (&cp - cpar);
           w.rsq[nwell] = rsq;
@@ -421,12 +440,13 @@ template <int COH, int UNIFORM> void PairGranHookeHistoryGauss::eval(int eflag)
     }
   }
 
-  if (COH) flush_well(nwell, eflag);
+  if (COH) flush_well<UNIFORM>(nwell, eflag);
 }
 
 template void PairGranHookeHistoryGauss::eval<0, 0>(int);
 template void PairGranHookeHistoryGauss::eval<1, 0>(int);
 template void PairGranHookeHistoryGauss::eval<1, 1>(int);
+template void PairGranHookeHistoryGauss::eval<1, 2>(int);
 
 /* ----------------------------------------------------------------------
    the Gaussian well of the n pairs in the batch: forces (after the Coulomb
@@ -434,34 +454,42 @@ template void PairGranHookeHistoryGauss::eval<1, 1>(int);
    only), energy and virial
 ------------------------------------------------------------------------- */
 
-void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
+template <int UNIFORM> void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
 {
   if (n == 0) return;
   WellBatch::Slots w = well.slots();
-  const int uni = uniform_well;
-  if (uni)
+  // UNIFORM 2: rc = ri + rj - sigma in the fill's order of operations, the same bits
+  if (UNIFORM == 2)
+    GaussWellKernel::evaluate_equal(n, w.dx, w.dy, w.dz,
+                                    (radius_equal + radius_equal) - well_par.sigma,
+                                    well_par.inv_sig2, well_par.coef_f, w.fpair, w.g);
+  else if (UNIFORM)
     GaussWellKernel::evaluate_uniform(n, w.dx, w.dy, w.dz, w.rc, well_par.inv_sig2,
                                       well_par.coef_f, w.fpair, w.g);
   else
     GaussWellKernel::evaluate(n, w.rsq, w.rc, w.inv_sig2, w.coef_f, w.fpair, w.g);
 
-  double **f = atom->f;
+  // atom->f is one block of 3 nmax doubles (memory->create): f0 + 3 i rather than f[i], one
+  // dependent load less per atom
+  double *const f0 = atom->f[0];
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const CohParam *const cpar = cohpar.data();
   for (int k = 0; k < n; k++) {
-    const int i = w.i[k];
-    const int j = w.j[k];
+    const int i = pair_i(w.ij[k]);
+    const int j = pair_j(w.ij[k]);
     const double fx = w.dx[k] * w.fpair[k];
     const double fy = w.dy[k] * w.fpair[k];
     const double fz = w.dz[k] * w.fpair[k];
-    f[i][0] += fx;
-    f[i][1] += fy;
-    f[i][2] += fz;
+    double *const fi = f0 + 3 * (size_t) i;
+    fi[0] += fx;
+    fi[1] += fy;
+    fi[2] += fz;
     if (newton_pair || j < nlocal) {
-      f[j][0] -= fx;
-      f[j][1] -= fy;
-      f[j][2] -= fz;
+      double *const fj = f0 + 3 * (size_t) j;
+      fj[0] -= fx;
+      fj[1] -= fy;
+      fj[2] -= fz;
     }
   }
   if (!evflag) return;
@@ -469,11 +497,11 @@ void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
   // per-atom tallies: LAMMPS' own bookkeeping
   if (eflag_atom || vflag_atom || cvflag_atom) {
     for (int k = 0; k < n; k++) {
-      const CohParam &cp = uni ? well_par : cpar[w.p[k]];
+      const CohParam &cp = UNIFORM ? well_par : cpar[w.p[k]];
       const double evdwl = eflag ? -cp.a * w.g[k] - cp.offset : 0.0;
       const double fp = w.fpair[k];
-      ev_tally_xyz(w.i[k], w.j[k], nlocal, newton_pair, evdwl, 0.0, w.dx[k] * fp, w.dy[k] * fp,
-                   w.dz[k] * fp, w.dx[k], w.dy[k], w.dz[k]);
+      ev_tally_xyz(pair_i(w.ij[k]), pair_j(w.ij[k]), nlocal, newton_pair, evdwl, 0.0,
+                   w.dx[k] * fp, w.dy[k] * fp, w.dz[k] * fp, w.dx[k], w.dy[k], w.dz[k]);
     }
     return;
   }
@@ -483,8 +511,9 @@ void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
   // gravity/rotating, makes LAMMPS ask for energy and virial on every step)
   double e = 0.0, v0 = 0.0, v1 = 0.0, v2 = 0.0, v3 = 0.0, v4 = 0.0, v5 = 0.0;
   for (int k = 0; k < n; k++) {
-    const double wt = newton_pair ? 1.0 : 0.5 * ((w.i[k] < nlocal) + (w.j[k] < nlocal));
-    const CohParam &cp = uni ? well_par : cpar[w.p[k]];
+    const double wt =
+        newton_pair ? 1.0 : 0.5 * ((pair_i(w.ij[k]) < nlocal) + (pair_j(w.ij[k]) < nlocal));
+    const CohParam &cp = UNIFORM ? well_par : cpar[w.p[k]];
     e += wt * (-cp.a * w.g[k] - cp.offset);
     const double fp = wt * w.fpair[k];
     const double dx = w.dx[k], dy = w.dy[k], dz = w.dz[k];
@@ -506,17 +535,22 @@ void PairGranHookeHistoryGauss::flush_well(int n, int eflag)
   }
 }
 
+template void PairGranHookeHistoryGauss::flush_well<0>(int, int);
+template void PairGranHookeHistoryGauss::flush_well<1>(int, int);
+template void PairGranHookeHistoryGauss::flush_well<2>(int, int);
+
 /* ---------------------------------------------------------------------- */
 
 void PairGranHookeHistoryGauss::WellBatch::grow(int m)
 {
-  for (auto *v : {&i, &j, &p}) v->resize(m);
+  ij.resize(m);
+  p.resize(m);
   for (auto *v : {&dx, &dy, &dz, &rsq, &rc, &inv_sig2, &coef_f, &fpair, &g}) v->resize(m);
 }
 
 PairGranHookeHistoryGauss::WellBatch::Slots PairGranHookeHistoryGauss::WellBatch::slots()
 {
-  return {i.data(),   j.data(),   p.data(),        dx.data(),     dy.data(),
+  return {ij.data(),  p.data(),   dx.data(),       dy.data(),
           dz.data(),  rsq.data(), rc.data(),       inv_sig2.data(), coef_f.data(),
           fpair.data(), g.data()};
 }

@@ -27,6 +27,7 @@
 
 #include "pair.h"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -93,6 +94,10 @@ class PairGranHookeHistoryGauss : public Pair {
   int uniform_stale;    // set by init_style(), resolved by compute() after every init_one()
   CohParam well_par;    // the shared constants when uniform_well
   void resolve_uniform();
+  // every atom, owned and ghost, has the same radius (the paper's monodisperse drum): with one
+  // well, rc = ri + rj - sigma is then one number and the batch need not store it
+  double radius_equal;    // that radius
+  int equal_radii();
 
   // pairs inside the well, collected by the contact loop and evaluated in batches of about
   // CHUNK (in cache) by gauss_well_kernel.h; structure of arrays, so the kernel vectorises
@@ -101,20 +106,30 @@ class PairGranHookeHistoryGauss : public Pair {
 #define DRUMLMP_WELL_CHUNK 1024    // a test build sets it small, to cross many batch ends
 #endif
     static constexpr int CHUNK = DRUMLMP_WELL_CHUNK;
-    std::vector<int> i, j, p;    // p: type-pair index into cohpar
+    // i and j in one word (pack_pair): one store per listed pair instead of two
+    std::vector<uint64_t> ij;
+    std::vector<int> p;    // p: type-pair index into cohpar
     std::vector<double> dx, dy, dz, rsq, rc, inv_sig2, coef_f, fpair, g;
     struct Slots {
-      int *i, *j, *p;
+      uint64_t *ij;
+      int *p;
       double *dx, *dy, *dz, *rsq, *rc, *inv_sig2, *coef_f, *fpair, *g;
     };
-    int capacity() const { return (int) i.size(); }
+    int capacity() const { return (int) ij.size(); }
     void grow(int m);
     Slots slots();
   };
   WellBatch well;
 
+  // UNIFORM: 0 constants per pair, 1 one well, 2 one well and equal radii (rc not stored)
   template <int COH, int UNIFORM> void eval(int eflag);
-  void flush_well(int n, int eflag);
+  template <int UNIFORM> void flush_well(int n, int eflag);
+  static uint64_t pack_pair(int i, int j)
+  {
+    return uint64_t(uint32_t(i)) | (uint64_t(uint32_t(j)) << 32);
+  }
+  static int pair_i(uint64_t ij) { return int(uint32_t(ij)); }
+  static int pair_j(uint64_t ij) { return int(uint32_t(ij >> 32)); }
 
   void allocate();
   void check_radii();

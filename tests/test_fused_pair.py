@@ -6,7 +6,9 @@
 (3) single() (compute pair/local): contact + cohesion force and the cohesive energy;
 (4) 2 MPI ranks against 1;
 (5) bad arguments stop with error->all messages;
-(6) the kernel's AVX2 clone gives the bits of a build without clones.
+(6) the kernel's AVX2 clone gives the bits of a build without clones;
+(7) equal radii (rc one number, not stored): the bits of the stored-rc path, and radii
+    changed during a run (fix adapt) still follow hybrid/overlay.
 
 The plugin is built here from the package's sources into a temporary folder (the same CMake
 arguments as drumlmp.plugin) and loaded with `plugin load`, so the test does not depend on
@@ -158,8 +160,9 @@ def load_dump(path: Path) -> np.ndarray:
 
 
 def bed(so: Path, pair: str, steps: str, dump: str, restart_in: str | None = None,
-        newton: str = "on") -> str:
-    """A small settling bed: 150 mobile grains (two sizes) thrown onto a frozen floor."""
+        newton: str = "on", small: float = 0.9, extra: str = "") -> str:
+    """A small settling bed: 150 mobile grains (100 of diameter ``small``, 50 of 1) thrown onto
+    a frozen floor; ``extra``: commands after the diameters are set."""
     head = f"plugin load {so}\n"
     if restart_in:
         head += f"read_restart {restart_in}\n"
@@ -179,13 +182,14 @@ def bed(so: Path, pair: str, steps: str, dump: str, restart_in: str | None = Non
             create_atoms 1 random 150 4711 fill overlap 1.0 maxtry 200
             set type 1 diameter 1.0
             group small id <= 100
-            set group small diameter 0.9
+            set group small diameter {small}
             set type 2 diameter 1.0
+            {extra}
             group wall type 2
             group grains type 1
             velocity grains create 2.0 12345 loop geom
             """
-        ).format(newton=newton)
+        ).format(newton=newton, small=small, extra=extra)
         head += pair + "\n"
     return head + textwrap.dedent(
         f"""
@@ -290,6 +294,51 @@ def test_one_well_path_is_the_per_pair_path_bitwise(fused_so, tmp_path):
     for name, pair in (("one", one), ("two", two)):
         run_lmp(bed(fused_so, pair, "run 2000", f"{name}.dump"), tmp_path, name)
     assert np.array_equal(load_dump(tmp_path / "one.dump"), load_dump(tmp_path / "two.dump"))
+
+
+# one atom of another size, frozen, far above the bed: no pair of the bed changes, but the
+# radii are no longer all equal
+ODD_ATOM = (
+    "create_atoms 2 single 3.5 3.5 11.5\n"
+    "region far block 3 4 3 4 11 12\ngroup far region far\nset group far diameter 0.8"
+)
+
+
+def test_equal_radii_path_is_the_stored_rc_path_bitwise(fused_so, tmp_path):
+    """All radii equal (the paper's monodisperse drum): the batch keeps no rc, the kernel
+    takes rc = 2 r - sigma as one number.  The same bed with one odd-sized atom far away
+    (which touches nothing) takes the stored-rc path: the same bits; and both follow
+    hybrid/overlay to 1e-9."""
+    pair = fused(A, A)
+    for name, extra in (("equal", ""), ("odd", ODD_ATOM)):
+        run_lmp(bed(fused_so, pair, "run 2000", f"{name}.dump", small=1.0, extra=extra),
+                tmp_path, name)  # fmt: skip
+    run_lmp(bed(fused_so, hybrid(A, A), "run 2000", "hyb.dump", small=1.0), tmp_path, "hyb")
+    equal, odd, hyb = (load_dump(tmp_path / f"{k}.dump") for k in ("equal", "odd", "hyb"))
+    assert len(odd) == len(equal) + 1
+    assert np.array_equal(equal, odd[:-1])
+    assert np.abs(hyb[:, 1:4] - equal[:, 1:4]).max() <= 1e-9
+    run_lmp(bed(fused_so, GRAN, "run 2000", "gran.dump", small=1.0), tmp_path, "gran")
+    assert np.abs(load_dump(tmp_path / "gran.dump")[:, 1:4] - equal[:, 1:4]).max() > 1e-4
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_radii_changed_between_list_builds(fused_so, tmp_path, newton):
+    """fix adapt shrinks the grains (not the floor) on every step, between neighbour-list
+    builds, so the radii part at once: the style scans the radii on every step and takes each
+    pair's rc from then on, so the trajectory follows hybrid/overlay (which reads the radii
+    on every step) to 1e-9, as with radii that never change.  (With the scan's answer fixed
+    to "equal" this fails.)"""
+    adapt = ("variable dia equal 1.0-0.1*elapsed/2000\n"
+             "fix shrink grains adapt 1 atom diameter v_dia reset no\nrun 2000")  # fmt: skip
+    for name, pair in (("hyb", hybrid(A, A)), ("fused", fused(A, A)), ("fixed", fused(A, A))):
+        deck = bed(fused_so, pair, "run 2000" if name == "fixed" else adapt, f"{name}.dump",
+                   newton=newton, small=1.0)  # fmt: skip
+        # radii that change during a run need the dynamic sphere style
+        run_lmp(deck.replace("atom_style sphere\n", "atom_style sphere 1\n"), tmp_path, name)
+    h, f, fixed = (load_dump(tmp_path / f"{k}.dump") for k in ("hyb", "fused", "fixed"))
+    assert np.abs(h[:, 1:4] - f[:, 1:4]).max() <= 1e-9
+    assert np.abs(fixed[:, 1:4] - f[:, 1:4]).max() > 1e-4  # the shrinking did change the bed
 
 
 @pytest.mark.skipif(platform.machine() != "x86_64", reason="the clones are for x86-64")
