@@ -50,3 +50,50 @@ def test_median_interval_of_few_samples_is_their_range(bench):
 def test_median_interval_ignores_order(bench):
     values = [0.9, 1.3, 1.1, 1.0, 1.2, 0.8, 1.4, 1.05, 0.95, 1.15]
     assert bench.median_interval(values) == bench.median_interval(sorted(values))
+
+
+POOL = SCRIPT.with_name("pool_interleaved.py")
+
+
+def test_pooling_takes_every_round_of_every_run(tmp_path):
+    """Two runs of known chunk times: the pooled ratios are those of each round, so the
+    pooled median is the median of all of them (here 1.3, the middle of 1.1 1.2 1.3 1.4 1.5),
+    not the median of the two runs' medians (1.2 and 1.45: 1.325)."""
+    import json
+    import subprocess
+    import sys
+
+    runs = [{"none_grot": [1.0, 2.0, 1.0], "w": [1.1, 2.4, 1.3]},
+            {"none_grot": [2.0, 1.0], "w": [2.8, 1.5]}]  # fmt: skip
+    files = []
+    for k, loops in enumerate(runs):
+        files.append(tmp_path / f"run{k}.json")
+        files[-1].write_text(json.dumps({"reference": "none_grot", "loop_s": loops}))
+    out = tmp_path / "pooled.json"
+    res = subprocess.run([sys.executable, str(POOL), *(f"{f}:w" for f in files),
+                          "--goal", "1.25", "--output", str(out)],
+                         capture_output=True, text=True)  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    pooled = json.loads(out.read_text())
+    assert pooled["pooled"]["rounds"] == 5
+    assert pooled["pooled"]["median"] == pytest.approx(1.3)
+    assert pooled["fraction_at_or_below_goal"] == pytest.approx(2 / 5)
+    assert [r["median"] for r in pooled["runs"]] == pytest.approx([1.2, 1.45])
+
+
+@pytest.mark.parametrize("spec, message", [("nofile.json:w", "is not a bench_interleaved"),
+                                           ("{run}:missing", "has no variant"),
+                                           ("justafile", "is not FILE:VARIANT")])  # fmt: skip
+def test_pooling_refuses_bad_input(tmp_path, spec, message):
+    import json
+    import subprocess
+    import sys
+
+    run = tmp_path / "run.json"
+    run.write_text(json.dumps({"loop_s": {"none_grot": [1.0], "w": [1.2]}}))
+    out = tmp_path / "pooled.json"
+    res = subprocess.run([sys.executable, str(POOL), spec.format(run=run), "--output", str(out)],
+                         capture_output=True, text=True, cwd=tmp_path)  # fmt: skip
+    assert res.returncode == 2
+    assert message in res.stderr and res.stderr.count("\n") == 1
+    assert not out.exists()
