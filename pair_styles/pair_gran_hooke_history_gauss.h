@@ -89,13 +89,14 @@ class PairGranHookeHistoryGauss : public Pair {
   std::vector<CohParam> cohpar;
   int any_cohesive;    // some type pair has A > 0
   // every cohesive type pair has the same well (the usual drum: grains and wall alike): the
-  // batch then keeps six numbers per pair instead of ten, the constants stay scalars
+  // batch then keeps five words per pair instead of nine (ij, dx, dy, dz, rc), the constants
+  // stay scalars
   int uniform_well;
   int uniform_stale;    // set by init_style(), resolved by compute() after every init_one()
   CohParam well_par;    // the shared constants when uniform_well
   void resolve_uniform();
   // every atom, owned and ghost, has the same radius (the paper's monodisperse drum): with one
-  // well, rc = ri + rj - sigma is then one number and the batch need not store it
+  // well, rc = ri + rj - sigma is then one number and the batch keeps four words per pair
   double radius_equal;    // that radius
   int equal_radii();
 
