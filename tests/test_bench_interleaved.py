@@ -1,11 +1,14 @@
 """The statistics of benchmarks/bench_interleaved.py: the distribution-free confidence
 interval of a median from order statistics, against its definition (binomial coverage) and
-the textbook ranks."""
+the textbook ranks; and benchmarks/pool_interleaved.py, which pools the rounds of runs."""
 
 from __future__ import annotations
 
 import importlib.util
+import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -59,10 +62,6 @@ def test_pooling_takes_every_round_of_every_run(tmp_path):
     """Two runs of known chunk times: the pooled ratios are those of each round, so the
     pooled median is the median of all of them (here 1.3, the middle of 1.1 1.2 1.3 1.4 1.5),
     not the median of the two runs' medians (1.2 and 1.45: 1.325)."""
-    import json
-    import subprocess
-    import sys
-
     runs = [{"none_grot": [1.0, 2.0, 1.0], "w": [1.1, 2.4, 1.3]},
             {"none_grot": [2.0, 1.0], "w": [2.8, 1.5]}]  # fmt: skip
     files = []
@@ -85,10 +84,7 @@ def test_pooling_takes_every_round_of_every_run(tmp_path):
                                            ("{run}:missing", "has no variant"),
                                            ("justafile", "is not FILE:VARIANT")])  # fmt: skip
 def test_pooling_refuses_bad_input(tmp_path, spec, message):
-    import json
-    import subprocess
-    import sys
-
+    """A missing file, a missing variant, no variant: one line, exit 2, nothing written."""
     run = tmp_path / "run.json"
     run.write_text(json.dumps({"loop_s": {"none_grot": [1.0], "w": [1.2]}}))
     out = tmp_path / "pooled.json"
