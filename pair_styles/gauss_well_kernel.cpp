@@ -28,19 +28,30 @@
 #define DRUMLMP_KERNEL_TARGETS
 #endif
 
+// Eqs. 3-4 for one pair: fpair and the Gaussian g; inlined into each kernel and each clone
+static inline __attribute__((always_inline)) void well_pair(double rsq, double rc,
+                                                            double inv_sig2, double coef_f,
+                                                            double &fpair, double &g)
+{
+  const double r = std::sqrt(rsq);
+  const double dr = r - rc;
+  g = DrumlmpFastExp::exp_nonpos(-dr * dr * inv_sig2);
+  fpair = -coef_f * dr / r * g;
+}
+
+// the contact loop's rsq, in its order of operations: the same bits
+static inline __attribute__((always_inline)) double rsq_of(double dx, double dy, double dz)
+{
+  return dx * dx + dy * dy + dz * dz;
+}
+
 DRUMLMP_KERNEL_TARGETS
 void GaussWellKernel::evaluate(int n, const double *__restrict rsq, const double *__restrict rc,
                                const double *__restrict inv_sig2,
                                const double *__restrict coef_f, double *__restrict fpair,
                                double *__restrict g)
 {
-  for (int k = 0; k < n; k++) {
-    const double r = std::sqrt(rsq[k]);
-    const double dr = r - rc[k];
-    const double gk = DrumlmpFastExp::exp_nonpos(-dr * dr * inv_sig2[k]);
-    fpair[k] = -coef_f[k] * dr / r * gk;
-    g[k] = gk;
-  }
+  for (int k = 0; k < n; k++) well_pair(rsq[k], rc[k], inv_sig2[k], coef_f[k], fpair[k], g[k]);
 }
 
 DRUMLMP_KERNEL_TARGETS
@@ -50,15 +61,8 @@ void GaussWellKernel::evaluate_uniform(int n, const double *__restrict dx,
                                        double coef_f, double *__restrict fpair,
                                        double *__restrict g)
 {
-  for (int k = 0; k < n; k++) {
-    // the contact loop's rsq, in its order of operations: the same bits
-    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    const double r = std::sqrt(rsq);
-    const double dr = r - rc[k];
-    const double gk = DrumlmpFastExp::exp_nonpos(-dr * dr * inv_sig2);
-    fpair[k] = -coef_f * dr / r * gk;
-    g[k] = gk;
-  }
+  for (int k = 0; k < n; k++)
+    well_pair(rsq_of(dx[k], dy[k], dz[k]), rc[k], inv_sig2, coef_f, fpair[k], g[k]);
 }
 
 DRUMLMP_KERNEL_TARGETS
@@ -67,12 +71,6 @@ void GaussWellKernel::evaluate_equal(int n, const double *__restrict dx,
                                      double rc, double inv_sig2, double coef_f,
                                      double *__restrict fpair, double *__restrict g)
 {
-  for (int k = 0; k < n; k++) {
-    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    const double r = std::sqrt(rsq);
-    const double dr = r - rc;
-    const double gk = DrumlmpFastExp::exp_nonpos(-dr * dr * inv_sig2);
-    fpair[k] = -coef_f * dr / r * gk;
-    g[k] = gk;
-  }
+  for (int k = 0; k < n; k++)
+    well_pair(rsq_of(dx[k], dy[k], dz[k]), rc, inv_sig2, coef_f, fpair[k], g[k]);
 }

@@ -535,10 +535,6 @@ template <int UNIFORM> void PairGranHookeHistoryGauss::flush_well(int n, int efl
   }
 }
 
-template void PairGranHookeHistoryGauss::flush_well<0>(int, int);
-template void PairGranHookeHistoryGauss::flush_well<1>(int, int);
-template void PairGranHookeHistoryGauss::flush_well<2>(int, int);
-
 /* ---------------------------------------------------------------------- */
 
 void PairGranHookeHistoryGauss::WellBatch::grow(int m)
