@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -23,8 +24,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from pool_interleaved import round_ratios  # noqa: E402
+
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
-REFERENCE = "none_grot"
 LABELS = {
     "fused_tiny_grot": "ours, A = 1e-12\n(the well's own cost)",
     "fused_tiny_grot@baseline": "the same, SSE2 kernel\n(no AVX2 clone)",
@@ -32,11 +35,6 @@ LABELS = {
     "dmt_A_grot": "pair granular dmt\n(same pull-off, stiffness)",
     "jkr_A_grot": "pair granular jkr\n(same pull-off, modulus)",
 }
-
-
-def ratios(loops: dict[str, list[float]], name: str) -> list[float]:
-    """Per-repeat loop-time ratios of ``name`` to the reference (repeats were alternated)."""
-    return [a / b for a, b in zip(loops[name], loops[REFERENCE], strict=True)]
 
 
 def main() -> None:
@@ -52,7 +50,7 @@ def main() -> None:
     interleaved = "steps_per_chunk" in data
     meds, lows, highs = [], [], []
     for name in names:
-        r = ratios(loops, name)
+        r = round_ratios(data, name)
         med = statistics.median(r)
         low, high = statistics.quantiles(r, n=4)[::2] if interleaved else (min(r), max(r))
         meds.append(med)
