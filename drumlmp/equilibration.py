@@ -4,7 +4,8 @@
 ``run N pre no every M NULL``: N steps at most, as chunks of M steps (``stages.steady_check``)
 with nothing done between them. ``drumlmp run`` executes those chunks one by one; after each
 it measures the bed (overall surface angle and flowing-layer thickness of that instant, in the
-lab frame, and the grains' kinetic energy) and appends them to ``equilibrate.steady.csv``.
+lab frame, and the grains' kinetic energy in the drum frame) and appends them to
+``equilibrate.steady.csv``.
 Once :func:`drumlmp.analysis.steady.detect_steady` finds all three series steady (the same
 detector and the same series as the post-hoc study in benchmarks/study_sampling.py), and the
 step is a multiple of the output intervals (so production frames and averages start on their
@@ -39,7 +40,7 @@ import numpy as np
 
 from drumlmp import rundir
 from drumlmp.analysis import steady as analysis_steady
-from drumlmp.analysis.instant import bed_observables, kinetic_energy
+from drumlmp.analysis.instant import bed_observables, drum_frame_kinetic_energy
 from drumlmp.deck import CHUNKED_RUN
 from drumlmp.jsonfiles import json_safe, write_json_atomic
 from drumlmp.scene import MIN_SAMPLES
@@ -120,9 +121,13 @@ class SteadyWatch:
                               drum_frame=info["frame"] == "drum",
                               A=float(info.get("cohesion_A", 0.0)),
                               sigma=float(info.get("cohesion_sigma", 0.01)))
-        row = {"step": float(step), "time": t, **obs,
-               "kinetic_energy": kinetic_energy(v[grains, 0], v[grains, 1], v[grains, 2],
-                                                mass[grains])}
+        # the drum-frame energy, as the analysis measures it: under a rotating wall the
+        # velocities are lab values, whose solid-body part would make a bed at rest in the
+        # drum look like a flowing one (and stop an intermittent bed as "steady")
+        ke = drum_frame_kinetic_energy(x[grains, 0], x[grains, 1], v[grains, 0], v[grains, 1],
+                                       v[grains, 2], mass[grains], float(info["omega"]),
+                                       info["frame"])
+        row = {"step": float(step), "time": t, **obs, "kinetic_energy": ke}
         self.rows = [r for r in self.rows if r["step"] < step] + [row]
         if self.writer:
             self._append(row)

@@ -58,6 +58,59 @@ def test_kinetic_energy():
     assert eq.kinetic_energy(np.array([1.0, 0.0]), np.array([0.0, 1.0]), np.zeros(2), m) == 1.5
 
 
+
+class FakeLammps:
+    """What SteadyWatch.sample asks of a LAMMPS handle: the step and gathered atoms."""
+
+    def __init__(self, step: int, types, x, v, radius, mass):
+        self.step = step
+        self.atoms = {"type": np.asarray(types), "x": np.asarray(x).ravel(),
+                      "v": np.asarray(v).ravel(), "radius": np.asarray(radius),
+                      "rmass": np.asarray(mass)}
+
+    def extract_global(self, name):
+        assert name == "ntimestep"
+        return self.step
+
+    def gather_atoms(self, name, _kind, _count):
+        return list(self.atoms[name])
+
+
+def watch_sample(tmp_path, frame: str, x, y, vx, vy, mass, omega=0.02, step=40000):
+    info = {"dt": 1e-4, "radius": 16.0, "width": 4.0, "omega": omega, "frame": frame,
+            "equilibrate": {"check_steps": 2500, "align_steps": 2500, "max_steps": 10**6}}
+    n = len(x)
+    lmp = FakeLammps(step, np.ones(n, int), np.column_stack([x, y, np.full(n, 2.0)]),
+                     np.column_stack([vx, vy, np.zeros(n)]), np.full(n, 0.5), mass)
+    return eq.SteadyWatch.open(tmp_path, info, False, step).sample(lmp)
+
+
+@pytest.mark.parametrize("frame", ["lab", "drum"])
+def test_online_energy_is_the_drum_frame_energy(tmp_path, frame):
+    """A bed turning with the drum has no drum-frame kinetic energy, whichever frame the run
+    integrates in: under a rotating wall the online series must subtract the solid-body
+    velocity (omega y, -omega x) as the analysis does, else a bed at rest in the drum reads
+    0.5 sum m omega^2 r^2 and an intermittent bed is called steady."""
+    rng = np.random.default_rng(5)
+    omega = 0.02
+    x, y, _ = bed_positions(rng, 16.0, 4.0, tilted_surface(25.0))
+    mass = rng.uniform(0.8, 1.2, len(x))
+    if frame == "lab":  # rotating wall: lab velocities of solid-body rotation
+        vx, vy = omega * y, -omega * x
+    else:  # rotating gravity: the integrator's velocities are already drum-frame ones
+        vx, vy = np.zeros_like(x), np.zeros_like(x)
+    row = watch_sample(tmp_path, frame, x, y, vx, vy, mass, omega)
+    assert row["kinetic_energy"] == pytest.approx(0.0, abs=1e-20)
+    # a grain moving at u relative to the drum adds 0.5 m u^2 on top of the rotation
+    u = np.zeros_like(x)
+    u[0] = 0.3
+    row = watch_sample(tmp_path, frame, x, y, vx + u, vy, mass, omega)
+    assert row["kinetic_energy"] == pytest.approx(0.5 * mass[0] * 0.09, rel=1e-12)
+    if frame == "lab":
+        solid = 0.5 * np.sum(mass * omega**2 * (x * x + y * y))
+        assert solid > 1.0  # what the raw lab energy would have added (mgd)
+
+
 def relaxing(n: int, tau: float, rng) -> dict:
     t = np.arange(1, n + 1) * 0.5
     return {"a": (t, 30 + 6 * np.exp(-t / tau) + rng.normal(0, 0.5, n)),
@@ -233,3 +286,38 @@ def test_two_ranks_take_the_same_decision(tmp_path):
     step = stop["step"]
     assert dump_steps(run_dir / "dump.grains.lammpstrj") == list(range(step, step + 20001, 2500))
     assert [r["step"] for r in series_rows(run_dir)] == list(range(2500, step + 1, 2500))
+
+
+def first_dump_frame(path) -> tuple[int, np.ndarray]:
+    """The first frame of a grains dump: its step and the columns id type x y z vx vy vz
+    radius."""
+    lines = path.read_text().split("ITEM: TIMESTEP\n")[1].splitlines()
+    n = int(lines[2])
+    return int(lines[0]), np.array([[float(v) for v in ln.split()] for ln in lines[8:8 + n]])
+
+
+def test_wall_rotation_run_records_the_drum_frame_energy(tmp_path):
+    """A real run under a rotating wall: the energy its watch recorded at the stop equals the
+    drum-frame energy of the first production frame (the same instant), computed here from
+    the dumped lab velocities with the solid-body rotation taken off (mass = d^3 at density
+    6/pi), and not the raw lab energy, which holds the bed's rotation."""
+    scene = load_scene("mini", {**ADAPTIVE, "drum.rotation": "wall", "drum.omega": 0.03,
+                                "stages.equilibrate": 32.0, "output.restart_interval": 0.0})
+    run_dir = render(scene, tmp_path / "run")
+    done = subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q"],
+                          capture_output=True, text=True, timeout=HANG)
+    assert done.returncode == 0, done.stderr
+    stop = json.loads((run_dir / eq.STOP_FILE).read_text())
+    last = series_rows(run_dir)[-1]
+    step, atoms = first_dump_frame(run_dir / "dump.grains.lammpstrj")
+    assert step == stop["step"] == int(last["step"])
+    x, y, vx, vy, vz, r = (atoms[:, k] for k in (2, 3, 5, 6, 7, 8))
+    mass = (2.0 * r) ** 3
+    omega = 0.03
+    drum = 0.5 * np.sum(mass * ((vx - omega * y) ** 2 + (vy + omega * x) ** 2 + vz**2))
+    lab = 0.5 * np.sum(mass * (vx**2 + vy**2 + vz**2))
+    # the dump prints 6 significant digits; the energy is a sum of ~400 such terms
+    assert last["kinetic_energy"] == pytest.approx(drum, rel=1e-4)
+    # lab = drum + sum m u.v_solid + solid-body energy: here they differ by ~6 %, 600 times the
+    # tolerance above (the flowing layer runs against the rotation, so the cross term is < 0)
+    assert abs(lab - drum) > 0.03 * drum
