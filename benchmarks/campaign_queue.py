@@ -1,11 +1,13 @@
 """Run campaigns one after another on one core and keep every finished state point.
 
-    python benchmarks/campaign_queue.py CAMPAIGN.toml [CAMPAIGN.toml ...]
+    python benchmarks/campaign_queue.py [--keep DIR] CAMPAIGN.toml [CAMPAIGN.toml ...]
 
 For each campaign: ``drumlmp sweep`` renders its run directories (nothing twice), then each
 pending run is run on one core (``drumlmp run DIR -q``, resumed when a checkpoint exists),
 analysed (``drumlmp analyze``), and its small tables are copied at once into
-``runs/results/campaign_runs/<campaign>/<run>/`` (summary.json, the profiles, the per-frame
+``runs/results/campaign_runs/<campaign>/<run>/`` (or ``DIR/<campaign>/<run>/``: a queue run
+from a separate checkout, so that edits of the working tree do not reach its runs, keeps
+into the tree it commits from) (summary.json, the profiles, the per-frame
 series, the steady-state record, scene.toml, run.json, and cpu_time.json with the CPU seconds
 of the run), so that a campaign spanning sessions keeps what it finished: commit that folder
 as runs finish. A run already copied is skipped. Two queues may run side by side (one core
@@ -54,12 +56,12 @@ def keep(run_dir: Path, dest: Path, cpu_s: float | None) -> None:
     os.replace(tmp, dest)
 
 
-def run_campaign(campaign: Path) -> None:
+def run_campaign(campaign: Path, kept: Path = KEPT) -> None:
     name = tomllib.loads(campaign.read_text())["name"]
     subprocess.run([str(DRUMLMP), "sweep", str(campaign)], check=True)
     runs = campaign.parent / "runs" / name
     for run_dir in sorted(p for p in runs.iterdir() if (p / "in.drum").exists()):
-        dest = KEPT / name / run_dir.name
+        dest = kept / name / run_dir.name
         if dest.exists():
             continue
         print(f"[{time.strftime('%H:%M:%S')}] {name}/{run_dir.name}: run", flush=True)
@@ -80,8 +82,11 @@ def run_campaign(campaign: Path) -> None:
 
 
 def main(argv: list[str]) -> int:
+    kept = KEPT
+    if argv[:1] == ["--keep"]:
+        kept, argv = Path(argv[1]).resolve(), argv[2:]
     for campaign in argv:
-        run_campaign(Path(campaign).resolve())
+        run_campaign(Path(campaign).resolve(), kept)
     return 0
 
 
