@@ -5,26 +5,28 @@ set -euo pipefail
 cd "$(dirname "$0")"
 PY=${PYTHON:-python3}
 
+# setup EXTRAS [strict]: the venv, drumlmp with EXTRAS ('.' for the demo, which needs nothing
+# beyond the package; '.[test]' for the tests: pytest, ruff, hypothesis and OVITO), the plugin.
 setup() {
     if [ ! -x .venv/bin/python ]; then
         "$PY" -m venv .venv
     fi
     .venv/bin/python -m pip install -q --upgrade pip >/dev/null
-    .venv/bin/python -m pip install -q -e '.[test]'
+    .venv/bin/python -m pip install -q -e "$1"
     .venv/bin/drumlmp build-plugin || {
         echo "warning: the cohesion plugin could not be built (see above); cohesionless scenes" \
              "still run" >&2
-        [ "${1:-}" != strict ]
+        [ "${2:-}" != strict ]
     }
 }
 
 case "${1:-}" in
     demo)
-        setup
+        setup .
         .venv/bin/drumlmp demo -o runs/demo-mini
         ;;
     test)
-        setup strict
+        setup '.[test]' strict
         shift
         .venv/bin/python -m pytest -q "$@"
         ;;

@@ -211,10 +211,11 @@ def info_rows(scene: Scene, results: Path = RESULTS) -> list[tuple[str, str]]:
 
 def _steady_stop_text(scene: Scene, results: Path) -> str:
     """When a stop_when_steady scene may end equilibration, and where the study's drums did."""
-    from drumlmp.scene import MIN_SAMPLES
+    from drumlmp.analysis.steady import STOP_MIN_CHECKS
 
     check = scene.stages.steady_check
-    text = f"ends when steady (checked every {check:g} tau, not before {MIN_SAMPLES * check:g} tau)"
+    text = (f"ends when steady (checked every {check:g} tau, not before "
+            f"{STOP_MIN_CHECKS * check:g} tau)")
     path = results / "study_adaptive.json"
     if path.exists():
         stops = [r["t_stop"] for r in json.loads(path.read_text()).get("rows", [])]

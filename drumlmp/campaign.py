@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from drumlmp import rundir
+from drumlmp.engines import REGISTRY
 from drumlmp.errors import CampaignError, DrumlmpError, SceneError
 from drumlmp.rundir import CampaignIndex, RunMeta, SlurmJob, check_text
 from drumlmp.scene import (
@@ -43,7 +44,6 @@ from drumlmp.scene import (
     SCHEMA,
     Field,
     Scene,
-    check_deck_rules,
     load_scene,
 )
 
@@ -294,7 +294,7 @@ def state_points(campaign: Campaign) -> list[StatePoint]:
         label = label_of(values, short)
         try:
             scene = load_scene(campaign.base, {**campaign.fixed, **values})
-            check_deck_rules(scene)  # the rules a deck adds (whole steps, ...)
+            REGISTRY["lammps"].check_scene(scene)  # the rules its deck adds (whole steps, ...)
         except SceneError as exc:
             raise CampaignError(f"campaign {campaign.name}: state point {label}: {exc}"
                                 ) from None

@@ -41,9 +41,9 @@ import numpy as np
 from drumlmp import rundir
 from drumlmp.analysis import steady as analysis_steady
 from drumlmp.analysis.instant import bed_observables, drum_frame_kinetic_energy
+from drumlmp.analysis.steady import STOP_MIN_CHECKS as MIN_SAMPLES
 from drumlmp.deck import CHUNKED_RUN
 from drumlmp.jsonfiles import json_safe, write_json_atomic
-from drumlmp.scene import MIN_SAMPLES
 
 SERIES_FILE = rundir.STEADY_SERIES
 STOP_FILE = rundir.STEADY_STOP

@@ -20,6 +20,7 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
+from drumlmp.deck_rules import MAX_ATOMS, check_lammps_scene  # noqa: F401 (MAX_ATOMS: re-exported)
 from typing import Any
 
 from drumlmp import __version__, physics, rundir
@@ -27,7 +28,7 @@ from drumlmp.deck import format_number, templates  # noqa: F401 (format_number: 
 from drumlmp.errors import DrumlmpError
 from drumlmp.packing import Configuration, build_configuration, data_file_text, grain_d3_mean
 from drumlmp.rundir import DATA, DECK, INFO, SCENE, DrumInfo
-from drumlmp.scene import MAX_ATOMS, Scene, check_deck_rules  # noqa: F401 (MAX_ATOMS: re-exported)
+from drumlmp.scene import Scene
 
 COHESION_REACH = 3.0  # the Gaussian force is computed out to rc + 3 sigma (paper: 1.02 d)
 GUARD_EVERY = 100  # steps between speed checks
@@ -59,9 +60,11 @@ def default_run_dir(scene: Scene, root: Path | str = "runs") -> Path:
 def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
     """Every value the templates print; a fragment renders only when its switch is true.
 
-    ``engine`` is "lammps" unless drumlmp.engines.liggghts builds on this context. The
-    scene's deck rules (:func:`drumlmp.scene.check_deck_rules`) are checked first."""
-    check_deck_rules(scene, engine)
+    ``engine`` is "lammps" unless drumlmp.engines.liggghts builds on this context. The lammps
+    engine's rules (:func:`drumlmp.deck_rules.check_lammps_scene`) are checked first; another
+    engine checks its own rules before it asks for this context."""
+    if engine == "lammps":
+        check_lammps_scene(scene)
     steps = functools.partial(physics.steps, scene)  # whole numbers: checked just above
     d, c, coh, out = scene.drum, scene.contact, scene.cohesion, scene.output
     wall_particles = d.wall == "particles"

@@ -34,10 +34,6 @@ from drumlmp.errors import SceneError
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
 # LAMMPS's `run N` takes at most MAXSMALLINT = 2^31 - 1 steps (run.cpp)
 MAX_RUN_STEPS = 2**31 - 1
-# Atoms (grains + wall grains) of the largest deck rendered: 9 times the paper's end-wall drum
-# (1.16 M), about 1.5 GB of data file and as much memory to build it. Checked before anything
-# is allocated; the scene ranges alone allow R = W = 5000 d, which needs terabytes.
-MAX_ATOMS = 10_000_000
 
 
 def is_name(value: object) -> bool:
@@ -202,9 +198,6 @@ SCHEMA: dict[str, dict[str, Field]] = {
 del F
 
 PRESETS = ("mini", "paper-periodic", "paper-endwalls")
-# stages.stop_when_steady: the online rule's shortest series (checks of stages.steady_check)
-# before it may stop; why 64: drumlmp/equilibration.py
-MIN_SAMPLES = 64
 
 
 class Section(SimpleNamespace):
@@ -407,12 +400,15 @@ def _check_consistency(scene: Scene) -> None:
                          "gamma_n > 0)")
     st = scene.stages
     if st.stop_when_steady:
-        if st.equilibrate < MIN_SAMPLES * st.steady_check * (1 - 1e-9):
+        # here, not at the top: the detector loads numpy, which most scenes never need
+        from drumlmp.analysis.steady import STOP_MIN_CHECKS
+
+        if st.equilibrate < STOP_MIN_CHECKS * st.steady_check * (1 - 1e-9):
             raise SceneError(
                 f"scene field stages.equilibrate = {st.equilibrate!r} is too short for "
-                f"stages.stop_when_steady: the detector needs {MIN_SAMPLES} checks "
-                f"(allowed: >= {MIN_SAMPLES * st.steady_check:g} tau with stages.steady_check "
-                f"= {st.steady_check!r})")
+                f"stages.stop_when_steady: the detector needs {STOP_MIN_CHECKS} checks "
+                f"(allowed: >= {STOP_MIN_CHECKS * st.steady_check:g} tau with "
+                f"stages.steady_check = {st.steady_check!r})")
         if st.steady_check < scene.numerics.dt * (1 - 1e-9):
             raise SceneError(f"scene field stages.steady_check = {st.steady_check!r} is "
                              f"shorter than one time step (numerics.dt = "
@@ -421,95 +417,6 @@ def _check_consistency(scene: Scene) -> None:
         raise SceneError(f"scene field drum.radius = {d.radius!r} is too small for wall "
                          f"particles of diameter {d.wall_particle_diameter!r} "
                          f"(allowed: >= {4 * d.wall_particle_diameter:g} d)")
-
-
-def _whole_steps(scene: Scene, name: str, interval: float) -> int:
-    """Steps of an interval; refuses one that is not a whole number of time steps."""
-    n = physics.steps(scene, interval)
-    if interval > 0 and abs(n * scene.numerics.dt - interval) > 1e-6 * interval:
-        raise SceneError(f"scene field {name} = {interval!r} is not a whole number of time "
-                         f"steps (numerics.dt = {scene.numerics.dt!r})")
-    return n
-
-
-SJKR_MAX_OVERLAP = 0.1  # d: the LAMMPS deck's overlap guard (drumlmp.render.MAX_OVERLAP)
-COHESION_REFUSAL = (
-    "the scene has cohesion (cohesion.A = {A:g}, wall_A = {wall_A:g}): the paper's Gaussian "
-    "cohesion has no LIGGGHTS counterpart; use --engine lammps for it, or LIGGGHTS's own, "
-    "different SJKR model with --set cohesion.A=0 --set liggghts.cohesion=sjkr "
-    "--set liggghts.cohesion_energy_density=K (K in mg/d^2)")
-
-
-def _check_liggghts_rules(scene: Scene) -> None:
-    """What LIGGGHTS cannot simulate with the same physics (one line each; why: the module
-    docstring of drumlmp.engines.liggghts)."""
-    if scene.cohesive:
-        raise SceneError(COHESION_REFUSAL.format(A=scene.cohesion.A, wall_A=scene.wall_A))
-    lig = scene.liggghts
-    if lig.cohesion == "none" and lig.cohesion_energy_density > 0:
-        raise SceneError(f"scene field liggghts.cohesion_energy_density = "
-                         f"{lig.cohesion_energy_density!r} has no effect with liggghts.cohesion "
-                         "= 'none': add --set liggghts.cohesion=sjkr (or set it to 0)")
-    if lig.cohesion == "sjkr":
-        kn, kc = scene.contact.kn, lig.cohesion_energy_density
-        for what, ri, rj in physics.sjkr_contacts(scene):
-            if physics.sjkr_rest_overlap(kn, kc, ri, rj) > SJKR_MAX_OVERLAP:
-                limit = kn * SJKR_MAX_OVERLAP / physics.sjkr_area(SJKR_MAX_OVERLAP, ri, rj)
-                raise SceneError(
-                    f"scene field liggghts.cohesion_energy_density = {kc!r} is too strong for "
-                    f"contact.kn = {kn!r}: the SJKR pull would hold {what} at an overlap above "
-                    f"{SJKR_MAX_OVERLAP:g} d (allowed: <= {limit:.6g} mg/d^2)")
-    if scene.stages.stop_when_steady:
-        raise SceneError("scene field stages.stop_when_steady = true is not available on "
-                         "LIGGGHTS (drumlmp measures the bed between chunks of a LAMMPS run "
-                         "in-process): set it to false, or use --engine lammps")
-    d = scene.drum
-    if d.rotation == "wall" and d.omega > 0 and d.wall == "smooth":
-        raise SceneError("drum.rotation = 'wall' with drum.wall = 'smooth' is not available "
-                         "on LIGGGHTS (its turning primitive cylinder, 'shear x', dragged a "
-                         "test grain the wrong way at the wrong speed): use drum.rotation = "
-                         "'gravity' or --engine lammps")
-    if d.rotation == "wall" and d.omega > 0 and d.axis == "endwalls":
-        raise SceneError("drum.rotation = 'wall' with drum.axis = 'endwalls' is not available "
-                         "on LIGGGHTS (its primitive end planes cannot turn with the drum): "
-                         "use drum.rotation = 'gravity' or --engine lammps")
-
-
-def check_deck_rules(scene: Scene, engine: str = "lammps") -> None:
-    """The rules a deck adds to a valid scene (:func:`resolve` checks the rest): whole
-    numbers of steps for every output interval, averages on a multiple of their sampling, at
-    most MAX_ATOMS atoms, and what the ``engine``'s deck does not have (LAMMPS: SJKR;
-    LIGGGHTS: the Gaussian cohesion, a too strong SJKR, stop_when_steady, turning smooth or end
-    walls). drumlmp.render checks them before it renders; a campaign checks each state point
-    with them before it writes."""
-    if engine == "liggghts":
-        _check_liggghts_rules(scene)
-    if engine == "lammps" and scene.liggghts.cohesion == "sjkr":
-        raise SceneError("scene field liggghts.cohesion = 'sjkr' is LIGGGHTS's SJKR cohesion "
-                         "model, which the LAMMPS deck does not have: run it with --engine "
-                         "liggghts, or use the paper's Gaussian cohesion (cohesion.A) on LAMMPS")
-    d, out = scene.drum, scene.output
-    atoms = physics.grain_count(scene) + physics.wall_particle_count(scene)
-    if atoms > MAX_ATOMS:
-        raise SceneError(f"scene {scene.scene.name}: {atoms:.3g} atoms (drum.radius = "
-                         f"{d.radius:g}, drum.width = {d.width:g}, grains.fill = "
-                         f"{scene.grains.fill:g}) is more than drumlmp renders (at most "
-                         f"{MAX_ATOMS:.0e} atoms, about 1.5 GB of data file)")
-    for name, interval in (("stages.production", scene.stages.production),
-                           ("output.thermo_interval", out.thermo_interval),
-                           ("output.dump_interval", out.dump_interval),
-                           ("output.restart_interval", out.restart_interval),
-                           ("output.average_interval", out.average_interval)):
-        _whole_steps(scene, name, interval)
-    if scene.stages.stop_when_steady:
-        _whole_steps(scene, "stages.steady_check", scene.stages.steady_check)
-    average = physics.steps(scene, out.average_interval)
-    if average:
-        every = _whole_steps(scene, "output.average_every", out.average_every)
-        if average % every:
-            raise SceneError(f"scene field output.average_interval = {out.average_interval!r} "
-                             f"is not a multiple of output.average_every = "
-                             f"{out.average_every!r}")
 
 
 def parse_override(text: str) -> tuple[str, Any]:

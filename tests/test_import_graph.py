@@ -29,7 +29,8 @@ LAYERS: list[tuple[str, ...]] = [
     # sits below the scene; it reads a scene through its own protocol (physics.SceneLike)
     ("drumlmp.physics",),
     ("drumlmp.scene", "drumlmp.presets"),
-    ("drumlmp.packing", "drumlmp.plugin", "drumlmp.accuracy", "drumlmp.deck"),
+    ("drumlmp.packing", "drumlmp.plugin", "drumlmp.accuracy", "drumlmp.deck",
+     "drumlmp.deck_rules"),
     ("drumlmp.render",),
     ("drumlmp.runner", "drumlmp.equilibration", "drumlmp.resume", "drumlmp.engines",
      "drumlmp.engines.liggghts"),

@@ -7,15 +7,10 @@ import math
 import pytest
 
 from drumlmp import physics
+from drumlmp.engines import REGISTRY
+from drumlmp.engines.liggghts import COHESION_REFUSAL, SJKR_MAX_OVERLAP
 from drumlmp.errors import SceneError
-from drumlmp.scene import (
-    COHESION_REFUSAL,
-    PRESETS,
-    SJKR_MAX_OVERLAP,
-    check_deck_rules,
-    load_scene,
-    parse_override,
-)
+from drumlmp.scene import PRESETS, load_scene, parse_override
 
 
 def test_presets_load_with_paper_defaults():
@@ -191,16 +186,16 @@ def test_the_docs_field_table_is_the_schema():
      "primitive end planes cannot turn with the drum): use drum.rotation = 'gravity' or "
      "--engine lammps"),
 ])
-def test_what_liggghts_cannot_simulate_is_a_deck_rule_of_the_scene(overrides, words):
-    """The LIGGGHTS refusals are check_deck_rules(scene, "liggghts"), word for word, and the
-    engine's deck_context refuses through them (drumlmp.engines.liggghts keeps no rules)."""
+def test_what_liggghts_cannot_simulate_is_the_liggghts_engines_rule(overrides, words):
+    """The LIGGGHTS refusals are the liggghts engine's scene check (through the registry), word
+    for word, and its deck refuses through them; the lammps engine takes these scenes."""
     from drumlmp.engines import liggghts
 
     scene = load_scene("mini", overrides)
     if scene.liggghts.cohesion != "sjkr":
-        check_deck_rules(scene)  # LAMMPS has all of these
+        REGISTRY["lammps"].check_scene(scene)  # LAMMPS has all of these
     with pytest.raises(SceneError) as exc:
-        check_deck_rules(scene, "liggghts")
+        REGISTRY["liggghts"].check_scene(scene)
     assert str(exc.value) == words
     with pytest.raises(SceneError) as exc:
         liggghts.render_deck(scene)
@@ -213,6 +208,16 @@ def test_the_sjkr_helpers_keep_their_old_names_on_the_engine():
     assert liggghts.sjkr_area is physics.sjkr_area
     assert liggghts.sjkr_rest_overlap is physics.sjkr_rest_overlap
     assert liggghts._sjkr_contacts is physics.sjkr_contacts
-    assert liggghts.COHESION_REFUSAL is COHESION_REFUSAL
-    assert liggghts.SJKR_MAX_OVERLAP == SJKR_MAX_OVERLAP == 0.1
-    assert not hasattr(liggghts, "check_scene")
+    assert SJKR_MAX_OVERLAP == 0.1
+
+
+def test_the_scene_module_is_the_schema_and_the_rules_live_with_their_subjects():
+    """scene.py keeps no deck or engine rule; each engine's check is its own module's."""
+    from drumlmp import deck_rules, scene
+    from drumlmp.engines import liggghts
+
+    for name in ("check_deck_rules", "MAX_ATOMS", "MIN_SAMPLES", "COHESION_REFUSAL",
+                 "SJKR_MAX_OVERLAP"):
+        assert not hasattr(scene, name), name
+    assert REGISTRY["lammps"]._load(REGISTRY["lammps"].check_entry) is deck_rules.check_lammps_scene
+    assert REGISTRY["liggghts"]._load(REGISTRY["liggghts"].check_entry) is liggghts.check_scene

@@ -37,7 +37,7 @@ REST_FRACTION = 0.05  # K below 5 % of its 90th percentile: at rest
 REST_SPEED = 0.05  # ... or below the energy of every grain moving at 5 % of the wall speed
 STICK_SLIP_REST = 0.05  # at rest for more than 5 % of the samples: stick-slip
 SWING_MAX = 4.0  # K_90 / K_10 above this: intermittent
-MIN_SAMPLES = 16
+REGIME_MIN_SAMPLES = 16  # kinetic-energy samples: with fewer the regime is "unknown"
 
 
 @dataclass(frozen=True)
@@ -89,7 +89,7 @@ def classify(t, ke, *, n_grains: int, omega: float, radius: float,
     ok = np.isfinite(t) & np.isfinite(ke)
     t, ke = t[ok], ke[ok]
     n = int(ke.size)
-    if n < MIN_SAMPLES:
+    if n < REGIME_MIN_SAMPLES:
         nan = math.nan
         return Regime("unknown", nan, nan, nan, nan, nan, nan, n,
                       float(t[0]) if n else nan, float(t[-1]) if n else nan)

@@ -297,8 +297,14 @@ __all__ = ["Relaxation", "Steady", "fit_relaxation", "relaxation_steady_time", "
 
 # --- the online rule of stages.stop_when_steady (drumlmp.equilibration) -------------------
 
+# the online rule's shortest series (checks of stages.steady_check) before it may stop; the
+# scene refuses an equilibrate stage shorter than that; why 64: drumlmp/equilibration.py
+STOP_MIN_CHECKS = 64
+
+
 def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]],
-                    flow: dict | None = None, *, min_samples: int = 64) -> dict | None:
+                    flow: dict | None = None, *, min_samples: int = STOP_MIN_CHECKS
+                    ) -> dict | None:
     """detect_steady's verdict on the series so far, or None while any has fewer than
     ``min_samples`` finite values or any is not steady (a constant series counts as not steady:
     the run then goes on to the cap).

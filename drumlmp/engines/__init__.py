@@ -25,7 +25,8 @@ class Engine:
     ``run(scene_or_run_dir, out_dir=None, *, np, progress, overwrite, resume)`` runs one and
     returns a RunResult; ``after_render(scene)`` returns the warnings to print once a
     directory is rendered; ``holds_run_dir``: whether ``run`` takes the run directory's lock
-    itself (else the caller holds it, :func:`drumlmp.rundir.hold`).
+    itself (else the caller holds it, :func:`drumlmp.rundir.hold`); ``check_scene(scene)``
+    raises a SceneError for what this engine's deck cannot say (render checks it first).
     """
 
     name: str
@@ -33,6 +34,7 @@ class Engine:
     run_entry: str
     after_render_entry: str
     holds_run_dir: bool
+    check_entry: str
 
     @staticmethod
     def _load(entry: str) -> Callable[..., Any]:
@@ -49,6 +51,9 @@ class Engine:
 
     def after_render(self, scene: Any) -> list[str]:
         return self._load(self.after_render_entry)(scene)
+
+    def check_scene(self, scene: Any) -> None:
+        self._load(self.check_entry)(scene)
 
 
 def plugin_warnings(scene: Any) -> list[str]:
@@ -67,10 +72,11 @@ def plugin_warnings(scene: Any) -> list[str]:
 
 REGISTRY: dict[str, Engine] = {
     "lammps": Engine("lammps", "drumlmp.render:render", "drumlmp.runner:run",
-                     "drumlmp.engines:plugin_warnings", holds_run_dir=True),
+                     "drumlmp.engines:plugin_warnings", holds_run_dir=True,
+                     check_entry="drumlmp.deck_rules:check_lammps_scene"),
     "liggghts": Engine("liggghts", "drumlmp.engines.liggghts:render",
                        "drumlmp.engines.liggghts:run", "drumlmp.engines.liggghts:notes",
-                       holds_run_dir=False),
+                       holds_run_dir=False, check_entry="drumlmp.engines.liggghts:check_scene"),
 }
 ENGINES = tuple(REGISTRY)
 

@@ -34,10 +34,10 @@ How the physics is kept the same (checked by tests/test_liggghts.py):
   touching grains are pulled in to a finite overlap (:func:`sjkr_rest_overlap`), refused beyond
   the overlap guard's 0.1 d.
 
-What LIGGGHTS cannot do here, refused with one line by the scene's rules for this engine
-(``drumlmp.scene.check_deck_rules(scene, "liggghts")``, checked first by deck_context): the
-Gaussian cohesion of the paper (no LIGGGHTS counterpart; LIGGGHTS's own ``cohesion sjkr`` is a
-different model, offered as ``liggghts.cohesion = "sjkr"``, see :data:`COHESION_REFUSAL`),
+What LIGGGHTS cannot do here, refused with one line by :func:`check_scene` (the engine's scene
+check in drumlmp.engines.REGISTRY, run before the deck is built): the Gaussian cohesion of the
+paper (no LIGGGHTS counterpart; LIGGGHTS's own ``cohesion sjkr`` is a different model, offered
+as ``liggghts.cohesion = "sjkr"``, see :data:`COHESION_REFUSAL`),
 turning end walls (primitive planes cannot rotate) and a turning smooth wall (``primitive ...
 zcylinder ... shear x v`` moved a resting test grain along +x, i.e. counter-clockwise although
 the manual says clockwise, at twice v: not trusted). In-situ grid
@@ -64,30 +64,26 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from drumlmp import __version__, rundir
+from drumlmp import __version__, physics, rundir
 from drumlmp.deck import LIGGGHTS_STAGE_LINE, format_number, templates
-from drumlmp.errors import DrumlmpError, LammpsRunError, LiggghtsNotFound
+from drumlmp.deck_rules import check_deck_rules
+from drumlmp.errors import DrumlmpError, LammpsRunError, LiggghtsNotFound, SceneError
 from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.packing import build_configuration, data_file_text
 
-# the SJKR helpers and the refusals' texts sit below the engine, with the scene's rules
-# (drumlmp.scene.check_deck_rules(scene, "liggghts")); importable here under their old names
+# the SJKR helpers are pure physics (drumlmp.physics); importable here under their old names
 from drumlmp.physics import sjkr_area, sjkr_rest_overlap  # noqa: F401 (re-exported)
 from drumlmp.physics import sjkr_contacts as _sjkr_contacts  # noqa: F401 (re-exported)
 from drumlmp.render import (
     DECK,
+    MAX_OVERLAP,
     check_run_dir,
     deck_context,
     drum_info,
     scene_hash,
     write_run_directory,
 )
-from drumlmp.scene import (  # noqa: F401 (COHESION_REFUSAL, SJKR_MAX_OVERLAP: re-exported)
-    COHESION_REFUSAL,
-    SJKR_MAX_OVERLAP,
-    Scene,
-    load_scene,
-)
+from drumlmp.scene import Scene, load_scene
 
 ENGINE = "liggghts"
 TEMPLATE = "liggghts/in.drum.j2"
@@ -99,6 +95,12 @@ NTYPES = 3  # 1 grains, 2 frozen wall grains, 3 primitive-wall material
 NOT_FOUND = "liggghts not found: apt-get install liggghts"
 STAGE_LINE = LIGGGHTS_STAGE_LINE
 VERSION_LINE = re.compile(r"^LIGGGHTS \((.*)\)\s*$")
+SJKR_MAX_OVERLAP = MAX_OVERLAP  # d: no deeper than the LAMMPS deck's overlap guard
+COHESION_REFUSAL = (
+    "the scene has cohesion (cohesion.A = {A:g}, wall_A = {wall_A:g}): the paper's Gaussian "
+    "cohesion has no LIGGGHTS counterpart; use --engine lammps for it, or LIGGGHTS's own, "
+    "different SJKR model with --set cohesion.A=0 --set liggghts.cohesion=sjkr "
+    "--set liggghts.cohesion_energy_density=K (K in mg/d^2)")
 
 
 def liggghts_path() -> Path:
@@ -117,6 +119,43 @@ def available() -> bool:
 def default_run_dir(scene: Scene, root: Path | str = "runs") -> Path:
     """``runs/<name>-<hash>-liggghts``: never the directory of the LAMMPS run of that scene."""
     return Path(root) / f"{scene.scene.name}-{scene_hash(scene)}-{ENGINE}"
+
+
+def check_scene(scene: Scene) -> None:
+    """The liggghts engine's rules: what LIGGGHTS cannot simulate with the same physics (one
+    line each; why: the module docstring), then every deck's rules
+    (:func:`drumlmp.deck_rules.check_deck_rules`)."""
+    if scene.cohesive:
+        raise SceneError(COHESION_REFUSAL.format(A=scene.cohesion.A, wall_A=scene.wall_A))
+    lig = scene.liggghts
+    if lig.cohesion == "none" and lig.cohesion_energy_density > 0:
+        raise SceneError(f"scene field liggghts.cohesion_energy_density = "
+                         f"{lig.cohesion_energy_density!r} has no effect with liggghts.cohesion "
+                         "= 'none': add --set liggghts.cohesion=sjkr (or set it to 0)")
+    if lig.cohesion == "sjkr":
+        kn, kc = scene.contact.kn, lig.cohesion_energy_density
+        for what, ri, rj in physics.sjkr_contacts(scene):
+            if physics.sjkr_rest_overlap(kn, kc, ri, rj) > SJKR_MAX_OVERLAP:
+                limit = kn * SJKR_MAX_OVERLAP / physics.sjkr_area(SJKR_MAX_OVERLAP, ri, rj)
+                raise SceneError(
+                    f"scene field liggghts.cohesion_energy_density = {kc!r} is too strong for "
+                    f"contact.kn = {kn!r}: the SJKR pull would hold {what} at an overlap above "
+                    f"{SJKR_MAX_OVERLAP:g} d (allowed: <= {limit:.6g} mg/d^2)")
+    if scene.stages.stop_when_steady:
+        raise SceneError("scene field stages.stop_when_steady = true is not available on "
+                         "LIGGGHTS (drumlmp measures the bed between chunks of a LAMMPS run "
+                         "in-process): set it to false, or use --engine lammps")
+    d = scene.drum
+    if d.rotation == "wall" and d.omega > 0 and d.wall == "smooth":
+        raise SceneError("drum.rotation = 'wall' with drum.wall = 'smooth' is not available "
+                         "on LIGGGHTS (its turning primitive cylinder, 'shear x', dragged a "
+                         "test grain the wrong way at the wrong speed): use drum.rotation = "
+                         "'gravity' or --engine lammps")
+    if d.rotation == "wall" and d.omega > 0 and d.axis == "endwalls":
+        raise SceneError("drum.rotation = 'wall' with drum.axis = 'endwalls' is not available "
+                         "on LIGGGHTS (its primitive end planes cannot turn with the drum): "
+                         "use drum.rotation = 'gravity' or --engine lammps")
+    check_deck_rules(scene)
 
 
 def notes(scene: Scene) -> list[str]:
@@ -143,8 +182,9 @@ def _matrix(value_of: callable) -> str:
 
 def liggghts_context(scene: Scene) -> dict[str, Any]:
     """deck_context(scene) plus the LIGGGHTS-only values (per-type-pair matrices, guards).
-    deck_context checks the scene's rules for LIGGGHTS first (what LIGGGHTS cannot simulate
-    is refused there: drumlmp.scene.check_deck_rules)."""
+    The engine's rules (:func:`check_scene`) are checked first: what LIGGGHTS cannot simulate
+    is refused there."""
+    check_scene(scene)
     ctx = deck_context(scene, engine=ENGINE)
     d = scene.drum
     sjkr = scene.liggghts.cohesion == "sjkr"
