@@ -14,6 +14,9 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any, Protocol
 
+# one pair of thresholds for `drumlmp info`, the estimate and every run's summary.json
+from drumlmp.analysis.frame_forces import CORIOLIS_WARNING, FROUDE_WARNING  # noqa: F401
+
 
 class SceneLike(Protocol):
     """What physics reads of a scene (drumlmp.scene.Scene is one): its sections, read as
@@ -38,8 +41,6 @@ class SceneLike(Protocol):
 
 GRAIN_DENSITY = 6.0 / math.pi  # a grain of diameter 1 has mass 1
 DEFAULT_ATOM_STEPS_PER_CORE_SECOND = 1.0e7  # the mini drum here: 1.06e7 per CPU second (README)
-FROUDE_WARNING = 1e-2
-CORIOLIS_WARNING = 0.1
 
 
 def collision_time(kn: float, gamma_n: float, m_eff: float = 0.5) -> float:

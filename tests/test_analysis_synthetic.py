@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from drumlmp.analysis import flow
+from drumlmp.analysis import flow, surface
 from drumlmp.analysis.geometry import Grid, drum_to_lab, lab_to_drum
 from drumlmp.analysis.pipeline import analyze_dataset, load_dataset
 from drumlmp.analysis.readers import load_run_info
@@ -239,3 +239,89 @@ def test_lab_frame_dumps_need_no_transform(tmp_path):
     s = analyse(run).summary
     assert s["overall_angle"] == pytest.approx(28.0, abs=0.4)
     assert s["frame"] == "lab"
+
+
+# --------------------------------------------------------------------------- slope regions
+
+RP = 24.0  # the reduced drum's radius: the paper's measure is defined by distances to its wall
+
+
+def piecewise_profile(theta_top: float, theta_bottom: float, x_kink: float,
+                      shoulders: bool, offset: float = -3.5) -> tuple[np.ndarray, np.ndarray]:
+    """A surface h(x) on the analysis's 1 d columns: two straight pieces at theta_top (left,
+    upper) and theta_bottom meeting at x_kink, cut 1.5 d from the wall as the surface search
+    cuts it; with ``shoulders`` the last 5 d at each wall bend away (the top flattens to 12
+    deg, the bottom steepens to 45 deg, as the committed profiles' shoulders do)."""
+    x = np.arange(-RP + 0.5, RP, 1.0)
+    tt, tb = math.tan(math.radians(theta_top)), math.tan(math.radians(theta_bottom))
+    h = offset - np.where(x < x_kink, tt * (x - x_kink), tb * (x - x_kink))
+    h[RP - np.hypot(x, h) < 1.5] = np.nan
+    if shoulders:
+        ok = np.flatnonzero(np.isfinite(h))
+        near = RP - np.hypot(x, h) < 5.0
+        top = [i for i in ok if near[i] and x[i] < 0]
+        bottom = [i for i in ok if near[i] and x[i] > 0]
+        i0, i1 = max(top) + 1, min(bottom) - 1  # the first and last columns kept
+        for i in reversed(top):  # walk out to the wall at 12 deg
+            h[i] = h[i + 1] + math.tan(math.radians(12.0)) * (x[i + 1] - x[i])
+        for i in bottom:
+            h[i] = h[i - 1] - math.tan(math.radians(45.0)) * (x[i] - x[i - 1])
+        assert i0 < i1
+    return x, h
+
+
+@pytest.mark.parametrize("shoulders", [False, True])
+@pytest.mark.parametrize("top, bottom, kink, shape", [
+    (30.0, 30.0, 0.0, "flat"),
+    (25.0, 35.0, -2.0, "convex"),  # about half the surface each (low Omega, cohesion)
+    (35.0, 25.0, 1.0, "concave"),  # inverted S
+    (30.0, 40.0, 7.0, "convex"),  # an upper region over most of the surface and a lower foot
+])
+def test_slope_regions_on_known_surfaces(top, bottom, kink, shape, shoulders):
+    """The paper's measure (two regions of constant slope, the wall shoulders cut) recovers
+    the angles and the kink of a two-piece surface exactly, with or without shoulders: the
+    hinge is the model, and the shoulders lie inside the 5 d cut. The thirds take the
+    shoulders in and miss by degrees, which is why the paper's measure exists."""
+    x, h = piecewise_profile(top, bottom, kink, shoulders)
+    r = surface.slope_regions(x, h, RP)
+    assert r.theta_top == pytest.approx(top, abs=1e-6)
+    assert r.theta_bottom == pytest.approx(bottom, abs=1e-6)
+    assert r.shape == shape
+    if top != bottom:  # a straight line has no kink to find
+        assert r.x_break == pytest.approx(kink, abs=1e-9)
+    assert RP - math.hypot(r.x_lo, r.line(np.array([r.x_lo]))[0]) >= 5.0
+    thirds = surface_angles(x, h)
+    if shoulders:
+        assert abs(thirds.delta_theta - (top - bottom)) > 2.0
+    else:
+        assert np.isfinite(thirds.delta_theta)
+
+
+def test_slope_regions_no_bias_on_a_noisy_straight_surface():
+    """On a straight 30 deg surface with 0.05 d of noise per column (the committed profiles'
+    h_err) the free break must not manufacture a shape: over 200 noise draws the mean
+    delta_theta_paper is 0 within 3 standard errors, and its spread stays below 1 deg."""
+    rng = np.random.default_rng(7)
+    x, h = piecewise_profile(30.0, 30.0, 0.0, False)
+    deltas = []
+    for _ in range(200):
+        noisy = h + rng.normal(0.0, 0.05, h.size)
+        deltas.append(surface.slope_regions(x, noisy, RP).delta_theta)
+    deltas = np.array(deltas)
+    assert abs(deltas.mean()) < 3 * deltas.std(ddof=1) / math.sqrt(deltas.size)
+    assert deltas.std(ddof=1) < 1.0
+
+
+def test_slope_regions_in_the_summary(tmp_path):
+    """Through the whole analysis: a synthetic bed below a kinked surface gets both angle
+    definitions, with errors, and shape_paper."""
+    run = make_run(tmp_path / "kinked", kinked_surface(35.0, 25.0, offset=-3.0), None,
+                   radius=RP, velocity_frame="drum", omega=OMEGA, n_frames=6,
+                   frames_per_block=2)
+    s = analyse(run).summary
+    assert s["theta_top_paper"] == pytest.approx(35.0, abs=1.0)
+    assert s["theta_bottom_paper"] == pytest.approx(25.0, abs=1.0)
+    assert s["shape_paper"] == "concave"
+    assert np.isfinite(s["delta_theta_paper_err"])
+    assert s["frame_forces"]["rotation"] == "gravity"
+    assert s["frame_forces"]["centrifugal_at_wall_over_g"] == pytest.approx(RP * OMEGA**2)

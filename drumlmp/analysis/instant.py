@@ -13,7 +13,8 @@ from drumlmp.analysis.observables import measure
 
 PROFILE_REFINE = 4  # sub-rows per cell for the surface profile (as for the dumps)
 FRAME_KEYS = ("theta_top", "theta_bottom", "delta_theta", "overall_angle",
-              "flowing_layer_thickness")
+              "flowing_layer_thickness", "theta_top_paper", "theta_bottom_paper",
+              "delta_theta_paper")
 
 
 def lab_observables(x: np.ndarray, y: np.ndarray, vx: np.ndarray, vy: np.ndarray,

@@ -18,6 +18,7 @@ from drumlmp.analysis import flow, surface
 from drumlmp.analysis.geometry import FieldBlocks, MeanField, jackknife_error
 
 SCALARS = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "theta_local",
+           "theta_top_paper", "theta_bottom_paper", "delta_theta_paper", "slope_break_x",
            "vortex_x", "vortex_y", "vortex_r", "delta", "delta_over_R",
            "flowing_layer_thickness", "plug_w", "plug_w_eq8", "plug_w_eq8_overall",
            "mass_flux_down", "mass_flux_up", "mass_flux_imbalance", "phi_bulk",
@@ -32,6 +33,7 @@ class Measurement:
     x: np.ndarray  # column centres [d]
     h: np.ndarray  # surface height [d]
     angles: surface.SurfaceAngles
+    regions: surface.SlopeRegions
     core: flow.Core
     radial: flow.RadialProfile
     mask: np.ndarray
@@ -59,6 +61,7 @@ def measure(field: MeanField, radius: float, omega: float, A: float = 0.0,
             break
         phi_bulk = new_bulk
     angles = surface.surface_angles(x, h, shape_threshold)
+    regions = surface.slope_regions(x, h, radius, threshold=shape_threshold)
     mask = flow.bed_mask(field, x, h, phi_bulk, radius)
     core = flow.find_core(field, mask)
     delta = surface.distance_to_surface(core.x, core.y, x, h)
@@ -74,6 +77,8 @@ def measure(field: MeanField, radius: float, omega: float, A: float = 0.0,
         "theta_top": angles.theta_top, "theta_bottom": angles.theta_bottom,
         "delta_theta": angles.delta_theta, "overall_angle": angles.overall_angle,
         "theta_local": theta_local,
+        "theta_top_paper": regions.theta_top, "theta_bottom_paper": regions.theta_bottom,
+        "delta_theta_paper": regions.delta_theta, "slope_break_x": regions.x_break,
         "vortex_x": core.x, "vortex_y": core.y, "vortex_r": core.r if core.found else math.nan,
         "delta": delta, "delta_over_R": delta / radius,
         "flowing_layer_thickness": thickness, "plug_w": w,
@@ -82,7 +87,7 @@ def measure(field: MeanField, radius: float, omega: float, A: float = 0.0,
         "mass_flux_down": down, "mass_flux_up": up, "mass_flux_imbalance": imbalance,
         "phi_bulk": phi_bulk, "surface_r_s": prof.r_s, "max_shear_rate": gmax,
     }
-    return Measurement(field, x, h, angles, core, prof, mask,
+    return Measurement(field, x, h, angles, regions, core, prof, mask,
                        {k: float(v) for k, v in values.items()})
 
 

@@ -34,6 +34,7 @@ from drumlmp.analysis.readers import (
     read_dumps,
     snapshot_from_dump,
 )
+from drumlmp.analysis.frame_forces import neglected_forces
 from drumlmp.analysis.regime import classify
 from drumlmp.analysis.results import RunAnalysis
 from drumlmp.analysis.surface import SHAPE_THRESHOLD_DEG
@@ -47,8 +48,15 @@ DEFINITIONS = {
     "angles": "atan(-dh/dx) of line fits: theta_top over the upper (left) third of the "
               "surface's x-range, theta_bottom over the lower third, overall_angle over the "
               "middle 80 %, theta_local over a third centred above the vortex core",
+    "angles_paper": "the paper's regions of constant slope: the surface within 5 d of the "
+                    "wall left out, then a continuous two-piece line with a free break (each "
+                    "piece >= 20 % of the rest and 4 columns); theta_top_paper and "
+                    "theta_bottom_paper are its upper and lower pieces, slope_break_x the break",
     "shape": "concave (inverted S) if delta_theta > +shape_threshold, convex if < "
-             "-shape_threshold, else flat",
+             "-shape_threshold, else flat (shape_paper: the same of delta_theta_paper)",
+    "frame_forces": "the rotating-gravity frame's neglected forces over g: centrifugal at "
+                    "the wall R Omega^2, Coriolis 2 Omega u with u the fastest speed "
+                    "relative to the drum along the line through the core",
     "vortex": "cell of smallest lab-frame |v| in the bed (phi >= phi_bulk/2, >= 1 d below "
               "the surface, >= 2 d from the wall, below the middle 60 % of the surface), "
               "refined by a local linear fit; delta = shortest distance to the surface",
@@ -106,6 +114,12 @@ def _mass_rate(ds: DataSet, line_angle: float) -> float:
     return float(np.polyfit(times, masses, 1)[0])
 
 
+def _flow_speed(m) -> float:
+    """The fastest speed relative to the drum along the line through the core [sqrt(gd)]."""
+    dv = np.abs(np.asarray(m.radial.dv, float))
+    return float(np.nanmax(dv)) if np.isfinite(dv).any() else float("nan")
+
+
 def _counting_error(ds: DataSet, v: dict) -> float:
     """Rough error of the continuity residual from grain counting: 2/sqrt(N), N the number
     of grains carried across the line (down plus up) during the time span."""
@@ -130,6 +144,9 @@ def analyze_dataset(ds: DataSet, shape_threshold: float = SHAPE_THRESHOLD_DEG) -
         summary[key + "_err"] = e[key]
     summary.update({
         "shape": m.angles.shape,
+        "shape_paper": m.regions.shape,
+        "frame_forces": neglected_forces(info.frame, info.radius, info.omega,
+                                         _flow_speed(m)),
         "shape_threshold": shape_threshold,
         "mass_flux_net": v["mass_flux_down"] + v["mass_flux_up"],
         "mass_rate_ccw": rate,

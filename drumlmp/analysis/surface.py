@@ -22,6 +22,20 @@ Surface angles
     projection): theta_top is fitted over the upper (left) third [x_a, x_a + L/3],
     theta_bottom over the lower (right) third [x_b - L/3, x_b], the overall angle over the
     middle 80 % [x_a + 0.1 L, x_b - 0.1 L]. delta_theta = theta_top - theta_bottom.
+Regions of constant slope (the paper's measure, Sec. III A)
+    The paper fits "regions of approximately constant slope" in the upper and lower parts of
+    the surface: about half the surface each at low Omega and strong cohesion, at higher Omega
+    an upper flat region over most of it and a lower "foot". The thirds above take in the wall
+    shoulders, where the surface bends into the wall over its last 4-5 d (local angles of
+    13-25 deg against 28-30 deg in the open in the committed profiles). The rule: (1) the
+    shoulders go: surface points closer than ``SHOULDER`` (5 d) to the wall, R - sqrt(x^2 + h^2)
+    < 5 d, are left out; (2) a continuous two-piece line (a hinge) h = a + b_top min(x - x_k, 0)
+    + b_bottom max(x - x_k, 0) is fitted by least squares to what remains, the break x_k free
+    (searched on a grid of dx/4) but each piece at least ``MIN_REGION`` (20 %) of the trimmed
+    surface and 4 columns long; theta_top_paper and theta_bottom_paper are the angles of the
+    upper (left) and lower (right) pieces, delta_theta_paper their difference, shape_paper its
+    shape by the same threshold. A straight surface gives two equal angles wherever the break
+    falls; a surface of two straight pieces gives their angles and its kink exactly.
 Shape
     The paper calls the surface whose upper part is steeper (delta_theta > 0) concave, an
     "inverted S" (inertia, fast rotation), and the one whose upper part is flatter convex
@@ -41,6 +55,9 @@ from drumlmp.analysis.geometry import Grid
 SHAPE_THRESHOLD_DEG = 2.0
 WALL_MARGIN = 1.5  # d: surface points closer to the wall are dropped
 BULK_DEPTH = 2.0  # d: cells this far below the surface define phi_bulk
+SHOULDER = 5.0  # d: the wall's shoulder, left out of the paper's slope regions
+MIN_REGION = 0.2  # each slope region covers at least this fraction of the trimmed surface
+MIN_REGION_COLUMNS = 4  # ... and at least this many columns
 
 
 def column_profiles(grid: Grid, phi: np.ndarray, window: int = 1
@@ -196,6 +213,76 @@ def surface_angles(x: np.ndarray, h: np.ndarray, threshold: float = SHAPE_THRESH
         angles[name] = slope_angle(b)
     return SurfaceAngles(angles["top"], angles["bottom"], angles["overall"], x_a, x_b, fits,
                          threshold)
+
+
+@dataclass
+class SlopeRegions:
+    """The paper's upper and lower regions of constant slope: angles [deg], the break x_k
+    [d], the trimmed range [x_lo, x_hi] and the hinge (a [d], b_top, b_bottom)."""
+
+    theta_top: float
+    theta_bottom: float
+    x_break: float
+    x_lo: float
+    x_hi: float
+    hinge: tuple[float, float, float]
+    threshold: float = SHAPE_THRESHOLD_DEG
+
+    @property
+    def delta_theta(self) -> float:
+        return self.theta_top - self.theta_bottom
+
+    @property
+    def shape(self) -> str:
+        return classify_shape(self.delta_theta, self.threshold)
+
+    def line(self, xq: np.ndarray) -> np.ndarray:
+        """The fitted hinge at ``xq`` (NaN outside the trimmed range)."""
+        a, b_top, b_bottom = self.hinge
+        xq = np.asarray(xq, float)
+        dx = xq - self.x_break
+        out = a + b_top * np.minimum(dx, 0.0) + b_bottom * np.maximum(dx, 0.0)
+        return np.where((xq >= self.x_lo - 1e-9) & (xq <= self.x_hi + 1e-9), out, np.nan)
+
+
+def _hinge_fit(x: np.ndarray, h: np.ndarray, xk: float) -> tuple[np.ndarray, float]:
+    dx = x - xk
+    basis = np.column_stack([np.ones_like(x), np.minimum(dx, 0.0), np.maximum(dx, 0.0)])
+    coef, *_ = np.linalg.lstsq(basis, h, rcond=None)
+    resid = h - basis @ coef
+    return coef, float(resid @ resid)
+
+
+def slope_regions(x: np.ndarray, h: np.ndarray, radius: float, shoulder: float = SHOULDER,
+                  min_region: float = MIN_REGION, threshold: float = SHAPE_THRESHOLD_DEG
+                  ) -> SlopeRegions:
+    """The paper's theta_top and theta_bottom of the surface h(x) in a drum of ``radius``
+    [d]: the wall shoulders cut, then a hinge with a free break (module docstring)."""
+    x, h = np.asarray(x, float), np.asarray(h, float)
+    nan = float("nan")
+    keep = np.isfinite(h)
+    keep[keep] = radius - np.hypot(x[keep], h[keep]) >= shoulder
+    xs, hs = x[keep], h[keep]
+    if xs.size < 2 * MIN_REGION_COLUMNS:
+        return SlopeRegions(nan, nan, nan, nan, nan, (nan, nan, nan), threshold)
+    x_lo, x_hi = float(xs.min()), float(xs.max())
+    span = x_hi - x_lo
+    step = float(np.median(np.diff(xs))) if xs.size > 1 else 1.0
+    candidates = np.arange(x_lo, x_hi + 1e-9, step / 4.0)
+    best: tuple[float, float, np.ndarray] | None = None
+    for xk in candidates:
+        n_top, n_bottom = int(np.sum(xs < xk)), int(np.sum(xs > xk))
+        if min(n_top, n_bottom) < MIN_REGION_COLUMNS or \
+                min(xk - x_lo, x_hi - xk) < min_region * span - 1e-9:
+            continue
+        coef, sse = _hinge_fit(xs, hs, float(xk))
+        if best is None or sse < best[0] - 1e-12:
+            best = (sse, float(xk), coef)
+    if best is None:
+        return SlopeRegions(nan, nan, nan, x_lo, x_hi, (nan, nan, nan), threshold)
+    _, xk, (a, b_top, b_bottom) = best
+    return SlopeRegions(slope_angle(b_top), slope_angle(b_bottom), xk, x_lo, x_hi,
+                        (float(a), float(b_top), float(b_bottom)), threshold)
 
 
 def local_angle(x: np.ndarray, h: np.ndarray, x0: float, half_width: float) -> float:
