@@ -1,6 +1,6 @@
 """The drum's atom-step rate against LAMMPS's own bench/in.chute (same contact model, 32000
 spheres), both through the wheel's `lmp -in` on this machine, alternated and repeated.
-Ratio = (drum atom-steps/s) / (chute atom-steps/s), median; goal >= 0.8.
+Ratio = (drum atom-steps/s) / (chute atom-steps/s), median; the drum should reach >= 0.8.
 Writes runs/results/chute.json.
 
     .venv/bin/python benchmarks/bench_chute.py [--repeats 3] [--steps 1000]

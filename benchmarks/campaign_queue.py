@@ -9,7 +9,7 @@ analysed (``drumlmp analyze``), and its small tables are copied at once into
 from a separate checkout, so that edits of the working tree do not reach its runs, keeps
 into the tree it commits from) (summary.json, the profiles, the per-frame
 series, the steady-state record, scene.toml, run.json, and cpu_time.json with the CPU seconds
-of the run), so that a campaign spanning sessions keeps what it finished: commit that folder
+of the run), so that a campaign spanning machines keeps what it finished: commit that folder
 as runs finish. A run already copied is skipped. Two queues may run side by side (one core
 each) on different campaigns.
 """
