@@ -1,4 +1,7 @@
-"""Command line: ``drumlmp render|run|info|build-plugin|analyze|compare|demo``.
+"""Command line: ``drumlmp render|run|info|build-plugin|demo`` here, and the subcommands
+registered next to the code they drive: ``analyze|compare|export`` (:mod:`drumlmp.analysis`),
+``sweep|status|collect|submit`` (:mod:`drumlmp.campaign_cli`), ``estimate``
+(:mod:`drumlmp.estimate`).
 
 Every user error (bad scene, bad file, missing compiler, LAMMPS error) ends in one line
 ``drumlmp: <problem>`` on stderr and exit code 2, with nothing half-written.
