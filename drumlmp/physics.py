@@ -40,7 +40,9 @@ class SceneLike(Protocol):
     def wall_A(self) -> float: ...  # cohesion.wall_A, or cohesion.A when unset
 
 GRAIN_DENSITY = 6.0 / math.pi  # a grain of diameter 1 has mass 1
-DEFAULT_ATOM_STEPS_PER_CORE_SECOND = 1.0e7  # the mini drum here: 1.06e7 per CPU second (README)
+# the mini drum here: 1.06e7 per CPU second (runs/results/accuracy_menu.json,
+# atom_steps_per_cpu_second)
+DEFAULT_ATOM_STEPS_PER_CORE_SECOND = 1.0e7
 
 
 def collision_time(kn: float, gamma_n: float, m_eff: float = 0.5) -> float:

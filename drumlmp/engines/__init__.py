@@ -58,7 +58,8 @@ class Engine:
 
 def plugin_warnings(scene: Any) -> list[str]:
     """The lammps engine after rendering: build the cohesion plugin of a cohesive scene now, so
-    that ``lmp -in in.drum`` finds gauss/cohesion right away; a failure is a warning here (the
+    that ``lmp -in in.drum`` finds its styles (gran/hooke/history/gauss, fix
+    wall/gauss/cohesion, fix gravity/rotating) right away; a failure is a warning here (the
     run says it again as an error)."""
     from drumlmp.errors import PluginError
     from drumlmp.render import ensure_plugin_for
