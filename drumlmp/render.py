@@ -12,7 +12,6 @@ include a fragment when its piece of physics is in the scene. A run directory ho
 from __future__ import annotations
 
 import errno
-import functools
 import hashlib
 import json
 import math
@@ -20,11 +19,11 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-from drumlmp.deck_rules import MAX_ATOMS, check_lammps_scene  # noqa: F401 (MAX_ATOMS: re-exported)
 from typing import Any
 
 from drumlmp import __version__, physics, rundir
 from drumlmp.deck import format_number, templates  # noqa: F401 (format_number: re-exported)
+from drumlmp.deck_rules import MAX_ATOMS, check_lammps_scene  # noqa: F401 (MAX_ATOMS: re-exported)
 from drumlmp.errors import DrumlmpError
 from drumlmp.packing import Configuration, build_configuration, data_file_text, grain_d3_mean
 from drumlmp.rundir import DATA, DECK, INFO, SCENE, DrumInfo
@@ -62,39 +61,49 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
 
     ``engine`` is "lammps" unless drumlmp.engines.liggghts builds on this context. The lammps
     engine's rules (:func:`drumlmp.deck_rules.check_lammps_scene`) are checked first; another
-    engine checks its own rules before it asks for this context."""
+    engine checks its own rules before it asks for this context. The context is the union of
+    one builder per part of the deck, each named after the fragment it feeds; the step counts
+    they compute are whole numbers (checked by those rules)."""
     if engine == "lammps":
         check_lammps_scene(scene)
-    steps = functools.partial(physics.steps, scene)  # whole numbers: checked just above
-    d, c, coh, out = scene.drum, scene.contact, scene.cohesion, scene.output
-    wall_particles = d.wall == "particles"
-    smooth_wall = d.wall == "smooth"
-    end_walls = d.axis == "endwalls"
-    rotating_wall = d.rotation == "wall" and d.omega > 0
-    wall_regions = (["drum_wall"] if smooth_wall else []) + (
-        ["end_low", "end_high"] if end_walls else [])
-    wall_cohesion = scene.wall_A > 0 and bool(wall_regions)
-    cohesion = coh.A > 0 or (scene.wall_A > 0 and wall_particles)
-    production_steps = steps(scene.stages.production)
-    guard_speed = max(50.0, 5.0 * (2.0 * math.sqrt(d.radius) + d.omega * d.radius))
-    ctx: dict[str, Any] = {
+    outputs = outputs_context(scene)
+    return {
         **rundir.template_names(),  # the run directory's file names, from drumlmp.rundir
+        **setup_context(scene),
+        **contact_context(scene),
+        **walls_context(scene),
+        **rotation_context(scene),
+        **stages_context(scene),
+        **guards_context(scene),
+        **outputs,
+        **steady_state_context(scene, outputs),
+    }
+
+
+def setup_context(scene: Scene) -> dict[str, Any]:
+    """in.drum.j2's header and set-up: the drum's description, box boundary, neighbour list,
+    load balance and time step."""
+    d = scene.drum
+    return {
         "version": __version__,
         "name": scene.scene.name,
         "radius": d.radius,
         "width": d.width,
         "axis": d.axis,
-        "wall_kind": "rough (frozen grains)" if wall_particles else "smooth",
-        "rotation_kind": d.rotation,
-        "omega": d.omega,
-        "omega_deg": math.degrees(d.omega),
-        # a deck that loads the plugin for its cohesion turns gravity with the plugin's fix
-        # gravity/rotating (same forces to the bit, no energy and virial on every step); a dry
-        # deck keeps stock fix gravity with variables and runs on any LAMMPS
-        "plugin_gravity": scene.cohesive,
-        "period": 2 * math.pi / d.omega if d.omega > 0 else math.inf,
+        "wall_kind": "rough (frozen grains)" if d.wall == "particles" else "smooth",
         "grains": physics.grain_count(scene),
         "z_boundary": "p" if d.axis == "periodic" else "f",
+        "skin": scene.numerics.skin,
+        "balance_every": scene.numerics.balance_every,
+        "dt": scene.numerics.dt,
+    }
+
+
+def contact_context(scene: Scene) -> dict[str, Any]:
+    """fragments/contact.j2: the grain-grain contact law and the Gaussian well (the walls'
+    fragments reuse its constants)."""
+    d, c, coh = scene.drum, scene.contact, scene.cohesion
+    return {
         "kn": c.kn,
         "kt": scene.kt,
         "gamma_n": c.gamma_n,
@@ -103,40 +112,74 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         "xgamma_t": c.gamma_t / c.gamma_n if c.gamma_n > 0 else 0.0,
         "mu": c.mu,
         "wall_mu": scene.wall_mu,
-        "cohesion": cohesion,
+        "cohesion": coh.A > 0 or (scene.wall_A > 0 and d.wall == "particles"),
         "cohesion_reach": COHESION_REACH,
         "A": coh.A,
         "wall_A": scene.wall_A,
         "sigma": coh.sigma,
-        "wall_particles": wall_particles,
+    }
+
+
+def walls_context(scene: Scene) -> dict[str, Any]:
+    """fragments/wall_particles.j2, wall_smooth.j2, end_walls.j2 and wall_cohesion.j2: which
+    walls the drum has, whether they turn, and which of them pull on the grains."""
+    d = scene.drum
+    smooth_wall, end_walls = d.wall == "smooth", d.axis == "endwalls"
+    wall_regions = (["drum_wall"] if smooth_wall else []) + (
+        ["end_low", "end_high"] if end_walls else [])
+    return {
+        "wall_particles": d.wall == "particles",
         "smooth_wall": smooth_wall,
         "end_walls": end_walls,
-        "rotate_region": rotating_wall,
-        "wall_cohesion": wall_cohesion,
+        "rotate_region": d.rotation == "wall" and d.omega > 0,
+        "wall_cohesion": scene.wall_A > 0 and bool(wall_regions),
         "wall_cohesion_regions": wall_regions,
-        "skin": scene.numerics.skin,
-        "balance_every": scene.numerics.balance_every,
-        "dt": scene.numerics.dt,
-        "thermo_steps": max(1, steps(out.thermo_interval)),
-        "settle_time": scene.fill.settle_time,
-        "settle_steps": physics.steps(scene, scene.fill.settle_time),
-        "settle_tilt": scene.fill.tilt,
-        "settle_gx": -math.sin(math.radians(scene.fill.tilt)) + 0.0,
-        "settle_gy": -math.cos(math.radians(scene.fill.tilt)),
-        "equilibrate_time": scene.stages.equilibrate,
-        "equilibrate_steps": physics.steps(scene, scene.stages.equilibrate),
-        "production_time": scene.stages.production,
-        "production_steps": production_steps,
-        # steps the deck runs in each stage: all of them, unless drumlmp.resume continues
-        "resume": False,
-        "equilibrate_run": physics.steps(scene, scene.stages.equilibrate),
-        "production_run": production_steps,
-        "dump_steps": steps(out.dump_interval),
-        "restart_steps": steps(out.restart_interval),
-        "average_steps": steps(out.average_interval),
+    }
+
+
+def rotation_context(scene: Scene) -> dict[str, Any]:
+    """fragments/rotation_gravity.j2 or rotation_wall.j2 (``rotation_kind`` picks it): the
+    rate, the period and the frame the dumps are in."""
+    d = scene.drum
+    return {
+        "rotation_kind": d.rotation,
+        "omega": d.omega,
+        "omega_deg": math.degrees(d.omega),
+        # a deck that loads the plugin for its cohesion turns gravity with the plugin's fix
+        # gravity/rotating (same forces to the bit, no energy and virial on every step); a dry
+        # deck keeps stock fix gravity with variables and runs on any LAMMPS
+        "plugin_gravity": scene.cohesive,
+        "period": 2 * math.pi / d.omega if d.omega > 0 else math.inf,
         "drum_frame": d.rotation == "gravity",
-        "stop_when_steady": scene.stages.stop_when_steady,
-        # blow-up guards (fix halt): see templates/fragments/guards.j2 for why these bounds
+    }
+
+
+def stages_context(scene: Scene) -> dict[str, Any]:
+    """in.drum.j2's stages (settle, equilibrate, production): their durations and steps, and
+    the steps the deck runs in each (all of them, unless drumlmp.resume continues a run)."""
+    fill, st = scene.fill, scene.stages
+    production_steps = physics.steps(scene, st.production)
+    return {
+        "settle_time": fill.settle_time,
+        "settle_steps": physics.steps(scene, fill.settle_time),
+        "settle_tilt": fill.tilt,
+        "settle_gx": -math.sin(math.radians(fill.tilt)) + 0.0,
+        "settle_gy": -math.cos(math.radians(fill.tilt)),
+        "equilibrate_time": st.equilibrate,
+        "equilibrate_steps": physics.steps(scene, st.equilibrate),
+        "production_time": st.production,
+        "production_steps": production_steps,
+        "resume": False,
+        "equilibrate_run": physics.steps(scene, st.equilibrate),
+        "production_run": production_steps,
+    }
+
+
+def guards_context(scene: Scene) -> dict[str, Any]:
+    """fragments/guards.j2: the blow-up guards (fix halt); why these bounds: the fragment."""
+    d = scene.drum
+    guard_speed = max(50.0, 5.0 * (2.0 * math.sqrt(d.radius) + d.omega * d.radius))
+    return {
         "guard_every": GUARD_EVERY,
         "escape_every": ESCAPE_GUARD_EVERY,
         "overlap_every": OVERLAP_GUARD_EVERY,
@@ -144,23 +187,45 @@ def deck_context(scene: Scene, *, engine: str = "lammps") -> dict[str, Any]:
         "guard_ke": 0.5 * (1.0 + scene.grains.polydispersity) ** 3 * guard_speed**2,
         "guard_overlap": MAX_OVERLAP,
     }
+
+
+def outputs_context(scene: Scene) -> dict[str, Any]:
+    """in.drum.j2's thermo line and fragments/dump.j2, restart.j2 and averages.j2: the
+    interval of each output in steps (0: none) and the averages' grid."""
+    d, out = scene.drum, scene.output
+    dump, restart, average = (physics.steps(scene, t) for t in (
+        out.dump_interval, out.restart_interval, out.average_interval))
     # checkpoints on a multiple of the averaging interval: restarts do not keep partial sums
-    restart, average = ctx["restart_steps"], ctx["average_steps"]
     rounded = bool(average and restart % average)
-    ctx.update(checkpoint_rounded=rounded,
-               checkpoint_steps=-(-restart // average) * average if rounded else restart)
+    ctx: dict[str, Any] = {
+        "thermo_steps": max(1, physics.steps(scene, out.thermo_interval)),
+        "dump_steps": dump,
+        "restart_steps": restart,
+        "average_steps": average,
+        "checkpoint_rounded": rounded,
+        "checkpoint_steps": -(-restart // average) * average if rounded else restart,
+    }
+    if average:
+        every = physics.steps(scene, out.average_every)
+        nx = int(math.ceil(2 * (d.radius + 1.0) / out.average_bin))
+        ctx.update(average_every_steps=every, average_repeat=average // every,
+                   average_bin=out.average_bin, average_nx=nx,
+                   average_half=nx * out.average_bin / 2.0, average_cells=nx * nx,
+                   average_bin_z=d.width)
+    return ctx
+
+
+def steady_state_context(scene: Scene, outputs: dict[str, Any]) -> dict[str, Any]:
+    """in.drum.j2's chunked equilibrate run (stages.stop_when_steady): the steps between the
+    steady-state checks and the grid a stop is aligned to (``outputs``: from
+    :func:`outputs_context`)."""
+    ctx: dict[str, Any] = {"stop_when_steady": scene.stages.stop_when_steady}
     if scene.stages.stop_when_steady:
-        check = steps(scene.stages.steady_check)
+        check = physics.steps(scene, scene.stages.steady_check)
         # equilibration may end only where production's dumps and averages start on their grid
-        align = math.lcm(check, *(n for n in (ctx["dump_steps"], ctx["average_steps"]) if n))
+        align = math.lcm(check, *(n for n in (outputs["dump_steps"], outputs["average_steps"])
+                                  if n))
         ctx.update(steady_check_steps=check, steady_align_steps=align)
-    if ctx["average_steps"]:
-        every = steps(out.average_every)
-        half = d.radius + 1.0
-        nx = int(math.ceil(2 * half / out.average_bin))
-        ctx.update(average_every_steps=every, average_repeat=ctx["average_steps"] // every,
-                   average_bin=out.average_bin, average_nx=nx, average_half=nx * out.average_bin
-                   / 2.0, average_cells=nx * nx, average_bin_z=d.width)
     return ctx
 
 
