@@ -11,6 +11,8 @@ the regime check).
 from __future__ import annotations
 
 import csv
+import json
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -107,11 +109,158 @@ def recorded(name: str) -> tuple[np.ndarray, np.ndarray]:
             np.array([float(r["kinetic_energy"]) for r in rows]))
 
 
-@pytest.mark.parametrize("name, expected", [
-    ("R24_A0.0338_Fr1e-2_frames.csv", "continuous"),
-    ("R24_A0.0338_Fr3.6e-3_frames.csv", "intermittent"),
-    ("R24_A0.0338_Fr8.9e-4_frames.csv", "stick-slip"),
+@pytest.mark.parametrize("name, omega, expected", [
+    ("R24_A0.0338_Fr1e-2_frames.csv", 0.020412, "continuous"),
+    ("R24_A0.0338_Fr3.6e-3_frames.csv", 0.012162, "intermittent"),
+    ("R24_A0.0338_Fr8.9e-4_frames.csv", 0.0060811, "stick-slip"),
 ])
-def test_recorded_beds(name, expected):
+def test_recorded_beds(name, omega, expected):
     t, ke = recorded(name)
-    assert classify(t, ke, **FLOW).regime == expected
+    assert classify(t, ke, **dict(FLOW, omega=omega)).regime == expected
+
+
+# --- the committed beds, each with its own drum (scene.toml), numbers asserted -------------
+
+PAPER_RUNS = Path(__file__).resolve().parents[1] / "runs" / "results" / "paper_runs"
+
+
+def committed_bed(run: str):
+    """classify() of a committed run's production series with its own Omega and R."""
+    d = PAPER_RUNS / run
+    with open(d / "scene.toml", "rb") as fh:
+        drum = tomllib.load(fh)["drum"]
+    n_grains = json.loads((d / "summary.json").read_text())["n_grains"]
+    with open(d / "frame_series.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    t = np.array([float(r["time"]) for r in rows])
+    ke = np.array([float(r["kinetic_energy"]) for r in rows])
+    return classify(t, ke, n_grains=n_grains, omega=float(drum["omega"]),
+                    radius=float(drum["radius"]))
+
+
+@pytest.mark.parametrize("run, regime, at_rest, swing, surge", [
+    # A = 0.1 (A' = 0.0169) and A = 0.2 (A' = 0.0338) at Fr = 8.9e-4: stick-slip
+    ("seed1-A0.016901-omega0.0060811-7da37965db", "stick-slip", 44, 1927.1521, 1501.5991),
+    ("seed1-A0.033803-omega0.0060811-97f3c808ef", "stick-slip", 40, 3814.3595, 932.47151),
+    # Fr = 3.6e-3: intermittent
+    ("seed1-A0.016901-omega0.012162-a183056261", "intermittent", 0, 5.2062432, 5.1052054),
+    ("seed1-A0.033803-omega0.012162-f0dc5b586e", "intermittent", 0, 9.7652679, 9.5155182),
+    # Fr = 1e-2 and 4e-2: continuous; the surging seed-2 bed uncertain (its surge swing)
+    ("seed1-A0.033803-omega0.020412-f89597835f", "continuous", 0, 1.5462690, 1.4576866),
+    ("seed2-A0.033803-omega0.020412-c2375d87ba", "uncertain", 0, 2.8871071, 2.8422122),
+    ("seed1-A0-omega0.040825-e59b067c6c", "continuous", 0, 1.1137917, 1.0986141),
+])
+def test_committed_beds_rest_swing_and_verdict(run, regime, at_rest, swing, surge):
+    """The numbers behind the verdict, not only the verdict: the rest fraction is a count of
+    the 81 production samples (exact), the swings ratios of percentiles of the committed
+    series. frame_series.csv keeps 6 significant digits, so the swings recomputed from it
+    differ from the analysis' own (summary.json: 1927.15086 against 1927.15207 here) by
+    ~1e-6; rel 1e-5 allows that and nothing else. Catches the rest threshold taken from the
+    10th instead of the 90th percentile (the A = 0.1 bed then rests in 6 of 81 samples, and
+    the verdict alone, stick-slip at > 5 %, did not notice), and each bed is judged with its
+    own Omega (the rest floor goes as Omega^2)."""
+    r = committed_bed(run)
+    assert r.samples == 81
+    assert r.rest_fraction == pytest.approx(at_rest / 81, abs=1e-12)
+    assert r.swing == pytest.approx(swing, rel=1e-5)
+    assert r.surge_swing == pytest.approx(surge, rel=1e-5)
+    assert r.regime == regime, r.describe()
+
+
+# --- the uncertain verdict ------------------------------------------------------------------
+
+def calm_bed(t: np.ndarray, rng) -> np.ndarray:
+    return 400.0 * (1.0 + 0.05 * rng.normal(size=t.size))
+
+
+def test_a_bed_at_rest_in_a_few_samples_is_uncertain():
+    """At rest in 1 of 80 samples: continuous; in 3 or 4 (under the 5 % threshold, the old
+    rule's "continuous"): uncertain; in 6 (7.5 %, the old rule's stick-slip): uncertain; in 9
+    (> 10 %): stick-slip."""
+    rng = np.random.default_rng(11)
+    t = np.arange(0.0, 40.0, 0.5)
+    expected = {1: "continuous", 3: "uncertain", 4: "uncertain", 6: "uncertain",
+                9: "stick-slip"}
+    for k, regime in expected.items():
+        ke = calm_bed(t, rng)
+        ke[20:20 + k] = 0.01  # one rest episode of k samples
+        r = classify(t, ke, **FLOW)
+        assert r.rest_fraction == pytest.approx(k / 80)
+        assert r.regime == regime, (k, r.describe())
+    assert classify(t, np.where(np.arange(80) < 4, 0.01, calm_bed(t, rng)),
+                    **FLOW).central == "continuous"
+
+
+def two_level(t: np.ndarray, ratio: float) -> np.ndarray:
+    """Fast flips between two levels (every 0.5 tau, random): K90/K10 = ratio, no surge."""
+    rng = np.random.default_rng(5)
+    return np.where(rng.random(t.size) < 0.5, 100.0, 100.0 * ratio)
+
+
+@pytest.mark.parametrize("ratio, regime", [(3.0, "continuous"), (3.4, "uncertain"),
+                                           (4.5, "uncertain"), (5.5, "intermittent")])
+def test_swing_near_the_threshold_is_uncertain(ratio, regime):
+    t = np.arange(0.0, 40.0, 0.5)
+    r = classify(t, two_level(t, ratio), **FLOW)
+    assert r.swing == pytest.approx(ratio)
+    assert r.surge_swing < 2.0  # fast flips average out over 5 tau
+    assert r.regime == regime, r.describe()
+
+
+def test_a_slow_surge_with_a_continuous_swing_is_uncertain():
+    """A 35 tau undamped cycle (the committed seed-2 bed at A' = 0.0338, Fr = 1e-2): the mean
+    flow over 5 tau swings by a factor ~3 while K90/K10 stays below 3.2; the same amplitude
+    as fast noise is continuous."""
+    rng = np.random.default_rng(2)
+    t = np.arange(0.0, 40.0, 0.5)
+    slow = 450.0 * (1.0 + 0.5 * np.sin(2.0 * np.pi * t / 35.0)) + 20 * rng.normal(size=t.size)
+    r = classify(t, slow, **FLOW)
+    assert r.surge_swing > 2.5 and r.swing < 3.2, r.describe()
+    assert r.central == "continuous" and r.regime == "uncertain"
+    shuffled = classify(t, rng.permutation(slow), **FLOW)  # same values, no slow cycle
+    assert shuffled.swing == pytest.approx(r.swing)
+    assert shuffled.surge_swing < 1.5 and shuffled.regime == "continuous"
+
+
+def test_the_online_rule_never_calls_an_uncertain_bed_steady():
+    rng = np.random.default_rng(3)
+    t = np.arange(0.5, 80.5, 0.5)
+    series = {"overall_angle": (t, 30.0 + 0.3 * rng.normal(size=t.size)),
+              "flowing_layer_thickness": (t, 8.0 + 0.2 * rng.normal(size=t.size)),
+              "kinetic_energy": (t, two_level(t, 4.5))}
+    assert eq.steady_decision(series) is not None  # steady averages
+    assert eq.steady_decision(series, FLOW) is None
+    assert eq.last_regime(series, FLOW)["regime"] == "uncertain"
+
+
+def test_the_online_regime_is_judged_on_the_steady_window_only():
+    """A bed at rest for the first 12 tau (the start from a tilted bed), flowing steadily
+    after: detect_steady ends the transient after the rest, and the regime of [t_steady, now]
+    is continuous, so the run may stop. Judged on the whole series (15 % at rest) it would be
+    stick-slip and the run would never stop: that mutant of steady_decision fails here."""
+    rng = np.random.default_rng(4)
+    t = np.arange(0.5, 80.5, 0.5)
+    ke = np.where(t <= 12.0, 0.01, 400.0 * (1.0 + 0.05 * rng.normal(size=t.size)))
+    series = {"overall_angle": (t, 30.0 + 0.3 * rng.normal(size=t.size)),
+              "flowing_layer_thickness": (t, 8.0 + 0.2 * rng.normal(size=t.size)),
+              "kinetic_energy": (t, ke)}
+    assert classify(t, ke, **FLOW).regime == "stick-slip"  # the whole series
+    verdict = eq.steady_decision(series, FLOW)
+    assert verdict is not None
+    assert verdict["t_steady"] > 12.0
+    assert verdict["regime"]["regime_t_first"] == verdict["t_steady"]
+    assert verdict["regime"]["regime"] == "continuous"
+
+
+def test_the_validation_table_is_the_rule_on_the_committed_runs():
+    """runs/results/regime_validation.csv (benchmarks/regime_validation.py): its paper_runs
+    rows are what the rule gives on those runs today."""
+    table = Path(__file__).resolve().parents[1] / "runs" / "results" / "regime_validation.csv"
+    with open(table, newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["set"] == "paper_runs"]
+    assert len(rows) == 36
+    for row in rows:
+        r = committed_bed(row["run"])
+        assert (row["verdict"], row["central"]) == (r.regime, r.central), row["run"]
+        assert float(row["swing"]) == pytest.approx(r.swing, rel=1e-4)
+        assert float(row["rest_fraction"]) == pytest.approx(r.rest_fraction, abs=1e-4)

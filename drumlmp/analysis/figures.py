@@ -65,7 +65,9 @@ def _title(result: RunAnalysis) -> str:
     text = (f"R = {i.radius:g} d, Omega = {i.omega:g}/tau, A = {i.cohesion_A:g} mgd "
             f"({result.data.source}, t = {t0:g}-{t1:g} tau)")
     regime = result.summary.get("regime", "unknown")
-    if regime not in ("continuous", "unknown"):
+    if regime == "uncertain":
+        text += "\nWARNING: flow regime uncertain (near a threshold or surging)"
+    elif regime not in ("continuous", "unknown"):
         text += f"\nWARNING: {regime} flow, not the paper's continuous regime"
     return text
 

@@ -198,8 +198,13 @@ def _regime_and_errors(ds: DataSet, summary: dict) -> dict:
     reg = classify(series["time"], series["kinetic_energy"], n_grains=info.n_grains,
                    omega=info.omega, radius=info.radius)
     out.update(reg.as_dict())
-    out["avalanching"] = None if reg.regime == "unknown" else not reg.continuous
-    if reg.regime not in ("continuous", "unknown"):
+    out["avalanching"] = reg.avalanching  # None when unknown or uncertain
+    if reg.regime == "uncertain":
+        out.setdefault("warnings", []).append(
+            f"flow regime uncertain ({reg.describe()}): the bed lies near a regime threshold "
+            "or surges; the averages may describe a bed that is not in the paper's steady "
+            "continuous regime (a longer window or another packing decides)")
+    elif reg.regime not in ("continuous", "unknown"):
         out.setdefault("warnings", []).append(
             f"not continuous flow ({reg.describe()}): the averages describe a bed that "
             "avalanches, not the paper's steady continuous regime")

@@ -1,4 +1,5 @@
-"""Flow regime of a drum from its kinetic-energy series: continuous, intermittent or stick-slip.
+"""Flow regime of a drum from its kinetic-energy series: continuous, intermittent, stick-slip,
+or uncertain (near a threshold).
 
 The paper studies the *continuous* regime: the bed's free surface flows all the time and its
 flow only fluctuates. A cohesive bed in a small or slow drum leaves it in two ways (Brewster,
@@ -16,13 +17,42 @@ mobile grains, the thermo column ``ke`` or the same sum over a dump frame:
 - ``rest_fraction``: the fraction of samples at rest, K < max(``REST_FRACTION`` x K_90,
   N m (``REST_SPEED`` Omega R)^2 / 2) with K_90 the series' 90th percentile: a bed at rest
   in the drum frame, apart from creep;
-- ``swing``: K_90 / K_10 of the series.
+- ``swing``: K_90 / K_10 of the series;
+- ``surge_swing``: K_90 / K_10 of the series' running mean over ``SURGE_WINDOW`` (5 tau), the
+  swing of the mean flow itself (a surge), without the fast fluctuations of a steady flow
+  (correlated over 1.5-8.5 tau in the committed beds); NaN for a series shorter than two
+  windows.
 
-stick-slip if rest_fraction > ``STICK_SLIP_REST``; otherwise intermittent if swing >
-``SWING_MAX``; otherwise continuous. The thresholds sit in the gap between the beds of the
-paper-R24 campaign (docs/paper.md, runs/results/paper_summary.md): over 40 tau of production
-the continuous beds swing by 1.2-2.9, the intermittent ones by 5.2-9.8, and the stick-slip
-beds rest 49-54 % of the time. Pure numpy; times in tau, energies in mgd.
+The central thresholds (``regime_central``, the rule before the margins): stick-slip if
+rest_fraction > ``STICK_SLIP_REST``, otherwise intermittent if swing > ``SWING_MAX``, otherwise
+continuous. They were placed after the fact in the gap between the beds of the paper-R24
+campaign (runs/results/paper_trends.csv, 36 runs, 40 tau of production sampled every 0.5 tau):
+the 32 continuous beds swing by 1.07-2.89 and none rests in a single sample, the intermittent
+ones swing by 5.2-9.8, the stick-slip beds rest 49-54 % of the time. A bed near a threshold
+is therefore **uncertain**, not a class (the verdict, in this order):
+
+1. stick-slip if rest_fraction > ``STICK_SLIP_REST`` x ``REST_MARGIN`` (10 %);
+2. uncertain if rest_fraction >= ``STICK_SLIP_REST`` / ``REST_MARGIN`` (2.5 %: 2 of 80
+   samples). Why a factor 2: the rest comes in episodes (each committed stick-slip bed rests
+   in one episode of 40-44 samples, one cycle per window), so a fraction near 5 % (4 samples)
+   is one short episode, and whether a 40 tau window holds 0, 1 or 2 of them is chance;
+3. intermittent if swing > ``SWING_MAX`` x ``SWING_MARGIN`` (5.0);
+4. uncertain if swing > ``SWING_MAX`` / ``SWING_MARGIN`` (3.2) or surge_swing > ``SURGE_SWING``
+   (2.5). Why 1.25: the swing of 80 samples scatters by about 0.2 ln(swing), measured on the
+   two 40-sample halves of the 32 continuous committed beds (sd of ln(swing_1/swing_2) =
+   0.37 ln(swing)), i.e. by a factor 1.32 at swing 4; the band [3.2, 5.0] is 0.8 of that
+   scatter on either side and lies inside the committed gap (2.89 | 5.2), so no committed bed
+   changes class by it. Why a surge rule: a slow undamped cycle makes a bed whose swing is
+   inside the continuous range surge all the same (A' = 0.0338, Fr = 1e-2, seed 2: swing
+   2.89, a 35 tau cycle over its 90 tau record, 5 tau means from 190 to 775 mgd); its
+   surge_swing is 2.84 where every other committed continuous bed has 1.05-1.94 and the
+   intermittent ones 5.1-9.5. 2.5 lies between, and is tuned on this one bed:
+   benchmarks/regime_validation.py applies the rule to runs it was not tuned on;
+5. otherwise continuous.
+
+An uncertain bed is not the paper's regime until a longer window or a rerun settles it: the
+online rule does not call it steady (:func:`drumlmp.analysis.steady.steady_decision`) and the
+analysis warns. Pure numpy; times in tau, energies in mgd.
 """
 
 from __future__ import annotations
@@ -32,11 +62,15 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-REGIMES = ("continuous", "intermittent", "stick-slip")
+REGIMES = ("continuous", "intermittent", "stick-slip", "uncertain")
 REST_FRACTION = 0.05  # K below 5 % of its 90th percentile: at rest
 REST_SPEED = 0.05  # ... or below the energy of every grain moving at 5 % of the wall speed
 STICK_SLIP_REST = 0.05  # at rest for more than 5 % of the samples: stick-slip
 SWING_MAX = 4.0  # K_90 / K_10 above this: intermittent
+REST_MARGIN = 2.0  # rest fraction within this factor of STICK_SLIP_REST: uncertain
+SWING_MARGIN = 1.25  # swing within this factor of SWING_MAX: uncertain
+SURGE_WINDOW = 5.0  # tau: running mean whose swing is the surge_swing
+SURGE_SWING = 2.5  # surge_swing above this (and not intermittent): uncertain
 REGIME_MIN_SAMPLES = 16  # kinetic-energy samples: with fewer the regime is "unknown"
 
 
@@ -54,10 +88,19 @@ class Regime:
     samples: int
     t_first: float
     t_last: float
+    surge_swing: float = math.nan
+    central: str = "unknown"  # the verdict of the central thresholds alone (no margins)
 
     @property
     def continuous(self) -> bool:
         return self.regime == "continuous"
+
+    @property
+    def avalanching(self) -> bool | None:
+        """True for intermittent or stick-slip, False for continuous, None when not known."""
+        if self.regime in ("unknown", "uncertain"):
+            return None
+        return self.regime != "continuous"
 
     def as_dict(self, prefix: str = "regime") -> dict:
         d = asdict(self)
@@ -68,9 +111,12 @@ class Regime:
     def describe(self) -> str:
         if self.regime == "unknown":
             return f"flow regime unknown ({self.samples} kinetic-energy samples)"
-        return (f"{self.regime} flow: at rest {100 * self.rest_fraction:.0f} % of the time, "
+        name = (f"uncertain flow (near a regime threshold; {self.central} by the central "
+                f"thresholds)" if self.regime == "uncertain" else f"{self.regime} flow")
+        return (f"{name}: at rest {100 * self.rest_fraction:.0f} % of the time, "
                 f"kinetic energy swings K90/K10 = {self.swing:.3g} "
-                f"({self.ke_p10:.3g} to {self.ke_p90:.3g} mgd) over "
+                f"({self.ke_p10:.3g} to {self.ke_p90:.3g} mgd), its {SURGE_WINDOW:g} tau "
+                f"means by {self.surge_swing:.3g}, over "
                 f"{self.t_first:.1f}-{self.t_last:.1f} tau")
 
 
@@ -97,11 +143,44 @@ def classify(t, ke, *, n_grains: int, omega: float, radius: float,
     threshold = rest_threshold(p90, n_grains, omega, radius, grain_mass)
     rest = float(np.mean(ke < threshold))
     swing = p90 / p10 if p10 > 0 else math.inf
+    surge = surge_swing(t, ke)
+    central = central_verdict(rest, swing)
+    return Regime(verdict(rest, swing, surge), rest, float(swing), p10, p90, float(ke.mean()),
+                  threshold, n, float(t[0]), float(t[-1]), surge, central)
+
+
+def surge_swing(t, ke, window: float = SURGE_WINDOW) -> float:
+    """K_90 / K_10 of the running mean of ``ke`` over ``window`` [tau] (samples taken as evenly
+    spaced at the median step); NaN when the series spans fewer than two windows."""
+    t = np.asarray(t, float)
+    ke = np.asarray(ke, float)
+    if t.size < 2:
+        return math.nan
+    step = float(np.median(np.diff(t)))
+    m = max(2, int(round(window / step))) if step > 0 else 0
+    if m == 0 or ke.size < 2 * m:
+        return math.nan
+    smooth = np.convolve(ke, np.ones(m) / m, mode="valid")
+    lo, hi = np.percentile(smooth, [10, 90])
+    return float(hi / lo) if lo > 0 else math.inf
+
+
+def verdict(rest: float, swing: float, surge: float) -> str:
+    """The regime of a bed's rest fraction, swing and surge swing, with the margins (module
+    docstring: the order of the tests; a NaN surge is not judged)."""
+    if rest > STICK_SLIP_REST * REST_MARGIN:
+        return "stick-slip"
+    if rest >= STICK_SLIP_REST / REST_MARGIN:
+        return "uncertain"
+    if swing > SWING_MAX * SWING_MARGIN:
+        return "intermittent"
+    if swing > SWING_MAX / SWING_MARGIN or surge > SURGE_SWING:
+        return "uncertain"
+    return "continuous"
+
+
+def central_verdict(rest: float, swing: float) -> str:
+    """The central thresholds alone (the rule before the margins)."""
     if rest > STICK_SLIP_REST:
-        regime = "stick-slip"
-    elif swing > SWING_MAX:
-        regime = "intermittent"
-    else:
-        regime = "continuous"
-    return Regime(regime, rest, float(swing), p10, p90, float(ke.mean()), threshold, n,
-                  float(t[0]), float(t[-1]))
+        return "stick-slip"
+    return "intermittent" if swing > SWING_MAX else "continuous"

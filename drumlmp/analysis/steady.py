@@ -313,7 +313,10 @@ def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]],
     the detector calls steady, [t_steady, now], judged from the kinetic-energy series by
     :func:`drumlmp.analysis.regime.classify`. An intermittent or stick-slip bed has steady
     *averages* over a long enough window, but it is not the paper's regime: it is never
-    called steady, and such a run goes on to the cap (the verdict then says why)."""
+    called steady, and such a run goes on to the cap (the verdict then says why). Nor is an
+    uncertain bed (near a regime threshold, or surging): stopping it would start production
+    on a bed that may not be continuous, while going on costs at most the rest of the cap and
+    gives the later checks a longer window to settle it."""
 
     finite = {}
     for name, (t, y) in series.items():
