@@ -20,19 +20,18 @@ from pathlib import Path
 import lammps
 
 from drumlmp.lammps_env import child_env, lmp_path
+from drumlmp.lammps_log import read_loops
 from drumlmp.render import render
 from drumlmp.scene import load_scene
 
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
-LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms",
-                  re.M)
 
 
 def rate(run_dir: Path, deck: str, extra=()) -> float:
     """Atom-steps per second of the last run in the deck."""
     subprocess.run([str(lmp_path()), "-in", deck, "-screen", "none", "-log", "log.lammps",
                     *extra], cwd=run_dir, env=child_env(), check=True)
-    t, steps, atoms = LOOP.findall((run_dir / "log.lammps").read_text())[-1]
+    t, _procs, steps, atoms = read_loops(run_dir / "log.lammps")[-1]
     return int(steps) * int(atoms) / float(t)
 
 

@@ -47,6 +47,7 @@ import tempfile
 from pathlib import Path
 
 from drumlmp.lammps_env import child_env, lmp_path
+from drumlmp.lammps_log import breakdown, thermo_runs
 from drumlmp.physics import grain_count
 from drumlmp.render import render
 from drumlmp.scene import load_scene
@@ -55,20 +56,6 @@ RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
 GOAL = 1.25  # the well's own cost (fused_tiny / none)
 A_COH = 0.1
 SIGMA = 0.01
-
-
-def last_loop(log: str) -> dict:
-    """Loop time and the Pair/Neigh/Comm/Modify rows of the last run in a LAMMPS log."""
-    block = log.rsplit("Loop time of ", 1)[1]
-    out = {"loop": float(block.split()[0])}
-    for name in ("Pair", "Neigh", "Comm", "Modify", "Output", "Other"):
-        m = re.search(rf"^{name}\s*\|\s*([0-9.eE+-]+)", block, re.M)
-        if m:
-            out[name] = float(m.group(1))
-    m = re.search(r"Ave neighs/atom = ([0-9.eE+-]+)", block)
-    if m:
-        out["neighs_per_atom"] = float(m.group(1))
-    return out
 
 
 def lmp(run_dir: Path, deck: str, plugin_dir: str | None = None) -> str:
@@ -236,7 +223,7 @@ def main() -> None:
         # calibrate: steps for a `none` loop of at least --min-seconds
         (run_dir / "in.calib").write_text(
             variant_deck(pair_for("none", gran_args, 0.0), 2000, omega, None, False))
-        loop = last_loop(lmp(run_dir, "in.calib"))["loop"]
+        loop = breakdown(lmp(run_dir, "in.calib"))["loop"]
         steps = max(2000, int(math.ceil(args.min_seconds / loop * 2000 / 1000.0)) * 1000)
         for name, (kind, a, _) in variants.items():
             pair = pair_for(kind, gran_args, a)
@@ -245,14 +232,13 @@ def main() -> None:
             if name in ("none", "fused_A"):
                 (run_dir / f"in.count_{name}").write_text(
                     variant_deck(pair, steps, omega, None, True))
-                log = lmp(run_dir, f"in.count_{name}")
-                block = log.rsplit("Step", 1)[1].split("Loop time")[0].split("\n")[1:]
-                vals = [float(ln.split()[1]) for ln in block if ln.strip()]
+                lmp(run_dir, f"in.count_{name}")
+                vals = thermo_runs(run_dir / f"log.in.count_{name}")[-1]["c_nc"]
                 # contact/atom counts each touching pair twice; report pairs per atom
                 contacts[name] = [v / 2 / n for v in vals]
         for rep in range(args.repeats):
             for name, (_, _, folder) in variants.items():
-                times[name].append(last_loop(lmp(run_dir, f"in.{name}", folder)))
+                times[name].append(breakdown(lmp(run_dir, f"in.{name}", folder)))
             print(f"repeat {rep + 1}/{args.repeats} done", flush=True)
 
     med = {k: {part: statistics.median(t[part] for t in v) for part in v[0]}

@@ -30,7 +30,6 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import re
 import statistics
 import subprocess
 import tempfile
@@ -38,6 +37,7 @@ from pathlib import Path
 
 from drumlmp import physics
 from drumlmp.lammps_env import child_env, lmp_path, open_lammps
+from drumlmp.lammps_log import read_loops
 from drumlmp.render import render
 from drumlmp.scene import load_scene
 
@@ -106,8 +106,7 @@ def cpu_per_tau(n: int, settle: float, tau: float, tmp: Path) -> float:
     run_dir = render(scene, tmp / f"n{n}")
     subprocess.run([str(lmp_path()), "-in", "in.drum", "-screen", "none", "-log", "log.lammps"],
                    cwd=run_dir, env=child_env(), check=True)
-    loop = float(re.findall(r"^Loop time of ([0-9.eE+-]+)", (run_dir / "log.lammps").read_text(),
-                            re.M)[-1])
+    loop = read_loops(run_dir / "log.lammps")[-1].seconds
     return loop / scene.stages.production
 
 

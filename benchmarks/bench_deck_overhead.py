@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import statistics
 import subprocess
 import tempfile
@@ -23,6 +22,7 @@ import time
 from pathlib import Path
 
 from drumlmp.lammps_env import child_env, lmp_path
+from drumlmp.lammps_log import read_loops
 from drumlmp.render import render
 from drumlmp.runner import execute_deck
 from drumlmp.scene import load_scene
@@ -54,8 +54,7 @@ RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
 
 
 def loop_time(log: Path) -> float:
-    return sum(float(t) for t in re.findall(r"^Loop time of ([0-9.eE+-]+)", log.read_text(),
-                                             re.M))
+    return sum(loop.seconds for loop in read_loops(log))
 
 
 def lmp_in(run_dir: Path, deck: str = "in.drum") -> float:

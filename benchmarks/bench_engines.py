@@ -33,15 +33,14 @@ import argparse
 import csv
 import json
 import platform
-import re
 import sys
 import tempfile
 import time
 import warnings
 from pathlib import Path
 
-LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms",
-                  re.MULTILINE)
+from drumlmp.lammps_log import read_loops
+
 SCENE = {"stages.equilibrate": 4.0, "stages.production": 0.5, "fill.settle_time": 1.0,
          "output.dump_interval": 0.0, "output.average_interval": 0.0,
          "output.thermo_interval": 0.5}
@@ -50,10 +49,10 @@ SCENE = {"stages.equilibrate": 4.0, "stages.production": 0.5, "fill.settle_time"
 def loop_rate(log: Path) -> tuple[float, int, float]:
     """(atom-steps/s, steps, loop seconds) summed over the runs of one log."""
     atom_steps, steps, seconds = 0.0, 0, 0.0
-    for t, _procs, n, atoms in LOOP.findall(log.read_text(errors="replace")):
-        atom_steps += int(atoms) * int(n)
-        steps += int(n)
-        seconds += float(t)
+    for t, _procs, n, atoms in read_loops(log):
+        atom_steps += atoms * n
+        steps += n
+        seconds += t
     return (atom_steps / seconds if seconds else float("nan")), steps, seconds
 
 

@@ -25,7 +25,6 @@ import argparse
 import json
 import math
 import os
-import re
 import statistics
 import subprocess
 import sys
@@ -37,8 +36,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_cohesion_cost as bench  # noqa: E402
 
 from drumlmp.lammps_env import child_env, lmp_path  # noqa: E402
+from drumlmp.lammps_log import loops  # noqa: E402
 
-LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for \d+ steps with (\d+) atoms")
 VARIANTS = {
     "none_grot": ("none", 0.0),
     "none_again_grot": ("none", 0.0),  # a second reference process: the A/A check
@@ -82,10 +81,9 @@ class Worker:
         loop = None
         assert self.proc.stdout is not None
         for line in self.proc.stdout:
-            hit = LOOP.match(line)
+            hit = loops(line)
             if hit:
-                loop = float(hit.group(1))
-                self.atoms = int(hit.group(2))
+                loop, self.atoms = hit[0].seconds, hit[0].atoms
             if line.strip() == mark:
                 break
         else:

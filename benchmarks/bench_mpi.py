@@ -13,19 +13,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import statistics
 import subprocess
 import tempfile
 from pathlib import Path
 
 from drumlmp.lammps_env import child_env, lmp_path, mpirun_path
+from drumlmp.lammps_log import read_loops
 from drumlmp.physics import grain_count
 from drumlmp.render import render
 from drumlmp.scene import load_scene
 
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
-LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs", re.M)
 
 
 def lmp(run_dir: Path, deck: str, np: int) -> float:
@@ -33,7 +32,7 @@ def lmp(run_dir: Path, deck: str, np: int) -> float:
     if np > 1:
         cmd = [str(mpirun_path()), "-np", str(np), *cmd]
     subprocess.run(cmd, cwd=run_dir, env=child_env(), check=True)
-    return float(LOOP.findall((run_dir / f"log.{deck}.{np}").read_text())[-1][0])
+    return read_loops(run_dir / f"log.{deck}.{np}")[-1].seconds
 
 
 def continuation(deck: str, steps: int) -> str:

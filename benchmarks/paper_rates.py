@@ -24,15 +24,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from drumlmp.lammps_log import read_loops
+
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "runs" / "results" / "paper_rates.json"
-LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms",
-                  re.M)
-
-
-def loop_rates(log: Path) -> list[tuple[float, int, int, int]]:
-    """(seconds, procs, steps, atoms) of every run in a LAMMPS log."""
-    return [(float(s), int(p), int(n), int(a)) for s, p, n, a in LOOP.findall(log.read_text())]
 
 
 def paper_deck_rate(A: float, steps: int, ranks: int) -> dict:
@@ -52,7 +47,7 @@ def paper_deck_rate(A: float, steps: int, ranks: int) -> dict:
         subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
                         "--np", str(ranks)], check=True)
         wall = time.perf_counter() - t0
-        runs = loop_rates(run_dir / "log.lammps")
+        runs = read_loops(run_dir / "log.lammps")
         seconds, procs, n, atoms = max(runs, key=lambda r: r[2])  # the rotation stage
         return {"ranks": procs, "steps": n, "atoms": atoms, "loop_seconds": seconds,
                 "atom_steps_per_second": n * atoms / seconds,
@@ -75,7 +70,7 @@ def reduced_drum_rate(A: float, omega: float, ranks: int, tau: float = 5.0) -> d
         run_dir = render(scene, Path(tmp) / "run")
         subprocess.run([sys.executable, "-m", "drumlmp.cli", "run", str(run_dir), "-q",
                         "--np", str(ranks)], check=True)
-        runs = loop_rates(run_dir / "log.lammps")
+        runs = read_loops(run_dir / "log.lammps")
         seconds, procs, n, atoms = runs[-2]  # equilibrate: the flowing bed
         return {"ranks": procs, "steps": n, "atoms": atoms, "loop_seconds": seconds,
                 "atom_steps_per_second": n * atoms / seconds,
@@ -89,7 +84,7 @@ def campaign_rates(dirs: list[Path]) -> dict:
         for log in sorted(top.glob("*/log.lammps")):
             scene = (log.parent / "scene.toml").read_text()
             kind = "dry" if re.search(r"^A = 0\.0$", scene, re.M) else "cohesive"
-            runs = loop_rates(log)
+            runs = read_loops(log)
             if runs:
                 seconds, procs, n, atoms = runs[-1]  # production
                 if n >= 10000:

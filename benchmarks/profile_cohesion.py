@@ -27,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_cohesion_cost as cost  # noqa: E402
 
 from drumlmp.lammps_env import child_env, lmp_path  # noqa: E402
+from drumlmp.lammps_log import breakdown  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
 VARIANTS = {"none": ("none", 0.0), "fused_tiny": ("fused", 1e-12), "fused_A": ("fused", 0.1)}
@@ -65,7 +66,7 @@ def main() -> None:
                 m = ROW.match(line)
                 if m and float(m.group(1)) >= 0.5:
                     shares[m.group(3).split("  ")[0].strip()] = float(m.group(1))
-            loop = cost.last_loop((run_dir / f"log.{name}").read_text())
+            loop = breakdown((run_dir / f"log.{name}").read_text())
             result[name] = {"loop_s": loop["loop"], "pair_s": loop.get("Pair"),
                             "percent_of_samples": shares}  # fmt: skip
             top = ", ".join(f"{k.split('::')[-1]} {v:.1f}%" for k, v in list(shares.items())[:5])

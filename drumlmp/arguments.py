@@ -5,20 +5,22 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from collections.abc import Callable
 
 from drumlmp.errors import DrumlmpError
 from drumlmp.rundir import check_text
 
 MAX_RANKS = 100_000  # as [slurm] ntasks
+WHOLE = re.compile(r"[+-]?[0-9]{1,12}")  # a whole number as the command line takes it
 
 
 def count(text: str, hi: int = MAX_RANKS) -> int:
     """A whole number in [1, hi] (MPI ranks, parallel jobs)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    # ASCII digits only: int() also takes '1_0' and other scripts' digits
+    if not WHOLE.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number")
+    value = int(text)
     if not 1 <= value <= hi:
         raise argparse.ArgumentTypeError(f"{value} is out of range (allowed: at least 1, at "
                                          f"most {hi})")
@@ -28,6 +30,8 @@ def count(text: str, hi: int = MAX_RANKS) -> int:
 def positive_number(text: str) -> float:
     """A finite number > 0 (a rate)."""
     try:
+        if not text.isascii() or "_" in text:  # float() takes other digits and 1_0 too
+            raise ValueError
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None

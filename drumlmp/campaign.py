@@ -37,6 +37,7 @@ from typing import Any, Protocol
 from drumlmp import rundir
 from drumlmp.engines import REGISTRY
 from drumlmp.errors import CampaignError, DrumlmpError, SceneError
+from drumlmp.jsonfiles import write_text_atomic
 from drumlmp.rundir import CampaignIndex, RunMeta, SlurmJob, check_text
 from drumlmp.scene import (
     NAME_PATTERN,
@@ -65,6 +66,7 @@ TOP: dict[str, Field] = {
     "sweep": Field({}, dict, "axes: a list of values or {start, stop, num}"),
     "slurm": Field({}, dict, "resources of drumlmp submit"),
 }
+COLLECT = "collect.csv"  # collect's table in runs/<name>/ (other -o files: campaign.json)
 TOP_KEYS = tuple(TOP)
 # [slurm]: what reaches a job script, each string matched whole (fullmatch)
 SLURM: dict[str, Field] = {
@@ -73,7 +75,8 @@ SLURM: dict[str, Field] = {
     "ntasks": Field(None, int, "MPI ranks per task", lo=1, hi=MAX_TASKS, optional=True,
                     expect=f"a whole number from 1 to {MAX_TASKS}"),
     "time": Field(None, str, "time limit per task", pattern=re.compile(
-        r"(\d+-)?\d{1,3}(:\d{2}){0,2}"), optional=True, expect="expected [D-]HH:MM:SS"),
+        r"([0-9]+-)?[0-9]{1,3}(:[0-9]{2}){0,2}"), optional=True,  # ASCII digits, as sbatch
+        expect="expected [D-]HH:MM:SS"),
     "partition": Field(None, str, "Slurm partition", pattern=NAME_PATTERN, optional=True,
                        expect=f"not a valid name ({NAME_RULE})"),
     "account": Field(None, str, "Slurm account", pattern=NAME_PATTERN, optional=True,
@@ -211,6 +214,8 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise CampaignError(f"campaign {path}: not valid TOML ({exc})") from None
+    except ValueError as exc:  # an integer of more digits than Python converts
+        raise CampaignError(f"campaign {path}: not readable ({exc})") from None
     where = f"campaign {path}"
     unknown = set(raw) - set(TOP_KEYS)
     if unknown:
@@ -223,6 +228,7 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
     if not TOP["base"].accepts(base):
         raise CampaignError(f"{where}: base must be a preset name ({', '.join(PRESETS)}) or a "
                             "scene file")
+    check_text(base, f"{where}: base")  # it reaches every state point's scene.toml
     if base not in PRESETS or (path.parent / base).exists():
         base_path = path.parent / base
         if not base_path.is_file():
@@ -250,7 +256,8 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
                             f"campaign may have (at most {MAX_POINTS}); split it")
     if slurm:
         check_resources(slurm, where)
-    root = Path(root) if root is not None else path.parent.absolute() / "runs"
+    # absolute: the job script's #SBATCH --output is read by sbatch in the campaign folder
+    root = Path(root).absolute() if root is not None else path.parent.absolute() / "runs"
     # the campaign's paths reach its job script and its runs' decks' directories
     check_text(path.absolute(), "campaign file")
     check_text(root.absolute(), "--root")
@@ -470,13 +477,22 @@ def collect(campaign: Campaign, out: Path | None = None):
     """One CSV row per run: label, swept values, status, and the analysis summary scalars."""
     import pandas as pd
 
-    out = Path(out) if out is not None else campaign.dir / "collect.csv"
+    default = campaign.dir / COLLECT
+    out = Path(out) if out is not None else default
     check_text(out, "collect -o")
+    rundir.refuse_symlink(out)
     if out.is_dir() or (out.exists() and not out.is_file()):
         raise CampaignError(f"collect -o {out}: is a directory (or not a regular file); give "
                             "the CSV file to write")
+    collected = read_index(campaign).get("collected", [])
+    where = str(out.absolute())
+    if out.exists() and out.absolute() != default.absolute() and where not in collected:
+        raise CampaignError(f"collect -o {out}: exists and is not a table drumlmp collect "
+                            f"wrote (those are listed in {rundir.CAMPAIGN_INDEX}); not "
+                            "overwritten: choose another -o")
+    points = state_points(campaign)
     rows = []
-    for p in state_points(campaign):
+    for p in points:
         row: dict[str, Any] = {"label": p.label, **p.values,
                                "status": run_status(p.run_dir)["status"], "dir": str(p.run_dir)}
         data = rundir.read_summary(p.run_dir)
@@ -491,9 +507,9 @@ def collect(campaign: Campaign, out: Path | None = None):
         rows.append(row)
     table = pd.DataFrame(rows)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    table.to_csv(tmp, index=False)
-    os.replace(tmp, out)
+    if where not in collected and out.absolute() != default.absolute():
+        write_index(campaign, points, {"collected": [*collected, where]})  # before it exists
+    write_text_atomic(out, table.to_csv(index=False))
     return table, out
 
 
@@ -507,11 +523,12 @@ def submit(campaign: Campaign, points: list[StatePoint], scheduler: Scheduler, *
     todo = [p for p in points if run_status(p.run_dir)["status"] not in ("done",)]
     if not todo:
         return f"{campaign.dir}: every run is done, nothing to submit"
-    folder = campaign.dir / "slurm"
+    folder = rundir.refuse_symlink(campaign.dir / "slurm")
+    script = rundir.refuse_symlink(folder / "job.sh")
+    text = scheduler.render_job(campaign.name, [p.run_dir.absolute() for p in todo],
+                                campaign.slurm, folder, np)
     folder.mkdir(parents=True, exist_ok=True)
-    script = folder / "job.sh"
-    script.write_text(scheduler.render_job(campaign.name, [p.run_dir.absolute() for p in todo],
-                                           campaign.slurm, folder, np), encoding="utf-8")
+    write_text_atomic(script, text)  # a new file in its place: never through a link
     script.chmod(0o755)
     if dry_run:
         return str(script)

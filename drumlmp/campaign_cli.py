@@ -18,6 +18,7 @@ from drumlmp.campaign import (
     submit,
     sweep,
 )
+from drumlmp.jsonfiles import json_safe
 
 
 def _campaign(args: argparse.Namespace) -> Campaign:
@@ -26,6 +27,8 @@ def _campaign(args: argparse.Namespace) -> Campaign:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     campaign = _campaign(args)
+    if args.run:
+        campaign_status(campaign)  # every run.json read before campaign.json is written
     points, created = sweep(campaign)
     print(f"{campaign.dir}: {len(points)} state points, {len(created)} new run directories")
     if args.run:
@@ -42,7 +45,7 @@ def cmd_status(args: argparse.Namespace) -> int:
     campaign = _campaign(args)
     rows = campaign_status(campaign, squeue_states)
     if args.json:
-        print(json.dumps(rows, indent=2, default=str))
+        print(json.dumps(json_safe(rows), indent=2, default=str))  # NaN is not JSON: null
         return 0
     width = max([len(r["label"]) for r in rows] + [5])
     counts: dict[str, int] = {}

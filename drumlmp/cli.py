@@ -43,9 +43,17 @@ class ArgumentParser(argparse.ArgumentParser):
 
 
 def _overrides(pairs: list[str] | None) -> dict:
+    from drumlmp.errors import SceneError
     from drumlmp.scene import parse_override
 
-    return dict(parse_override(p) for p in pairs or [])
+    out = {}
+    for pair in pairs or []:
+        try:
+            key, value = parse_override(pair)
+        except ValueError as exc:  # an integer of more digits than Python converts
+            raise SceneError(f"--set {one_line(pair[:60])}...: {exc}") from None
+        out[key] = value
+    return out
 
 
 def _load(args: argparse.Namespace):
@@ -66,7 +74,10 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    from drumlmp.runner import check_damaged, check_state_files
+
     target = Path(args.scene)
+    check_damaged(target)  # a run directory that lost in.drum is not a scene to render again
     engine = args.engine
     if is_run_dir(target):
         from drumlmp.engines import engine_of_run_dir
@@ -90,6 +101,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if is_run_dir(target):
         from drumlmp.rundir import hold
 
+        check_state_files(target)  # before the lock: a refusal writes nothing
         # drumlmp.runner.run holds the lammps engine's directories itself
         with contextlib.nullcontext() if chosen.holds_run_dir else hold(target):
             result = run(target, np=args.np, progress=not args.quiet, resume=args.resume)

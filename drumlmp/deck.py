@@ -9,7 +9,8 @@ The templates (``drumlmp.templates``) write the deck; the runner, the steady-sta
   (:data:`STAGE_COMMENT` reads them back), and LIGGGHTS's ``print "drumlmp-stage NAME N"``
   lines (:data:`LIGGGHTS_STAGE_LINE`);
 - the run lines: ``run N`` (:data:`RUN_COMMAND`) and the equilibrate stage's chunked
-  ``run N pre no every M NULL`` (:data:`CHUNKED_RUN`);
+  ``run N pre no every M NULL`` (:data:`CHUNKED_RUN`), which :func:`set_chunked_run` rewrites
+  when equilibration ends early;
 - :func:`parse_deck`, the deck as logical commands, each with its stage and its steps.
 
 Templates only print values and switch fragments on and off; every number is computed in
@@ -32,6 +33,19 @@ LIGGGHTS_STAGE_LINE = re.compile(r"^drumlmp-stage\s+(\w+)\s+(\d+)\s*$")
 RUN_COMMAND = re.compile(r"^run\s+(\d+)\b")
 # "every" takes the rest of the line as commands between chunks, so it comes last
 CHUNKED_RUN = re.compile(r"^run\s+(\d+)\s+pre\s+no\s+every\s+(\d+)\s+NULL\s*$")
+
+
+def set_chunked_run(text: str, steps: int, note: str) -> str:
+    """The deck ``text`` with its (first) chunked run line set to ``steps`` steps, preceded by
+    the comment ``# note``: how a run records where the steady-state watch ended the
+    equilibrate stage (a resume then runs what is left of it). Unchanged if it has none."""
+    lines = text.splitlines(keepends=True)
+    for i, line in enumerate(lines):
+        m = CHUNKED_RUN.match(line.strip())
+        if m:
+            lines[i] = (f"# {note}\nrun             {steps} pre no every {m.group(2)} NULL\n")
+            break
+    return "".join(lines)
 
 
 def format_number(value: float | int) -> str:

@@ -17,7 +17,7 @@ def demo(out_dir: Path, np: int = 1) -> int:
     report."""
     from drumlmp.analysis import analyze_run
 
-    rundir.check_replaceable(out_dir, "demo directory")  # before the first word is printed
+    rundir.check_replaceable(out_dir, "demo directory", "run")  # before the first word is printed
     scene = load_scene("mini")
     nums = physics.scene_numbers(scene)
     print(f"drumlmp demo: mini drum, R = {scene.drum.radius:g} d, W = {scene.drum.width:g} d, "
@@ -43,6 +43,7 @@ def demo(out_dir: Path, np: int = 1) -> int:
     print(f"movie (Fig. 1 over the production stage, {summary['movie_frames']} frames, "
           f"{(analysis / summary['movie']).stat().st_size / 1e6:.1f} MB): "
           f"{analysis / summary['movie']}")
+    rundir.own(analysis, ["demo.json"])  # recorded before it is written
     write_json_atomic(analysis / "demo.json", {"wall_time": result.wall_time,
                                                "steps": result.steps})
     return 0

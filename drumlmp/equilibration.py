@@ -42,8 +42,8 @@ from drumlmp import rundir
 from drumlmp.analysis import steady as analysis_steady
 from drumlmp.analysis.instant import bed_observables, drum_frame_kinetic_energy
 from drumlmp.analysis.steady import STOP_MIN_CHECKS as MIN_SAMPLES
-from drumlmp.deck import CHUNKED_RUN
-from drumlmp.jsonfiles import json_safe, write_json_atomic
+from drumlmp.deck import CHUNKED_RUN, set_chunked_run
+from drumlmp.jsonfiles import write_text_atomic
 
 SERIES_FILE = rundir.STEADY_SERIES
 STOP_FILE = rundir.STEADY_STOP
@@ -181,39 +181,27 @@ def record_stop(run_dir: Path, info: dict, step: int, verdict: dict | None,
                     series={name: {"t_steady": s["t_steady"], "mean": s["mean_window"],
                                    "standard_error": s["se_window"], "drift_z": s["drift_z"]}
                             for name, s in verdict["series"].items()})
-    write_json_atomic(run_dir / STOP_FILE, json_safe(stop))
+    rundir.SteadyStop.write(run_dir, stop)  # checked, then written whole
     # in.drum: the chunked line with the steps actually run, and why
     deck = run_dir / rundir.DECK
-    lines = deck.read_text(encoding="ascii").splitlines(keepends=True)
-    for i, ln in enumerate(lines):
-        m = CHUNKED_RUN.match(ln.strip())
-        if m:
-            why = (f"steady after t = {verdict['t_steady']:g} tau ({verdict['limiting']} last)"
-                   if verdict else "not steady")
-            lines[i] = (f"# drumlmp run stopped equilibration at step {step} "
-                        f"(t = {step * dt:g} tau): {why}; see {STOP_FILE}\n"
-                        f"run             {step} pre no every {m.group(2)} NULL\n")
-            break
-    tmp = deck.with_name(deck.name + ".tmp")
-    tmp.write_text("".join(lines), encoding="ascii")
-    os.replace(tmp, deck)
+    why = (f"steady after t = {verdict['t_steady']:g} tau ({verdict['limiting']} last)"
+           if verdict else "not steady")
+    text = set_chunked_run(rundir.read_deck(deck), step,
+                           f"drumlmp run stopped equilibration at step {step} "
+                           f"(t = {step * dt:g} tau): {why}; see {STOP_FILE}")
+    write_text_atomic(deck, text, encoding="ascii")
     production = int(info["production_end_step"]) - int(info["production_start_step"])
     info.update(production_start_step=step, production_end_step=step + production)
     info["equilibrate"] = {**plan, "stopped_at_step": step}
-    write_json_atomic(run_dir / rundir.INFO, info)
+    rundir.DrumInfo.write(run_dir, info)
     return stop
 
 
 def load_stop(run_dir: Path) -> dict | None:
-    """The recorded decision of a run, or None when equilibration has not ended yet."""
-    path = Path(run_dir) / STOP_FILE
-    if not path.exists():
-        return None
-    stop = rundir.read_json(path)
-    if not isinstance(stop, dict):
-        raise rundir.StateFileError(f"{path}: expected a JSON object, found "
-                                    f"{type(stop).__name__}")
-    return stop
+    """The recorded decision of a run (read through :class:`drumlmp.rundir.SteadyStop`), or
+    None when equilibration has not ended yet."""
+    stop = rundir.SteadyStop.load_if_exists(run_dir)
+    return stop.to_dict() if stop is not None else None
 
 
 def run_chunks(lmp, text: str, run_dir: Path, writer: bool, command=None, report=None) -> int:

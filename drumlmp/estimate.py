@@ -13,14 +13,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import re
 import socket
 import tempfile
 import tomllib
 from pathlib import Path
 from typing import Any
 
-from drumlmp import physics
+from drumlmp import lammps_log, physics
 from drumlmp.errors import DrumlmpError
 from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.rundir import StateFileError, read_json
@@ -72,12 +71,10 @@ def _key(cohesive: bool) -> str:
 
 def _loop_rate(log: Path) -> float:
     """Atom-steps per second of the last run in a LAMMPS log."""
-    loops = re.findall(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) "
-                       r"atoms", log.read_text(), re.M)
+    loops = lammps_log.loops(log.read_text())
     if not loops:
         raise DrumlmpError(f"calibration: no completed run in {log}")
-    seconds, steps, atoms = loops[-1]
-    return int(steps) * int(atoms) / float(seconds)
+    return loops[-1].atom_steps_per_second
 
 
 def read_cache(path: Path) -> dict[str, dict[str, Any]]:

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from drumlmp.errors import DrumlmpError
 
 
 def json_safe(obj: Any) -> Any:
@@ -26,10 +30,39 @@ def json_safe(obj: Any) -> Any:
     return obj
 
 
-def write_json_atomic(path: Path, data: Any) -> None:
-    """Write ``data`` to ``path`` through a temporary sibling, so a reader (or a kill) never
-    sees half a file; the temporary name is per process, so concurrent writers do not clash."""
+def refuse_symlink(path: Path | str) -> Path:
+    """``path``, refused (DrumlmpError) when it is a symbolic link: drumlmp never writes
+    through one (its target may be anybody's file)."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=str) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    if path.is_symlink():
+        raise DrumlmpError(f"{path}: is a symbolic link; drumlmp does not write through one "
+                           "(remove it, or choose another place)")
+    return path
+
+
+def write_text_atomic(path: Path | str, text: str, encoding: str = "utf-8") -> None:
+    """Write ``text`` to ``path`` through a new temporary sibling and a rename, so a reader
+    (or a kill) never sees half a file. The temporary file is created exclusively (never an
+    existing file or link), and a ``path`` that is a symbolic link is refused."""
+    path = refuse_symlink(path)
+    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding=encoding) as out:
+            out.write(text)
+        os.chmod(name, 0o666 & ~_umask())  # mkstemp's 0600 would make the file private
+        os.replace(name, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(name)
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write ``data`` to ``path`` whole or not at all (:func:`write_text_atomic`)."""
+    write_text_atomic(path, json.dumps(data, indent=2, default=str) + "\n")

@@ -11,13 +11,9 @@ include a fragment when its piece of physics is in the scene. A run directory ho
 
 from __future__ import annotations
 
-import errno
 import hashlib
 import json
 import math
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -321,49 +317,23 @@ def check_run_dir(out: Path, overwrite: bool) -> None:
         if not overwrite:
             raise DrumlmpError(f"run directory {out}: exists and is not empty "
                                "(choose another -o, or --force to replace it)")
-    rundir.check_replaceable(out, "run directory")
+    rundir.check_replaceable(out, "run directory", "run")
 
 
-def write_run_directory(out: Path, files: dict[str, str], overwrite: bool = True) -> Path:
-    """Write ``files`` (name -> text) into a temporary sibling of ``out``, then move it into
-    place, so that a failure leaves nothing half-written. An existing ``out`` is replaced only
-    when :func:`check_run_dir` allows it (checked again here, just before the move)."""
+def write_run_directory(out: Path, files: dict[str, str], overwrite: bool = True,
+                        outputs: tuple[str, ...] = rundir.RUN_OUTPUTS) -> Path:
+    """Write ``files`` (name -> text) as the run directory ``out`` through
+    :func:`drumlmp.rundir.write_owned` (a temporary sibling moved into place, with its
+    ownership record listing ``files`` and the ``outputs`` its run writes). An existing
+    ``out`` is replaced only when :func:`check_run_dir` allows it."""
     out = Path(out)
-    parent = out.absolute().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
-    except OSError as exc:
-        raise DrumlmpError(f"run directory {out}: cannot create it in {parent} "
-                           f"({exc.strerror})") from None
-    old = None  # the replaced directory, set aside until the new one is in place
-    try:
+    check_run_dir(out, overwrite)
+
+    def fill(tmp: Path) -> None:
         for name, text in files.items():
             (tmp / name).write_text(text, encoding="utf-8")
-        if out.exists():
-            check_run_dir(out, overwrite)
-            if any(out.iterdir()):  # ours and idle
-                old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=parent)) / "run"
-                os.replace(out, old)
-        try:
-            os.replace(tmp, out)
-        except OSError as exc:
-            if old is not None:
-                os.replace(old, out)
-                old = None
-            if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
-                raise
-            raise DrumlmpError(f"run directory {out}: another process wrote it meanwhile "
-                               "(choose another -o)") from None
-    except OSError as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise DrumlmpError(f"run directory {out}: cannot write it ({exc.strerror})") from None
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    if old is not None:
-        shutil.rmtree(old.parent, ignore_errors=True)
-    return out
+
+    return rundir.write_owned(out, "run", fill, what="run directory", outputs=outputs)
 
 
 def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool = False

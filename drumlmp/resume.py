@@ -11,7 +11,6 @@ runs of exactly the remaining steps of each stage.
 
 from __future__ import annotations
 
-import os
 import re
 import sys
 from datetime import datetime
@@ -19,6 +18,7 @@ from pathlib import Path
 
 from drumlmp import rundir
 from drumlmp.errors import DrumlmpError
+from drumlmp.jsonfiles import write_text_atomic
 from drumlmp.rundir import CHECKPOINTS, RESUME_DECK, ResumeInfo, RunMeta
 
 
@@ -100,9 +100,7 @@ def _truncate_averages(path: Path, step: int) -> int:
         out.extend(block)
         blocks += 1
         i += 1 + nchunk
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("".join(out), encoding="ascii")
-    os.replace(tmp, path)
+    write_text_atomic(path, "".join(out), encoding="ascii")
     return blocks
 
 
@@ -136,7 +134,7 @@ def _truncate_log(path: Path, step: int, stage_end: bool = False) -> None:
                 cut = i + 1
             break
     if cut is not None:
-        path.write_text("".join(lines[:cut]))
+        write_text_atomic(path, "".join(lines[:cut]))
 
 
 def finish(run_dir: Path | str) -> None:
@@ -148,9 +146,7 @@ def finish(run_dir: Path | str) -> None:
     first_data = next((i for i, ln in enumerate(lines) if not ln.startswith("#")), len(lines))
     kept = lines[:first_data] + [ln for ln in lines[first_data:] if not ln.startswith("#")]
     if len(kept) != len(lines):
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text("".join(kept), encoding="ascii")
-        os.replace(tmp, path)
+        write_text_atomic(path, "".join(kept), encoding="ascii")
 
 
 def _segment_seconds(meta: RunMeta | None, checkpoint: Path) -> float:
@@ -177,6 +173,7 @@ def prepare(run_dir: Path | str) -> str:
     if not rundir.is_run_dir(run_dir):
         raise DrumlmpError(f"{run_dir}: not a run directory (no {rundir.DECK}); --resume "
                            "continues a run directory")
+    rundir.refuse_links(run_dir)  # the outputs it cuts back are rewritten in place
     meta = RunMeta.load_if_exists(run_dir)
     if meta is not None and meta.status == "done":
         return ""
@@ -206,7 +203,7 @@ def prepare(run_dir: Path | str) -> str:
     blocks = _truncate_averages(run_dir / rundir.AVERAGES, step)
     _truncate_log(run_dir / rundir.LOG, step, stage_end=step == ctx["equilibrate_steps"])
     deck = deck_text(ctx)
-    (run_dir / RESUME_DECK).write_text(deck, encoding="ascii")
+    write_text_atomic(run_dir / RESUME_DECK, deck, encoding="ascii")
     before = (old.wall_time_before if old is not None and old.checkpoint is not None else 0.0)
     ResumeInfo(checkpoint=name, step=step, dump_frames_kept=frames,
                average_blocks_kept=blocks, resumes=resumes,

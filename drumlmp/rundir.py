@@ -10,7 +10,10 @@ owns it:
   whose ``save`` writes the file whole or not at all;
 - :func:`check_text`, the one check for text that reaches a deck or a job script (no control
   characters);
-- :func:`is_ours`, the one check before drumlmp deletes or replaces a directory;
+- the ownership record ``.drumlmp-owned.json`` (:class:`Ownership`) that drumlmp writes into
+  every run, analysis and export directory it makes, listing what it wrote there;
+  :func:`check_replaceable`, the one check before drumlmp deletes or replaces a directory, and
+  :func:`write_owned`, the one writer of such directories;
 - :func:`hold`, the lock that keeps one process per run directory (``fcntl.flock`` on
   ``.drumlmp.lock``: the kernel drops it when its process dies, so a killed run never leaves a
   stale lock behind).
@@ -28,8 +31,10 @@ import fcntl
 import json
 import os
 import re
+import shutil
 import socket
 import sys
+import tempfile
 import types
 import typing
 from collections.abc import Iterator
@@ -37,7 +42,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from drumlmp.errors import DrumlmpError, RunDirBusy, StateFileError
-from drumlmp.jsonfiles import json_safe, write_json_atomic
+from drumlmp.jsonfiles import json_safe, refuse_symlink, write_json_atomic  # noqa: F401 (re-exported)
 
 # --- file names ------------------------------------------------------------------------------
 
@@ -56,7 +61,8 @@ RESUME_INFO = "resume.json"  # what the last --resume did (ResumeInfo)
 STEADY_SERIES = "equilibrate.steady.csv"
 STEADY_STOP = "equilibrate.steady.json"
 ANALYSIS = "analysis"  # folder of drumlmp analyze
-SUMMARY = f"{ANALYSIS}/summary.json"
+SUMMARY_FILE = "summary.json"  # in an analysis folder
+SUMMARY = f"{ANALYSIS}/{SUMMARY_FILE}"
 SLURM_JOB = "slurm.json"  # the Slurm task of this run (SlurmJob)
 LOCK = ".drumlmp.lock"
 CAMPAIGN_INDEX = "campaign.json"  # in runs/<campaign>/ (CampaignIndex)
@@ -110,6 +116,9 @@ def read_json(path: Path) -> Any:
         return json.loads(text)
     except json.JSONDecodeError as exc:
         raise StateFileError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno}; a "
+                             "damaged state file? remove it, or render the run again)") from None
+    except RecursionError:  # json's parser recurses once per nested level
+        raise StateFileError(f"{path}: nested too deeply to be a drumlmp state file (a "
                              "damaged state file? remove it, or render the run again)") from None
 
 
@@ -211,6 +220,16 @@ class Record:
     def load_if_exists(cls, where: Path | str) -> typing.Self | None:
         path = cls.path_of(where)
         return cls.load(path) if path.exists() else None
+
+    @classmethod
+    def write(cls, where: Path | str, data: dict[str, Any]) -> Path:
+        """Write ``data`` as it is (its keys, its order) once it passes the record's checks:
+        for a rewrite of a file other writers may have added keys to."""
+        path = cls.path_of(where)
+        data = json_safe(data)
+        cls.from_dict(data, str(path))
+        write_json_atomic(path, data)
+        return path
 
     def save(self, where: Path | str) -> Path:
         """Check the record's own shape, then write it whole (temporary file, rename)."""
@@ -354,14 +373,52 @@ class CampaignIndex(Record):
             RunEntry.from_dict(run, f"{source}: runs[{i}]")
 
 
-def read_summary(where: Path | str) -> dict[str, Any] | None:
-    """analysis/summary.json as a dict (None when the run is not analysed)."""
+@dataclasses.dataclass
+class SteadyStop(Record):
+    """equilibrate.steady.json: where and why the steady-state watch ended equilibration
+    (stages.stop_when_steady). The detector's details (t_steady, limiting, series, regime)
+    are kept as written."""
+
+    FILE: ClassVar[str] = STEADY_STOP
+    stopped_by: str
+    step: int
+    time: float
+    max_steps: int
+    max_time: float
+    check_steps: int
+    align_steps: int
+
+    def check(self, source: str) -> None:
+        if not 0 <= self.step <= self.max_steps:
+            raise StateFileError(f"{source}: step = {self.step} is not within 0..max_steps = "
+                                 f"{self.max_steps}")
+        for key in ("regime", "series"):
+            if self.extra.get(key) is not None and not isinstance(self.extra[key], dict):
+                raise StateFileError(f"{source}: {key} = {one_line(repr(self.extra[key]))[:80]} "
+                                     "is not an object")
+
+
+def check_numbers(data: dict[str, Any], source: Path | str, keys: typing.Iterable[str]) -> None:
+    """Refuse (StateFileError naming ``source`` and the key) a value of ``keys`` in ``data``
+    that is neither a number nor null: an observable read back from summary.json."""
+    for key in keys:
+        value = data.get(key)
+        if value is not None and not _type_ok(value, float):
+            raise StateFileError(f"{source}: {key} = {one_line(repr(value))[:80]} is not a "
+                                 "number")
+
+
+def read_summary(where: Path | str, numbers: typing.Iterable[str] = ()
+                 ) -> dict[str, Any] | None:
+    """analysis/summary.json as a dict (None when the run is not analysed); the keys
+    ``numbers`` must hold numbers (or null)."""
     path = Path(where) / SUMMARY
     if not path.exists():
         return None
     data = read_json(path)
     if not isinstance(data, dict):
         raise StateFileError(f"{path}: expected a JSON object, found {type(data).__name__}")
+    check_numbers(data, path, numbers)
     return data
 
 
@@ -394,23 +451,118 @@ def is_run_dir(path: Path | str) -> bool:
 
 # --- is this directory ours? -----------------------------------------------------------------
 
-def is_ours(path: Path | str) -> bool:
-    """Whether drumlmp made ``path``: a run directory (drum.json written by drumlmp) or an
-    analysis folder (summary.json), so that replacing it loses nothing of the user's."""
+OWNED = ".drumlmp-owned.json"  # drumlmp's record of what it wrote into a directory (Ownership)
+KINDS = ("run", "analysis", "export", "partial")  # partial: a folder still being written
+# what a run of drumlmp's LAMMPS deck writes besides the rendered files (drumlmp itself, LAMMPS
+# through the deck drumlmp wrote, the resume and the Slurm task)
+RUN_OUTPUTS = (META, LOG, DUMP, AVERAGES, *CHECKPOINTS, FINAL_RESTART, RESUME_DECK,
+               RESUME_INFO, STEADY_SERIES, STEADY_STOP, SLURM_JOB)
+# an atomic write's temporary sibling (.NAME.RANDOM.tmp, NAME.tmp) of a file drumlmp owns
+_TEMPORARY = re.compile(r"\.(?P<a>.+)\.[^.]+\.tmp|(?P<b>[^.].*)\.tmp")
+
+
+@dataclasses.dataclass
+class Ownership(Record):
+    """.drumlmp-owned.json: a directory drumlmp made, and every name it wrote (or that the
+    program it ran writes) there. Only this record makes a directory drumlmp's: a summary.json
+    or a copied drum.json does not."""
+
+    FILE: ClassVar[str] = OWNED
+    kind: str
+    files: list[str] = dataclasses.field(default_factory=list)
+    drumlmp_version: str | None = None
+
+    def check(self, source: str) -> None:
+        if self.kind not in KINDS:
+            raise StateFileError(f"{source}: kind = {self.kind!r} is not one of "
+                                 f"{', '.join(KINDS)}")
+        for name in self.files:
+            if Path(name).name != name or name in ("", ".", ".."):
+                raise StateFileError(f"{source}: files holds {name!r}, not a file name")
+
+
+def ownership(path: Path | str) -> Ownership | None:
+    """The ownership record of directory ``path``; None when it has none (or a damaged one,
+    or a link in its place: then nothing there is provably drumlmp's)."""
+    marker = Path(path) / OWNED
+    if marker.is_symlink() or not marker.is_file():
+        return None
+    try:
+        return Ownership.load(marker)
+    except StateFileError:
+        return None
+
+
+def own(path: Path | str, names: typing.Iterable[str], kind: str | None = None) -> None:
+    """Add ``names`` to the ownership record of ``path`` (created with ``kind`` if absent):
+    called by drumlmp before it writes a file of a new name into a directory it owns."""
+    from drumlmp import __version__
+
+    record = ownership(path)
+    if record is None:
+        if kind is None:
+            raise DrumlmpError(f"{path}: has no {OWNED}; drumlmp writes only into directories "
+                               "it made")
+        record = Ownership(kind=kind, drumlmp_version=__version__)
+    new = sorted(set(record.files) | set(names))
+    if new != record.files or not (Path(path) / OWNED).exists():
+        record.files = new
+        record.save(path)
+
+
+def foreign_entry(path: Path | str) -> str | None:
+    """The first entry under directory ``path`` that drumlmp did not write ("notes.txt",
+    "analysis/thesis.tex"), or None when everything there is drumlmp's (by its record)."""
     path = Path(path)
-    for marker in (INFO, "summary.json"):
-        try:
-            data = json.loads((path / marker).read_text(encoding="utf-8"))
-        except (OSError, ValueError):
+    record = ownership(path)
+    if record is None:
+        return OWNED
+    if record.kind == "partial":  # a folder drumlmp was writing: all of it drumlmp's
+        return None
+    listed = set(record.files) | {OWNED, LOCK}
+    try:
+        entries = sorted(os.scandir(path), key=lambda e: e.name)
+    except OSError:
+        return "."
+    for entry in entries:
+        name = entry.name
+        if entry.is_symlink():
+            return name  # drumlmp never writes a link
+        if entry.is_dir():
+            if ownership(entry.path) is not None:  # a folder drumlmp made here (analysis/)
+                inner = foreign_entry(entry.path)
+                if inner is not None:
+                    return f"{name}/{inner}"
+            elif name not in listed:
+                return name
             continue
-        if isinstance(data, dict) and ("drumlmp_version" in data or marker == "summary.json"):
-            return True
-    return False
+        temp = _TEMPORARY.fullmatch(name)
+        if name in listed or (temp and (temp["a"] or temp["b"]) in listed):
+            continue
+        return name
+    return None
 
 
-def check_replaceable(path: Path | str, what: str = "directory") -> None:
+def is_ours(path: Path | str) -> bool:
+    """Whether drumlmp made ``path`` and everything in it (by its ownership record), so
+    that replacing it loses nothing of the user's."""
+    path = Path(path)
+    return path.is_dir() and not path.is_symlink() and foreign_entry(path) is None
+
+
+def _legacy(path: Path) -> bool:
+    """A directory an older drumlmp (before ownership records) seems to have made."""
+    return any((path / name).is_file() for name in (INFO, SUMMARY_FILE, "export.json"))
+
+
+NOT_OURS = "exists and is not a drumlmp run or analysis directory"
+
+
+def check_replaceable(path: Path | str, what: str = "directory", kind: str | None = None,
+                      not_ours: str = NOT_OURS) -> None:
     """Refuse (one line) unless ``path`` may be replaced: missing, an empty directory, or a
-    directory drumlmp made whose run is not in progress."""
+    directory drumlmp made (of ``kind``, when given), holding only what drumlmp wrote, whose
+    run is not in progress. ``not_ours`` says what a directory without a record is not."""
     path = Path(path)
     if path.is_symlink():
         raise DrumlmpError(f"{what} {path}: is a symbolic link; drumlmp replaces only "
@@ -425,12 +577,147 @@ def check_replaceable(path: Path | str, what: str = "directory") -> None:
         raise DrumlmpError(f"{what} {path}: cannot list it ({exc.strerror})") from None
     if empty:
         return
-    if not is_ours(path):
-        raise DrumlmpError(f"{what} {path}: exists and is not a drumlmp run or analysis "
-                           "directory; drumlmp replaces only what it made (choose another -o)")
+    foreign = foreign_entry(path)
+    if foreign == OWNED:
+        if _legacy(path):
+            raise DrumlmpError(f"{what} {path}: {not_ours} by its record ({OWNED}; made by an "
+                               "older drumlmp?); drumlmp replaces only what it made: move what "
+                               "is yours out and delete it yourself, or choose another -o")
+        raise DrumlmpError(f"{what} {path}: {not_ours}; drumlmp replaces only what it made "
+                           "(choose another -o)")
+    if foreign is not None:
+        raise DrumlmpError(f"{what} {path}: holds {foreign!r}, which drumlmp did not write; "
+                           "not replaced (move it out, or choose another -o)")
+    record = ownership(path)
+    if kind is not None and record is not None and record.kind not in (kind, "partial"):
+        raise DrumlmpError(f"{what} {path}: is a drumlmp {record.kind} directory, not "
+                           f"{'an' if kind[0] in 'aeiou' else 'a'} {kind} directory; not "
+                           "replaced (choose another -o)")
     holder = lock_holder(path)
     if holder is not None:
         raise DrumlmpError(f"{what} {path}: its run is in progress ({holder}); not replaced")
+
+
+def refuse_links(run_dir: Path | str, names: typing.Iterable[str] = ()) -> None:
+    """Refuse a run directory where a file drumlmp or its run writes is a symbolic link: the
+    write would land in the link's target, anybody's file."""
+    for name in (*RUN_FILES, *RUN_OUTPUTS, LOCK, OWNED, *names):
+        path = Path(run_dir) / name
+        if path.is_symlink():
+            raise DrumlmpError(f"run directory {run_dir}: {name} is a symbolic link; drumlmp "
+                               "does not write through one (remove it)")
+
+
+def damaged_run_dir(path: Path | str) -> list[str] | None:
+    """The rendered files a run directory lacks (None: not a run directory at all, or a
+    complete one). A run directory is one drumlmp marked as a run, or one holding any of the
+    files render writes but the scene."""
+    path = Path(path)
+    if not path.is_dir():
+        return None
+    record = ownership(path)
+    marked = record is not None and record.kind == "run"
+    if not (marked or any((path / n).exists() for n in (DECK, DATA, INFO, META))):
+        return None  # a folder holding only scene.toml is a scene, not a run directory
+    missing = [n for n in RUN_FILES if not (path / n).is_file()]
+    return missing or None
+
+
+# --- the one writer of the directories drumlmp owns ------------------------------------------
+
+def _clean_leftovers(parent: Path, name: str) -> None:
+    """Remove the partial folders (``.NAME.*``) a killed writer of ``parent/name`` left: only
+    those drumlmp marked as partial and whose writer's lock nobody holds any more."""
+    try:
+        candidates = [e for e in os.scandir(parent) if e.name.startswith(f".{name}.")]
+    except OSError:
+        return
+    for entry in candidates:
+        if entry.is_symlink() or not entry.is_dir():
+            continue
+        record = ownership(entry.path)
+        lock = Path(entry.path) / LOCK
+        if record is None or record.kind != "partial" or lock.is_symlink() \
+                or not lock.is_file() or lock_holder(entry.path) is not None:
+            continue
+        shutil.rmtree(entry.path, ignore_errors=True)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_owned(out: Path | str, kind: str, fill: typing.Callable[[Path], None], *,
+                what: str = "directory", outputs: typing.Iterable[str] = ()) -> Path:
+    """Write the directory ``out`` that drumlmp owns: ``fill(tmp)`` writes its files into a
+    new folder beside ``out``, which then replaces ``out`` in one rename, so that a failure or
+    a kill leaves ``out`` as it was. ``out`` must be missing, empty, or drumlmp's and idle
+    (:func:`check_replaceable`, checked again just before the move). The new folder gets an
+    ownership record (``kind``) listing every name ``fill`` wrote and ``outputs`` (the names
+    the program drumlmp will run there writes). A killed writer's folder is removed by the
+    next writer of ``out``. Missing parents made here are removed again on failure."""
+    from drumlmp import __version__
+
+    out = Path(out)
+    check_replaceable(out, what, kind)
+    parent = out.absolute().parent
+    made = [p for p in (parent, *parent.parents) if not p.exists()]
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        _clean_leftovers(parent, out.name)
+        work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
+    except OSError as exc:
+        raise DrumlmpError(f"{what} {out}: cannot create it in {parent} ({exc.strerror})"
+                           ) from None
+    old = None
+    try:
+        # the lock first, then the record: a partial folder with a record always had a live
+        # writer holding its lock, so a free lock means the writer is gone
+        fd = os.open(work / LOCK, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW
+                     | getattr(os, "O_CLOEXEC", 0), 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+            Ownership(kind="partial", drumlmp_version=__version__).save(work)
+            new = work / "new"
+            new.mkdir()
+            new.chmod(0o777 & ~_umask())  # mkdtemp's 0700 would make the directory private
+            fill(new)
+            written = [n for n in os.listdir(new) if n != OWNED]
+            Ownership(kind=kind, files=sorted({*written, *outputs}),
+                      drumlmp_version=__version__).save(new)
+            if out.exists() or out.is_symlink():
+                check_replaceable(out, what, kind)
+                if any(out.iterdir()):  # ours and idle: set aside until the new one is in
+                    old = work / "old"
+                    os.replace(out, old)
+            try:
+                os.replace(new, out)
+            except OSError as exc:
+                if old is not None:
+                    os.replace(old, out)
+                    old = None
+                if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+                    raise
+                raise DrumlmpError(f"{what} {out}: another process wrote it meanwhile "
+                                   "(choose another -o)") from None
+        finally:
+            os.close(fd)
+    except BaseException as exc:
+        if old is not None and not out.exists():
+            os.replace(old, out)
+        shutil.rmtree(work, ignore_errors=True)
+        for folder in made:  # innermost first
+            try:
+                folder.rmdir()
+            except OSError:
+                break
+        if isinstance(exc, OSError):
+            raise DrumlmpError(f"{what} {out}: cannot write it ({exc.strerror})") from None
+        raise
+    shutil.rmtree(work, ignore_errors=True)
+    return out
 
 
 # --- the lock --------------------------------------------------------------------------------
@@ -446,7 +733,7 @@ def lock_holder(run_dir: Path | str) -> str | None:
     """Who holds the lock of ``run_dir`` ("pid 123 on host: drumlmp run ..."), or None."""
     path = Path(run_dir) / LOCK
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | getattr(os, "O_CLOEXEC", 0))
     except OSError:
         return None
     try:
@@ -456,6 +743,12 @@ def lock_holder(run_dir: Path | str) -> str | None:
         return holder
     finally:
         os.close(fd)
+
+
+def in_progress(run_dir: Path | str) -> str | None:
+    """Who is running ``run_dir`` now (its lock's holder), or None: its files may still grow
+    while held, so the analysis and the export refuse it."""
+    return lock_holder(run_dir)
 
 
 def _try_flock(fd: int, kind: int) -> str | None:
@@ -479,8 +772,12 @@ def hold(run_dir: Path | str) -> Iterator[None]:
     started inside (mpirun ranks) run under the parent's hold; they must not take it again.
     """
     path = Path(run_dir) / LOCK
+    if path.is_symlink():
+        raise DrumlmpError(f"run directory {run_dir}: its lock {LOCK} is a symbolic link; "
+                           "drumlmp does not write through one (remove it)")
     try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW
+                     | getattr(os, "O_CLOEXEC", 0), 0o644)
     except OSError as exc:
         raise DrumlmpError(f"run directory {run_dir}: cannot open its lock ({exc.strerror})"
                            ) from None

@@ -303,7 +303,8 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
         finish(run_dir)
     if rank == 0:
         RunMeta.from_dict(meta).save(run_dir)
-    return RunResult(run_dir, meta["wall_time"], steps_run, meta)
+    # the summary line's rate: this segment's steps over this segment's time
+    return RunResult(run_dir, meta.get("segment_wall_time", meta["wall_time"]), steps_run, meta)
 
 
 def _times(started: float) -> dict:
@@ -352,11 +353,38 @@ def run_mpi(run_dir: Path, np: int, *, progress: bool = True, deck: str = DECK) 
 def finished_result(run_dir: Path | str) -> RunResult:
     """The RunResult of a run directory from its run.json."""
     meta = RunMeta.load(run_dir)
-    return RunResult(Path(run_dir), meta.wall_time or 0.0, meta.total_steps, meta.to_dict())
+    segment = meta.extra  # after a resume: the last segment's own steps and wall time
+    steps = segment.get("segment_steps", meta.total_steps)
+    wall = segment.get("segment_wall_time", meta.wall_time)
+    return RunResult(Path(run_dir), float(wall or 0.0) if isinstance(wall, (int, float)) else
+                     0.0, steps if isinstance(steps, int) else meta.total_steps, meta.to_dict())
+
+
+def check_damaged(target: Scene | str | Path) -> None:
+    """Refuse a run directory that lost one of its rendered files (in.drum, ...): it is
+    damaged, not a scene to render afresh elsewhere."""
+    if not isinstance(target, (str, Path)):
+        return
+    missing = rundir.damaged_run_dir(target)
+    if missing:
+        raise DrumlmpError(f"run directory {rundir.one_line(str(target))}: damaged (missing "
+                           f"{', '.join(missing)}); not run: render it again, or remove it")
+
+
+def check_state_files(run_dir: Path) -> None:
+    """Read every state file of ``run_dir`` through its typed record (and its scene) before the
+    run takes the lock or writes anything: a damaged one is refused, naming it."""
+    rundir.refuse_links(run_dir)
+    load_scene(run_dir / rundir.SCENE)
+    rundir.DrumInfo.load(run_dir)
+    RunMeta.load_if_exists(run_dir)
+    ResumeInfo.load_if_exists(run_dir)
+    rundir.SteadyStop.load_if_exists(run_dir)
 
 
 def existing_run_dir(scene: Scene | str | Path, out_dir: Path | str | None) -> Path | None:
     """``scene`` itself when it names a complete run directory (then no -o), else None."""
+    check_damaged(scene)
     if not (isinstance(scene, (str, Path)) and rundir.is_run_dir(scene)):
         return None
     run_dir = Path(scene)
@@ -366,6 +394,7 @@ def existing_run_dir(scene: Scene | str | Path, out_dir: Path | str | None) -> P
     missing = [f for f in RUN_FILES if not (run_dir / f).exists()]
     if missing:
         raise DrumlmpError(f"run directory {run_dir}: missing {', '.join(missing)}")
+    check_state_files(run_dir)
     return run_dir
 
 

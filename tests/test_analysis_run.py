@@ -56,8 +56,9 @@ def test_real_run_outputs(real_run):
         assert key in saved, key
     assert saved["source"] == "dumps" and saved["frames_used"] == 101
     assert saved["time_span"] == pytest.approx([20.0, 30.0])  # t = 0 when rotation starts
-    # no temp dirs left (the run directory's lock file stays: drumlmp.rundir.LOCK)
-    assert not [p for p in out.iterdir() if p.name.startswith(".") and p.name != rundir.LOCK]
+    # no temp dirs left (the lock file and the ownership record stay)
+    assert not [p for p in out.iterdir() if p.name.startswith(".")
+                and p.name not in (rundir.LOCK, rundir.OWNED)]
 
 
 @pytest.mark.slow

@@ -493,3 +493,269 @@ def test_damaged_steady_stop_record_is_named(tmp_path):
     (tmp_path / rundir.STEADY_STOP).write_text("{nope")
     with pytest.raises(rundir.StateFileError, match="equilibrate.steady.json: not valid JSON"):
         equilibration.load_stop(tmp_path)
+
+
+# --- nothing drumlmp did not make is deleted or overwritten ----------------------------------
+
+def test_force_replaces_only_drumlmps_own_files(tmp_path, capsys, tiny_run):
+    """A directory is drumlmp's by its ownership record alone, and only what it lists goes."""
+    notes = tiny_run / "notes.txt"
+    notes.write_text("my notes")
+    for args in (["render", "mini", "-o", tiny_run, "--force"],
+                 ["run", "mini", "-o", tiny_run, "--force", "-q"],
+                 ["demo", "-o", tiny_run]):
+        refused_cleanly(capsys, tmp_path, *args, words="holds 'notes.txt', which drumlmp did "
+                                                       "not write")
+    notes.unlink()
+    (tiny_run / "analysis").mkdir()
+    (tiny_run / "analysis" / "thesis.tex").write_text("years of work")
+    refused_cleanly(capsys, tmp_path, "render", "mini", "-o", tiny_run, "--force",
+                    words="holds 'analysis'")
+    # a summary.json (even {}) or a copied drum.json is no proof
+    for name, text in (("summary.json", "{}"), ("drum.json", (tiny_run / "drum.json")
+                                                  .read_text())):
+        mine = tmp_path / f"mine-{name}"
+        mine.mkdir()
+        (mine / name).write_text(text)
+        (mine / "thesis.tex").write_text("years of work")
+        for args in (["render", "mini", "-o", mine, "--force"], ["demo", "-o", mine],
+                     ["analyze", tiny_run, "-o", mine]):
+            refused_cleanly(capsys, tmp_path, *args, words="older drumlmp")
+
+
+def test_a_campaigns_runs_folder_is_never_replaced(tmp_path, capsys):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01, 0.02]', name="many")
+    assert main(["sweep", str(path)]) == 0
+    capsys.readouterr()
+    for args in (["render", "mini", "-o", tmp_path / "runs", "--force"],
+                 ["render", "mini", "-o", tmp_path / "runs" / "many", "--force"],
+                 ["demo", "-o", tmp_path / "runs" / "many"]):
+        refused_cleanly(capsys, tmp_path, *args, words="not a drumlmp run or analysis")
+
+
+def test_reanalysis_and_export_replace_only_their_own_files(tmp_path, capsys, syn_run):
+    assert main(["analyze", str(syn_run), "--source", "averages"]) == 0
+    capsys.readouterr()
+    record = rundir.Ownership.load(syn_run / rundir.ANALYSIS)
+    assert record.kind == "analysis" and "summary.json" in record.files
+    (syn_run / rundir.ANALYSIS / "notes.txt").write_text("mine")
+    refused_cleanly(capsys, tmp_path, "analyze", syn_run, "--source", "averages",
+                    words="holds 'notes.txt'")
+    # analysis onto a run directory (drumlmp's, of another kind) is refused too
+    run = render(load_scene(small_drum()), tmp_path / "run")
+    refused_cleanly(capsys, tmp_path, "analyze", syn_run, "-o", run,
+                    words="is a drumlmp run directory, not an analysis directory")
+    out = tmp_path / "exp"
+    assert main(["export", str(syn_run), "--vtk", "-o", str(out), "-q"]) == 0
+    capsys.readouterr()
+    (out / "wall.vtu").unlink()
+    (out / "wall.vtu").write_text("my own wall")  # a name an export writes, but not listed?
+    assert main(["export", str(syn_run), "--vtk", "-o", str(out), "-q"]) == 0  # listed: ours
+    capsys.readouterr()
+    (out / "my_wall.vtu").write_text("my own wall")
+    refused_cleanly(capsys, tmp_path, "export", syn_run, "--vtk", "-o", out,
+                    words="holds 'my_wall.vtu'")
+
+
+def test_a_killed_analysis_leaves_a_folder_the_next_one_removes(tmp_path, capsys, syn_run):
+    script = ("import os, signal, sys\nfrom drumlmp.analysis import pipeline\n"
+              "pipeline.save_figure = lambda fig, path: os.kill(os.getpid(), signal.SIGKILL)\n"
+              "pipeline.analyze_run(sys.argv[1], source='averages')\n")
+    proc = subprocess.run([sys.executable, "-c", script, str(syn_run)])
+    assert proc.returncode == -9
+    assert [p.name for p in syn_run.glob(".analysis.*")]
+    assert main(["analyze", str(syn_run), "--source", "averages"]) == 0
+    assert not list(syn_run.glob(".analysis.*"))
+
+
+def test_collect_never_overwrites_a_file_it_did_not_write(tmp_path, capsys):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="co")
+    scene = tmp_path / "base.toml"
+    scene.write_text('[scene]\nname = "b"\n')
+    theirs = tmp_path / "theirs.csv"
+    theirs.write_text("a,b\n1,2\n")
+    for out in (path, theirs):
+        refused_cleanly(capsys, tmp_path, "collect", path, "-o", out,
+                        words="is not a table drumlmp collect wrote")
+    (tmp_path / "link.csv").symlink_to(theirs)
+    refused_cleanly(capsys, tmp_path, "collect", path, "-o", tmp_path / "link.csv",
+                    words="symbolic link")
+    assert main(["collect", str(path), "-o", str(tmp_path / "table.csv")]) == 0
+    assert main(["collect", str(path), "-o", str(tmp_path / "table.csv")]) == 0  # its own
+    assert main(["collect", str(path)]) == 0 and main(["collect", str(path)]) == 0
+
+
+def test_nothing_is_written_through_a_symbolic_link(tmp_path, capsys, tiny_run):
+    target = tmp_path / "target.txt"
+    target.write_text("precious")
+    target.chmod(0o600)
+    for name in (rundir.LOCK, rundir.LOG, rundir.META):
+        link = tiny_run / name
+        link.symlink_to(target)
+        refused_cleanly(capsys, tmp_path, "run", tiny_run, "-q", words=f"{name} is a symbolic "
+                                                                        "link")
+        link.unlink()
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="ln")
+    (tmp_path / "runs" / "ln" / "slurm").mkdir(parents=True)
+    (tmp_path / "runs" / "ln" / "slurm" / "job.sh").symlink_to(target)
+    refused(capsys, "submit", path, "--dry-run", words="job.sh: is a symbolic link")
+    assert target.read_text() == "precious" and target.stat().st_mode & 0o777 == 0o600
+
+
+# --- damaged state is never used -------------------------------------------------------------
+
+def test_a_run_directory_that_lost_its_deck_is_damaged(tmp_path, capsys, tiny_run,
+                                                       monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tiny_run / "in.drum").unlink()
+    line = refused_cleanly(capsys, tmp_path, "run", tiny_run, "-q", words="damaged (missing "
+                                                                          "in.drum)")
+    assert not (tmp_path / "runs").exists() and "render it again" in line
+
+
+def test_every_state_file_is_read_through_its_record(tmp_path, capsys, tiny_run, syn_run):
+    (tiny_run / "drum.json").write_text("{nope")
+    refused_cleanly(capsys, tmp_path, "run", tiny_run, "-q", words="drum.json: not valid JSON")
+    assert not (tiny_run / rundir.LOCK).exists()  # a refusal writes nothing, not even a lock
+    (tiny_run / "drum.json").write_text("[" * 100_000)
+    refused_cleanly(capsys, tmp_path, "run", tiny_run, "-q", words="nested too deeply")
+    (syn_run / "run.json").write_text("[]")
+    refused_cleanly(capsys, tmp_path, "analyze", syn_run, words="run.json: expected a JSON "
+                                                                "object")
+    (syn_run / "run.json").write_text('{"status": "done"}')
+    (syn_run / rundir.STEADY_STOP).write_text('{"stopped_by": 1}')
+    refused_cleanly(capsys, tmp_path, "analyze", syn_run, words="equilibrate.steady.json")
+
+
+def test_a_bad_resume_record_takes_no_lock(tmp_path, capsys, tiny_run):
+    rundir.RunMeta(status="running", host="elsewhere").save(tiny_run)
+    (tiny_run / "resume.json").write_text('{"checkpoint": 3}')
+    refused_cleanly(capsys, tmp_path, "run", tiny_run, "--resume", "-q", words="resume.json")
+    assert not (tiny_run / rundir.LOCK).exists()
+
+
+def test_compare_refuses_an_observable_that_is_not_a_number(tmp_path, capsys, syn_run):
+    assert main(["analyze", str(syn_run), "--source", "averages"]) == 0
+    capsys.readouterr()
+    path = syn_run / rundir.SUMMARY
+    summary = json.loads(path.read_text())
+    path.write_text(json.dumps({**summary, "theta_top": "abc"}))
+    refused_cleanly(capsys, tmp_path, "compare", syn_run, "-o", tmp_path / "cmp",
+                    words="theta_top = 'abc' is not a number")
+
+
+def test_analyze_refuses_a_run_in_progress(tmp_path, capsys, syn_run):
+    holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(syn_run)],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        for args in (["analyze", syn_run], ["compare", syn_run, "-o", tmp_path / "cmp"],
+                     ["export", syn_run, "--vtk"]):
+            refused_cleanly(capsys, tmp_path, *args, words=f"in progress (pid {holder.pid}")
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def move_first_frame_to_the_end(lines):
+    per = frame_line(lines, 1, 0)
+    lines[:] = lines[per:] + lines[:per]
+
+
+def repeat_second_frame(lines):
+    per = frame_line(lines, 1, 0)
+    lines[2 * per:3 * per] = lines[per:2 * per]
+
+
+def frame_before_production(lines):
+    lines[1] = "5\n"
+
+
+@pytest.mark.parametrize("change, words", [
+    (move_first_frame_to_the_end, "frame 4 (step 1000000) is not after frame 3 (step 1015000)"),
+    (repeat_second_frame, "frame 3 (step 1005000) is not after frame 2 (step 1005000)"),
+    (frame_before_production, "frame 1 (step 5) lies outside the production stage"),
+])
+def test_frames_repeated_reordered_or_outside_production_are_refused(tmp_path, capsys, syn_run,
+                                                                     change, words):
+    path = syn_run / rundir.DUMP
+    lines = path.read_text().splitlines(keepends=True)
+    change(lines)
+    path.write_text("".join(lines))
+    for args in (["analyze", syn_run, "--source", "dumps"], ["export", syn_run, "--vtk"]):
+        refused_cleanly(capsys, tmp_path, *args, words=words)
+
+
+def test_export_of_a_run_without_an_average_says_what_is_missing(tmp_path, capsys, syn_run):
+    path = syn_run / rundir.AVERAGES
+    path.write_text("".join(path.read_text().splitlines(keepends=True)[:3]))  # header only
+    assert main(["export", str(syn_run), "--vtk", "-q"]) == 0
+    err = capsys.readouterr().err
+    assert "not written: averages.vtk" in err and "shorter than output.average_interval" in err
+    out = syn_run / "export"
+    assert (out / "grains.pvd").exists() and not (out / "averages.vtk").exists()
+    assert json.loads((out / "export.json").read_text())["missing"]
+
+
+# --- job scripts and campaigns ---------------------------------------------------------------
+
+def test_a_relative_root_is_absolute_in_the_job_script(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "c").mkdir()
+    path = write_campaign(tmp_path / "c", '"drum.omega" = [0.01]', name="rel")
+    assert main(["submit", str(path), "--dry-run", "--root", "elsewhere"]) == 0
+    script = Path(capsys.readouterr().out.strip())
+    output = next(ln for ln in script.read_text().splitlines() if "--output" in ln)
+    assert output == f"#SBATCH --output={tmp_path}/elsewhere/rel/slurm/%A_%a.out"
+
+
+def test_control_characters_in_the_campaign_base_are_refused(tmp_path, capsys):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="b")
+    (tmp_path / "x\n[pwn]").write_text('[scene]\nname = "b"\n')
+    path.write_text(path.read_text().replace('base = "mini"', 'base = "x\\n[pwn]"'))
+    refused_cleanly(capsys, tmp_path, "submit", path, "--dry-run", words="control characters")
+
+
+@pytest.mark.parametrize("args, words", [
+    (["estimate", "mini", "--np", "1_0"], "'1_0' is not a whole number"),
+    (["estimate", "mini", "--np", "\u0661\u0660"], "is not a whole number"),
+    (["estimate", "mini", "--rate", "\u0661\u0660\u0660\u0660\u0660\u0660\u0660\u0660"],
+     "is not a number"),
+    (["estimate", "mini", "--rate", "1_000_000"], "is not a number"),
+    (["render", "mini", "--set", "drum.radius=" + "9" * 20_000, "-o", "OUT"],
+     "Exceeds the limit"),
+])
+def test_ascii_digits_only_and_no_giant_numbers(tmp_path, capsys, monkeypatch, args, words):
+    monkeypatch.setenv("DRUMLMP_CACHE_DIR", str(tmp_path / "cache"))
+    refused_cleanly(capsys, tmp_path, *[tmp_path / "out" if a == "OUT" else a for a in args],
+                    words=words)
+
+
+def test_unicode_digits_in_a_slurm_time_are_refused(tmp_path, capsys):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="t")
+    path.write_text(path.read_text() + '[slurm]\ntime = "\u0661\u0662:\u0660\u0660:\u0660\u0660"\n')
+    refused_cleanly(capsys, tmp_path, "submit", path, "--dry-run", words="[D-]HH:MM:SS")
+
+
+def test_status_json_is_json_and_retry_reads_before_it_writes(tmp_path, capsys):
+    path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="js")
+    assert main(["sweep", str(path)]) == 0
+    run = next((tmp_path / "runs" / "js").glob("omega*"))
+    (run / "run.json").write_text('{"status": "failed", "wall_time": NaN}')
+    capsys.readouterr()
+    assert main(["status", str(path), "--json"]) == 0
+
+    def no_constants(word):
+        raise AssertionError(f"{word} is not JSON")
+
+    rows = json.loads(capsys.readouterr().out, parse_constant=no_constants)
+    assert rows[0]["wall_time"] is None
+    (run / "run.json").write_text("[]")
+    refused_cleanly(capsys, tmp_path, "sweep", path, "--run", "--retry", words="run.json")
+
+
+def test_after_a_resume_the_rate_is_the_segments(tmp_path, capsys, tiny_run):
+    rundir.RunMeta(status="done", total_steps=100_000, wall_time=1000.0,
+                   extra={"segment_steps": 600, "segment_wall_time": 2.0}).save(tiny_run)
+    assert main(["run", str(tiny_run), "--resume", "-q"]) == 0
+    assert capsys.readouterr().out.strip().endswith(": 600 steps in 2.0 s (300 steps/s)")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drumlmp import physics
+from drumlmp import physics, rundir
 from drumlmp.errors import DrumlmpError, SceneError
 from drumlmp.packing import build_configuration
 from drumlmp.render import render, render_deck, scene_hash
@@ -197,8 +197,9 @@ def test_initial_packing_is_reproducible_inside_the_drum_and_not_overlapping():
 def test_render_writes_a_complete_run_directory(tmp_path):
     scene = load_scene("mini")
     out = render(scene, tmp_path / "run")
-    assert sorted(p.name for p in out.iterdir()) == ["data.drum", "drum.json", "in.drum",
-                                                    "scene.toml"]
+    assert sorted(p.name for p in out.iterdir()) == [rundir.OWNED, "data.drum", "drum.json",
+                                                    "in.drum", "scene.toml"]
+    assert set(rundir.Ownership.load(out).files) == {*rundir.RUN_FILES, *rundir.RUN_OUTPUTS}
     info = json.loads((out / "drum.json").read_text())
     assert info["n_grains"] == physics.grain_count(scene) and info["frame"] == "drum"
     assert info["scene_hash"] == scene_hash(scene)

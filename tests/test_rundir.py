@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 import time
@@ -116,11 +117,18 @@ def test_is_ours_and_check_replaceable(tmp_path):
         rundir.check_replaceable(mine)
     (mine / "drum.json").write_text('{"radius": 3}')  # not written by drumlmp
     assert not rundir.is_ours(mine)
-    run = tmp_path / "run"
-    run.mkdir()
-    (run / "drum.json").write_text(json.dumps(DRUM))
+    # a drum.json or summary.json of drumlmp's shape is no proof: only the ownership record
+    legacy = tmp_path / "legacy"
+    legacy.mkdir()
+    (legacy / "drum.json").write_text(json.dumps(DRUM))
+    assert not rundir.is_ours(legacy)
+    with pytest.raises(DrumlmpError, match="made by an older drumlmp"):
+        rundir.check_replaceable(legacy)
+    run = rundir.write_owned(tmp_path / "run", "run",
+                             lambda d: (d / "drum.json").write_text(json.dumps(DRUM)))
     assert rundir.is_ours(run)
     rundir.check_replaceable(run)
+    assert rundir.Ownership.load(run).files == ["drum.json"]
     (tmp_path / "file").write_text("x")
     with pytest.raises(DrumlmpError, match="not a directory"):
         rundir.check_replaceable(tmp_path / "file")
@@ -161,3 +169,150 @@ def test_lock_is_exclusive_names_its_holder_and_dies_with_its_process(tmp_path):
     with rundir.hold(tmp_path):
         assert rundir.lock_holder(tmp_path) is not None
     assert rundir.lock_holder(tmp_path) is None
+
+
+# --- ownership: what drumlmp made, and the one writer of it ----------------------------------
+
+def _owned(where, files=("drum.json",), kind="run"):
+    def fill(d):
+        for name in files:
+            (d / name).write_text("{}")
+    return rundir.write_owned(where, kind, fill)
+
+
+def test_only_the_ownership_record_makes_a_directory_drumlmps(tmp_path):
+    run = _owned(tmp_path / "run", ("in.drum", "drum.json"))
+    record = rundir.Ownership.load(run)
+    assert record.kind == "run" and record.files == ["drum.json", "in.drum"]
+    assert rundir.foreign_entry(run) is None
+    # what drumlmp writes while it runs: listed names, its lock, an atomic write's temporary
+    (run / rundir.LOCK).write_text("")
+    (run / ".drum.json.k3j_x.tmp").write_text("")
+    assert rundir.is_ours(run)
+    for name, words in (("notes.txt", "'notes.txt'"), ("sub", "'sub'"),
+                        (".hidden", "'.hidden'")):
+        path = run / name
+        path.mkdir() if name == "sub" else path.write_text("mine")
+        assert not rundir.is_ours(run)
+        with pytest.raises(DrumlmpError, match=f"holds {words}, which drumlmp did not write"):
+            rundir.check_replaceable(run, "run directory")
+        path.rmdir() if name == "sub" else path.unlink()
+    # a folder of its own inside (analysis/) is drumlmp's by its own record, file by file
+    ana = _owned(run / "analysis", ("summary.json",), kind="analysis")
+    rundir.check_replaceable(run)
+    (ana / "notes.txt").write_text("mine")
+    with pytest.raises(DrumlmpError, match="holds 'analysis/notes.txt'"):
+        rundir.check_replaceable(run)
+    (ana / "notes.txt").unlink()
+    (ana / rundir.OWNED).unlink()
+    with pytest.raises(DrumlmpError, match="holds 'analysis'"):
+        rundir.check_replaceable(run)
+    # a symbolic link is never drumlmp's, even under a name it lists
+    shutil.rmtree(ana)
+    (run / "in.drum").unlink()
+    (run / "in.drum").symlink_to(tmp_path / "elsewhere")
+    assert rundir.foreign_entry(run) == "in.drum"
+
+
+def test_a_damaged_or_linked_record_is_no_proof(tmp_path):
+    run = _owned(tmp_path / "run")
+    (run / rundir.OWNED).write_text('{"kind": "run", "files": ["../../etc"]}')
+    assert not rundir.is_ours(run)
+    (run / rundir.OWNED).unlink()
+    fake = tmp_path / "fake.json"
+    fake.write_text('{"kind": "run", "files": ["drum.json", "thesis.tex"]}')
+    (run / rundir.OWNED).symlink_to(fake)
+    assert rundir.ownership(run) is None and not rundir.is_ours(run)
+
+
+def test_a_directory_of_another_kind_is_not_replaced(tmp_path):
+    run = _owned(tmp_path / "run")
+    with pytest.raises(DrumlmpError, match="is a drumlmp run directory, not an analysis"):
+        rundir.check_replaceable(run, "output directory", "analysis")
+    with pytest.raises(DrumlmpError, match="not an analysis"):
+        _owned(run, ("summary.json",), kind="analysis")
+    assert rundir.Ownership.load(run).kind == "run"
+
+
+def test_write_owned_replaces_only_at_the_end_and_leaves_nothing_on_failure(tmp_path):
+    run = _owned(tmp_path / "run", ("a.txt",))
+
+    def fail(d):
+        (d / "b.txt").write_text("half")
+        raise RuntimeError("boom")
+
+    with pytest.raises(RuntimeError):
+        rundir.write_owned(run, "run", fail)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+    assert rundir.Ownership.load(run).files == ["a.txt"]
+    deep = tmp_path / "new" / "deeper" / "out"
+    with pytest.raises(RuntimeError):
+        rundir.write_owned(deep, "export", fail)
+    assert not (tmp_path / "new").exists()  # the parents it made go too
+    _owned(run, ("c.txt",))
+    assert sorted(p.name for p in run.iterdir()) == [rundir.OWNED, "c.txt"]
+
+
+KILLED_WRITER = """
+import os, signal, sys
+from drumlmp import rundir
+def fill(d):
+    (d / "half.csv").write_text("x")
+    os.kill(os.getpid(), signal.SIGKILL)
+rundir.write_owned(sys.argv[1], "analysis", fill)
+"""
+
+
+def test_a_killed_writers_folder_is_removed_by_the_next_writer_only(tmp_path):
+    out = tmp_path / "analysis"
+    proc = subprocess.run([sys.executable, "-c", KILLED_WRITER, str(out)])
+    assert proc.returncode == -9
+    left = [p for p in tmp_path.iterdir() if p.name.startswith(".analysis.")]
+    assert len(left) == 1 and rundir.Ownership.load(left[0]).kind == "partial"
+    theirs = tmp_path / ".analysis.mine"  # the same pattern, but not drumlmp's
+    theirs.mkdir()
+    (theirs / "keep.txt").write_text("mine")
+    proc = subprocess.Popen([sys.executable, "-c", HOLDER, str(tmp_path / ".analysis.live")],
+                            stdout=subprocess.PIPE, text=True)  # a writer still at work
+    (tmp_path / ".analysis.live").mkdir()
+    try:
+        assert proc.stdout.readline().strip() == "held"
+        rundir.Ownership(kind="partial").save(tmp_path / ".analysis.live")
+        _owned(out, ("summary.json",), kind="analysis")
+        names = sorted(p.name for p in tmp_path.iterdir())
+        assert names == [".analysis.live", ".analysis.mine", "analysis"]
+        assert (theirs / "keep.txt").read_text() == "mine"
+    finally:
+        proc.kill()
+        proc.wait()
+
+
+def test_state_files_are_not_written_through_links_nor_read_too_deep(tmp_path):
+    target = tmp_path / "target.json"
+    target.write_text("precious")
+    (tmp_path / "run.json").symlink_to(target)
+    with pytest.raises(DrumlmpError, match="symbolic link"):
+        RunMeta(status="done").save(tmp_path)
+    assert target.read_text() == "precious"
+    (tmp_path / rundir.LOCK).symlink_to(target)
+    with pytest.raises(DrumlmpError, match="symbolic link"):
+        with rundir.hold(tmp_path):
+            pass
+    assert target.read_text() == "precious"
+    (tmp_path / "drum.json").write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(StateFileError, match="nested too deeply"):
+        DrumInfo.load(tmp_path)
+
+
+def test_the_steady_stop_record_is_typed(tmp_path):
+    good = {"stopped_by": "cap (stages.equilibrate)", "step": 100, "time": 0.01,
+            "max_steps": 100, "max_time": 0.01, "check_steps": 10, "align_steps": 10,
+            "min_samples": 16, "regime": {"regime": "continuous"}}
+    rundir.SteadyStop.write(tmp_path, good)
+    assert json.loads((tmp_path / rundir.STEADY_STOP).read_text()) == good  # as written
+    for change, words in (({"step": "x"}, "step = 'x' is not int"),
+                          ({"step": 200}, "not within 0..max_steps"),
+                          ({"regime": "calm"}, "regime = 'calm' is not an object")):
+        (tmp_path / rundir.STEADY_STOP).write_text(json.dumps({**good, **change}))
+        with pytest.raises(StateFileError, match=words):
+            rundir.SteadyStop.load(tmp_path)

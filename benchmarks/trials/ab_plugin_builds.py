@@ -22,6 +22,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import bench_cohesion_cost as bench  # noqa: E402
 
+from drumlmp.lammps_log import breakdown  # noqa: E402
+
 VARIANTS = {"none_grot": ("none", 0.0), "tiny_grot": ("fused", 1e-12), "A_grot": ("fused", 0.1)}
 
 
@@ -45,7 +47,7 @@ def main() -> None:
         (run_dir / f"in.{name}").write_text(deck)
 
     def run(name: str, folder: str | None) -> dict:
-        loop = bench.last_loop(bench.lmp(run_dir, f"in.{name}", folder))
+        loop = breakdown(bench.lmp(run_dir, f"in.{name}", folder))
         return {"loop": loop["loop"], "pair": loop["Pair"]}
 
     jobs = [("none_grot", None, "none")]

@@ -66,6 +66,8 @@ def cmd_export(args: argparse.Namespace) -> int:
               f"{', '.join(f for f in r.files if f.endswith(('.vtu', '.vtk')))}")
     if r.movie is not None:
         print(f"{r.movie}: {r.movie_frames} frames")
+    for note in r.missing:
+        print(f"warning: not written: {note}", file=sys.stderr)
     return 0
 
 

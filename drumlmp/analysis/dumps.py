@@ -132,6 +132,8 @@ def _check_frame_headers(path: Path, heads: list[tuple[int, int]], first: list[s
     many values as there are columns. MDAnalysis reads the later headers only in part and
     would silently shift positions by a later frame's different box."""
     per_frame = n_atoms + 9
+    previous: int | None = None
+    outside: list[str] = []  # frames before or after the production stage
     with path.open("rb") as f:
         for k, (offset, line) in enumerate(heads):
             where = f"{path}: frame {k + 1}"
@@ -168,6 +170,20 @@ def _check_frame_headers(path: Path, heads: list[tuple[int, int]], first: list[s
             if len(head[9].split()) != n_columns:
                 raise DrumlmpError(f"{where}: its first atom line has {len(head[9].split())} "
                                    f"values for {n_columns} columns")
+            # a repeated, reordered or foreign frame would change the averages silently
+            if previous is not None and step <= previous:
+                raise DrumlmpError(f"{where} is not after frame {k} (step {previous}): frames "
+                                   "repeated or out of order (a damaged or hand-edited dump)")
+            if not info.production_start_step <= step <= info.production_end_step:
+                outside.append(where)
+            previous = step
+    span = f"steps {info.production_start_step}..{info.production_end_step} of drum.json"
+    if outside and len(outside) == len(heads):
+        raise DrumlmpError(f"{path}: no production frames ({span})")
+    if outside:
+        raise DrumlmpError(f"{outside[0]} lies outside the production stage ({span}"
+                           + (f"; {len(outside) - 1} more frames too)" if len(outside) > 1
+                              else ")"))
 
 
 def _non_finite(**arrays: np.ndarray | None) -> str | None:

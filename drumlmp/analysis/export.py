@@ -14,17 +14,14 @@ velocities sqrt(gd)):
 
 Frames stream through one at a time: memory does not grow with their number. Everything is
 written into a temporary directory beside DIR and moved into place at the end, so a failure
-leaves DIR as it was. DIR must be missing, empty or an earlier export (holds export.json and
-only the names an export writes): a directory holding anything else is refused.
+leaves DIR as it was. DIR must be missing, empty or an earlier export holding only what
+drumlmp wrote (its ownership record, ``.drumlmp-owned.json``, lists it): a directory holding
+anything else is refused.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import re
-import shutil
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,7 +30,7 @@ import numpy as np
 
 from drumlmp import rundir
 from drumlmp.analysis.frames import FreeSurface, check_frames, counted_frames, production_surface
-from drumlmp.analysis.pipeline import _replace_dir, check_writable_place
+from drumlmp.analysis.pipeline import check_not_running, check_writable_place
 from drumlmp.analysis.readers import DumpHeader, RunInfo, load_run_info, read_averages
 from drumlmp.errors import DrumlmpError
 from drumlmp.jsonfiles import json_safe
@@ -44,9 +41,6 @@ PVD = "grains.pvd"
 GRAINS = "grains_{:06d}.vtu"
 GRID = "averages.vtk"
 WALL = "wall.vtu"
-# every name an export writes (an existing DIR holding anything else is not replaced)
-OURS = re.compile(r"(grains_\d{6}\.vtu|grains\.pvd|averages\.vtk|wall\.vtu|fig1_movie\.gif|"
-                  r"export\.json)")
 
 
 @dataclass
@@ -57,6 +51,7 @@ class ExportResult:
     movie_frames: int = 0
     seconds: dict[str, float] = field(default_factory=dict)
     surface_source: str = ""
+    missing: list[str] = field(default_factory=list)  # what the run has no data for, and why
 
     @property
     def movie(self) -> Path | None:
@@ -67,7 +62,8 @@ class ExportResult:
 
 def check_export_dir(out_dir: Path) -> None:
     """Refuse, before any work, an output directory that is a file, a link, somebody else's
-    directory (anything but an earlier export's names inside) or not writable."""
+    directory (anything an earlier export did not write, by its ownership record) or not
+    writable."""
     check_writable_place(out_dir)
     if out_dir.is_symlink():
         raise DrumlmpError(f"output directory {out_dir}: is a symbolic link; choose another -o")
@@ -75,30 +71,22 @@ def check_export_dir(out_dir: Path) -> None:
         return
     if not out_dir.is_dir():
         raise DrumlmpError(f"output directory {out_dir}: exists and is not a directory")
-    names = [p.name for p in out_dir.iterdir()]
-    if not names:
-        return
-    foreign = sorted(n for n in names if not OURS.fullmatch(n))
-    if MANIFEST not in names or foreign:
-        what = f"holds {foreign[0]!r}, which" if foreign else "has no export.json:"
-        raise DrumlmpError(f"output directory {out_dir}: exists and {what} drumlmp export did "
-                           "not write;"
-                           " choose another -o (an export replaces only an earlier export)")
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+    names = sorted(p.name for p in out_dir.iterdir())
+    if names and rundir.ownership(out_dir) is None:
+        if MANIFEST in names:  # an export of a drumlmp without ownership records
+            raise DrumlmpError(f"output directory {out_dir}: has no {rundir.OWNED} (an export "
+                               "of an older drumlmp?); drumlmp replaces only what it made: "
+                               "delete it yourself, or choose another -o")
+        raise DrumlmpError(f"output directory {out_dir}: exists and holds {names[0]!r}, which "
+                           "drumlmp export did not write; choose another -o (an export "
+                           "replaces only an earlier export)")
+    rundir.check_replaceable(out_dir, "output directory", "export")
 
 
 def _check_run_dir(run_dir: Path) -> RunInfo:
     rundir.check_text(run_dir, "run directory")
     info = load_run_info(run_dir)
-    holder = rundir.lock_holder(run_dir)
-    if holder is not None:  # its dump is still being written
-        raise DrumlmpError(f"run directory {run_dir}: its run is in progress ({holder}); "
-                           "export it when it has finished")
+    check_not_running(run_dir, "export")  # its dump is still being written
     return info
 
 
@@ -116,21 +104,13 @@ def export_run(run_dir: Path, out_dir: Path | None = None, *, vtk: bool = True,
     surf = production_surface(info)
     result = ExportResult(out_dir, surface_source=surf.source,
                           seconds={"surface": time.perf_counter() - t0})
-    parent = out_dir.absolute().parent
-    made = [p for p in (parent, *parent.parents) if not p.exists()]  # removed on failure
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=parent))
-        tmp.chmod(0o777 & ~_umask())  # mkdtemp's 0700 would make the export private
-    except OSError as exc:
-        raise DrumlmpError(f"output directory {out_dir}: cannot write the export "
-                           f"({exc.strerror})") from None
-    try:
+
+    def fill(tmp: Path) -> None:
         if vtk:
             t0 = time.perf_counter()
             result.frames = write_vtk(info, surf, tmp, header=header, progress=progress)
             result.files += [PVD, WALL]
-            if _write_averages(info, tmp / GRID):
+            if _write_averages(info, tmp / GRID, result.missing):
                 result.files.append(GRID)
             result.seconds["vtk"] = time.perf_counter() - t0
         if movie:
@@ -142,15 +122,8 @@ def export_run(run_dir: Path, out_dir: Path | None = None, *, vtk: bool = True,
             result.files.append(MOVIE_NAME)
             result.seconds["movie"] = time.perf_counter() - t0
         _write_manifest(tmp / MANIFEST, info, result)
-        _replace_dir(tmp, out_dir)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        for folder in made:  # the missing parents of -o that mkdir made, innermost first
-            try:
-                folder.rmdir()
-            except OSError:
-                break
-        raise
+
+    rundir.write_owned(out_dir, "export", fill, what="output directory")
     return result
 
 
@@ -176,11 +149,19 @@ def write_vtk(info: RunInfo, surf: FreeSurface, out: Path, *, header: DumpHeader
     return n
 
 
-def _write_averages(info: RunInfo, path: Path) -> bool:
-    """The in-situ averages' production mean as an image grid; False when the run has none."""
+def _write_averages(info: RunInfo, path: Path, missing: list[str]) -> bool:
+    """The in-situ averages' production mean as an image grid; False when the run has none
+    (an averages file without one block, as a production stage shorter than the averaging
+    interval leaves, is said in ``missing``)."""
     from drumlmp.analysis import vtk
 
     if info.averages_path is None or not info.averages_path.exists():
+        return False
+    with info.averages_path.open("rb") as f:
+        empty = not any(line.strip() and not line.startswith(b"#") for line in f)
+    if empty:
+        missing.append(f"{GRID}: {info.averages_path.name} holds no average (the production "
+                       "stage is shorter than output.average_interval)")
         return False
     ds = read_averages(info)
     t0, t1 = ds.t_span
@@ -194,7 +175,7 @@ def _write_manifest(path: Path, info: RunInfo, result: ExportResult) -> None:
         "run_dir": str(info.run_dir), "frame": "lab", "dump_frame": info.frame,
         "radius": info.radius, "width": info.width, "omega": info.omega, "dt": info.dt,
         "frames": result.frames, "grains_pattern": GRAINS.replace("{:06d}", "%06d"),
-        "movie_frames": result.movie_frames, "files": result.files,
+        "movie_frames": result.movie_frames, "files": result.files, "missing": result.missing,
         "surface_source": result.surface_source,
         "surface_flag": "1: within 1.5 d of the production free surface or above it "
                         "(Fig. 1's blue grains), 0: interior",

@@ -23,6 +23,7 @@ import pandas as pd
 
 from drumlmp import rundir
 from drumlmp.analysis import flow
+from drumlmp.analysis.frame_forces import neglected_forces
 from drumlmp.analysis.geometry import jackknife_field_error
 from drumlmp.analysis.instant import FRAME_KEYS
 from drumlmp.analysis.observables import SCALARS, BlockMeasurement, measure_blocks
@@ -34,7 +35,6 @@ from drumlmp.analysis.readers import (
     read_dumps,
     snapshot_from_dump,
 )
-from drumlmp.analysis.frame_forces import neglected_forces
 from drumlmp.analysis.regime import classify
 from drumlmp.analysis.results import RunAnalysis
 from drumlmp.analysis.surface import SHAPE_THRESHOLD_DEG
@@ -226,15 +226,19 @@ def _regime_and_errors(ds: DataSet, summary: dict) -> dict:
 
 
 def _stop_record(run_dir: Path) -> dict:
-    """equilibrate.steady.json (stages.stop_when_steady), {} when absent or unreadable."""
-    path = Path(run_dir) / rundir.STEADY_STOP
-    if not path.exists():
-        return {}
-    try:
-        stop = rundir.read_json(path)
-    except DrumlmpError:
-        return {}
-    return stop if isinstance(stop, dict) else {}
+    """equilibrate.steady.json (stages.stop_when_steady) through its typed record, {} when
+    absent (a damaged one is refused, naming it)."""
+    stop = rundir.SteadyStop.load_if_exists(run_dir)
+    return stop.to_dict() if stop is not None else {}
+
+
+def check_not_running(run_dir: Path, what: str = "analyse") -> None:
+    """Refuse a run directory whose run is in progress (its lock held): its dump and
+    averages are still being written."""
+    holder = rundir.in_progress(run_dir)
+    if holder is not None:
+        raise DrumlmpError(f"run directory {run_dir}: its run is in progress ({holder}); "
+                           f"{what} it when it has finished")
 
 
 def _stop_reason(run_dir: Path) -> str | None:
@@ -273,18 +277,6 @@ def _tables(m, bm: BlockMeasurement, info: RunInfo) -> dict[str, pd.DataFrame]:
     vtheta = pd.DataFrame({k: cols[k] for k in order})
     return {"surface_profile.csv": surface, "velocity_field.csv": field,
             "vtheta_profile.csv": vtheta}
-
-
-def _replace_dir(tmp: Path, target: Path) -> None:
-    """Move ``tmp`` to ``target``, replacing an existing directory only at the very end."""
-    old = None
-    if target.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
-        os.rmdir(old)
-        os.replace(target, old)
-    os.replace(tmp, target)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
 
 
 PSEUDO_FILE_SYSTEMS = ("/proc", "/sys", "/dev")
@@ -330,31 +322,26 @@ def check_writable_place(out_dir: Path, *, inside: bool = False) -> None:
 
 
 def check_output_dir(out_dir: Path) -> None:
-    """An existing output directory is replaced only if it is empty or a previous analysis
-    (holds summary.json), never an unrelated directory; the place must be writable."""
+    """An existing output directory is replaced only if it is empty or an earlier analysis
+    holding only what drumlmp wrote (by its ownership record), never an unrelated directory;
+    the place must be writable."""
     check_writable_place(out_dir)
-    if out_dir.exists():
-        if not out_dir.is_dir():
-            raise DrumlmpError(f"{out_dir}: exists and is not a directory")
-        if any(out_dir.iterdir()) and not (out_dir / "summary.json").exists():
-            raise DrumlmpError(f"{out_dir}: exists and is not an analysis directory (no "
-                               "summary.json); choose another -o")
+    if out_dir.exists() and not out_dir.is_dir() and not out_dir.is_symlink():
+        raise DrumlmpError(f"{out_dir}: exists and is not a directory")
+    rundir.check_replaceable(out_dir, "output directory", "analysis",
+                             not_ours="exists and is not an analysis directory")
 
 
 def write_outputs(result: RunAnalysis, out_dir: Path, figures: bool = True,
                   started: float | None = None, movie: bool = False) -> None:
-    """Write tables, summary.json and figures into ``out_dir`` (atomically replaced).
-    ``started`` (a time.perf_counter() value) sets summary["analysis_seconds"]; ``movie``
-    adds fig1_movie.gif (:mod:`drumlmp.analysis.movie`, one more pass over the dump)."""
+    """Write tables, summary.json and figures into ``out_dir`` (atomically replaced, through
+    :func:`drumlmp.rundir.write_owned`). ``started`` (a time.perf_counter() value) sets
+    summary["analysis_seconds"]; ``movie`` adds fig1_movie.gif
+    (:mod:`drumlmp.analysis.movie`, one more pass over the dump)."""
     out_dir = Path(out_dir)
     check_output_dir(out_dir)
-    parent = out_dir.absolute().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=parent))
-    except OSError as exc:
-        raise DrumlmpError(f"{out_dir}: cannot write the analysis ({exc.strerror})") from None
-    try:
+
+    def fill(tmp: Path) -> None:
         for name, table in result.tables.items():
             table.to_csv(tmp / name, index=False, float_format="%.6g")
         if figures:
@@ -366,12 +353,10 @@ def write_outputs(result: RunAnalysis, out_dir: Path, figures: bool = True,
             _write_movie(result, tmp)
         if started is not None:
             result.summary["analysis_seconds"] = time.perf_counter() - started
-        (tmp / "summary.json").write_text(json.dumps(json_safe(result.summary), indent=2)
+        (tmp / rundir.SUMMARY_FILE).write_text(json.dumps(json_safe(result.summary), indent=2)
                                           + "\n", encoding="utf-8")
-        _replace_dir(tmp, out_dir)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+
+    rundir.write_owned(out_dir, "analysis", fill, what="output directory")
 
 
 def _write_movie(result: RunAnalysis, tmp: Path) -> None:
@@ -403,7 +388,8 @@ def analyze_run(run_dir: Path, *, source: str = "auto", out_dir: Path | None = N
     started = time.perf_counter()
     run_dir = Path(run_dir)
     info = load_run_info(run_dir)
-    target = Path(out_dir) if out_dir is not None else run_dir / "analysis"
+    check_not_running(run_dir)
+    target = Path(out_dir) if out_dir is not None else run_dir / rundir.ANALYSIS
     check_output_dir(target)
     if movie:
         from drumlmp.analysis.frames import check_frames
@@ -422,19 +408,24 @@ COMPARE_TABLE = "compare_summary.csv"
 COMPARE_KEYS = ("omega", "cohesion_A", "radius", "theta_top", "delta_theta", "delta_over_R")
 
 
+COMPARE_NUMBERS = (*COMPARE_KEYS, *SCALARS, *(f"{k}_err" for k in SCALARS))
+
+
 def _read_previous(ana: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame] | None:
     """Summary and profiles of an earlier analysis in ``ana``, None when it is incomplete,
-    damaged or from a drumlmp that wrote other keys (then the run is analysed again)."""
+    damaged or from a drumlmp that wrote other keys (then the run is analysed again). An
+    observable that is not a number (or null) is refused, naming the file and the key."""
+    path = ana / rundir.SUMMARY_FILE
     try:
-        summary = rundir.read_summary(ana.parent) if ana.name == rundir.ANALYSIS else None
-        if summary is None:
-            summary = rundir.read_json(ana / "summary.json")
+        summary = rundir.read_json(path)
         if not isinstance(summary, dict) or any(k not in summary for k in COMPARE_KEYS):
             return None
-        return (summary, pd.read_csv(ana / "surface_profile.csv"),
-                pd.read_csv(ana / "vtheta_profile.csv"))
+        tables = (pd.read_csv(ana / "surface_profile.csv"),
+                  pd.read_csv(ana / "vtheta_profile.csv"))
     except (DrumlmpError, OSError, ValueError):  # pandas' parser errors are ValueErrors
         return None
+    rundir.check_numbers(summary, path, COMPARE_NUMBERS)  # never drawn or tabled as a word
+    return (summary, *tables)
 
 
 def _load_or_analyze(run_dir: Path, out_dir: Path) -> tuple[dict, pd.DataFrame, pd.DataFrame]:
@@ -446,8 +437,9 @@ def _load_or_analyze(run_dir: Path, out_dir: Path) -> tuple[dict, pd.DataFrame, 
     data_files = [run_dir / n for n in (rundir.INFO, rundir.DUMP, rundir.AVERAGES)
                   if (run_dir / n).exists()]
     newest = max((p.stat().st_mtime for p in data_files), default=0.0)
-    fresh = (ana / "summary.json").exists() and all((ana / t).exists() for t in TABLES) and \
-        (ana / "summary.json").stat().st_mtime >= newest
+    summary = ana / rundir.SUMMARY_FILE
+    fresh = summary.exists() and all((ana / t).exists() for t in TABLES) and \
+        summary.stat().st_mtime >= newest
     previous = _read_previous(ana) if fresh else None
     if previous is not None:
         return previous
@@ -494,6 +486,7 @@ def compare_runs(run_dirs: list[Path], out_dir: Path) -> pd.DataFrame:
     for rd in run_dirs:
         rundir.check_text(rd, "run directory")
         load_run_info(Path(rd))  # missing or damaged: refused before any write
+        check_not_running(Path(rd), "compare")
     rows, surfaces, profiles = [], [], []
     for rd in run_dirs:
         summary, surf, prof = _load_or_analyze(Path(rd), out_dir)

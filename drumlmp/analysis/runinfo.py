@@ -64,11 +64,10 @@ class RunInfo:
     def run_status(self) -> str | None:
         """run.json's status, None when it is missing or unreadable (not needed to analyse)."""
         try:
-            meta = rundir.read_json(self.run_dir / rundir.META)
+            meta = rundir.RunMeta.load_if_exists(self.run_dir)
         except DrumlmpError:
             return None
-        status = meta.get("status") if isinstance(meta, dict) else None
-        return status if isinstance(status, str) else None
+        return meta.status if meta is not None else None
 
 
 def load_run_info(run_dir: Path) -> RunInfo:
@@ -85,6 +84,8 @@ def load_run_info(run_dir: Path) -> RunInfo:
     _check_numbers(raw, path)
     drum = rundir.DrumInfo.from_dict(raw, str(path))
     _check_shape(drum, path)
+    rundir.RunMeta.load_if_exists(run_dir)  # the other state files: damaged ones are named
+    rundir.SteadyStop.load_if_exists(run_dir)
     raw = dict(raw)
     if raw.get("equilibrate") is None:
         raw.pop("equilibrate", None)  # the pipeline reads it as a dict when present

@@ -10,7 +10,6 @@ Each engine's functions are imported when first used, so the registry costs noth
 from __future__ import annotations
 
 import importlib
-import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -84,8 +83,6 @@ ENGINES = tuple(REGISTRY)
 
 def engine_of_run_dir(run_dir: Path | str) -> str:
     """The engine a run directory was rendered for (``drum.json``'s "engine", else lammps)."""
-    try:
-        info = json.loads((Path(run_dir) / "drum.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return "lammps"
-    return info.get("engine", "lammps") if isinstance(info, dict) else "lammps"
+    from drumlmp.rundir import DrumInfo
+
+    return DrumInfo.load(run_dir).engine  # a damaged drum.json is refused, naming it

@@ -64,11 +64,10 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from drumlmp import __version__, physics, rundir
+from drumlmp import __version__, lammps_log, physics, rundir
 from drumlmp.deck import LIGGGHTS_STAGE_LINE, format_number, templates
 from drumlmp.deck_rules import check_deck_rules
 from drumlmp.errors import DrumlmpError, LammpsRunError, LiggghtsNotFound, SceneError
-from drumlmp.jsonfiles import write_json_atomic
 from drumlmp.packing import build_configuration, data_file_text
 
 # the SJKR helpers are pure physics (drumlmp.physics); importable here under their old names
@@ -83,6 +82,7 @@ from drumlmp.render import (
     scene_hash,
     write_run_directory,
 )
+from drumlmp.rundir import RunMeta
 from drumlmp.scene import Scene, load_scene
 
 ENGINE = "liggghts"
@@ -90,7 +90,8 @@ TEMPLATE = "liggghts/in.drum.j2"
 MPIRUN_VARIABLE = "DRUMLMP_LIGGGHTS_MPIRUN"
 LOG = "log.liggghts"
 SCREEN = "screen.liggghts"
-METADATA = "run.json"
+METADATA = rundir.META
+OUTPUTS = (METADATA, LOG, SCREEN, rundir.DUMP)  # what a LIGGGHTS run writes besides the deck
 NTYPES = 3  # 1 grains, 2 frozen wall grains, 3 primitive-wall material
 NOT_FOUND = "liggghts not found: apt-get install liggghts"
 STAGE_LINE = LIGGGHTS_STAGE_LINE
@@ -238,12 +239,13 @@ def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool =
     if ctx["sjkr"]:
         info.update(liggghts_cohesion="sjkr",
                     cohesion_energy_density=ctx["cohesion_energy_density"])
+    rundir.DrumInfo.from_dict(info, f"{out / rundir.INFO}")  # the shape the analysis reads
     return write_run_directory(out, {
-        "scene.toml": scene.to_toml(),
+        rundir.SCENE: scene.to_toml(),
         DECK: templates().get_template(TEMPLATE).render(**ctx),
-        "data.drum": liggghts_data_text(config, f"drumlmp {scene.scene.name}"),
-        "drum.json": json.dumps(info, indent=2) + "\n",
-    })
+        rundir.DATA: liggghts_data_text(config, f"drumlmp {scene.scene.name}"),
+        rundir.INFO: json.dumps(info, indent=2) + "\n",
+    }, outputs=OUTPUTS)
 
 
 # ----------------------------------------------------------------------------------- run
@@ -361,7 +363,7 @@ class _Watcher:
             self.columns = self.thermo_columns if len(words) == len(self.thermo_columns) \
                 else words
             return
-        if text.startswith("Loop time"):
+        if lammps_log.is_loop_line(text):
             self.columns = None
             return
         if self.columns is None or len(words) != len(self.columns):
@@ -417,7 +419,7 @@ def execute(run_dir: Path | str, *, np: int = 1, progress: bool = True):
     if np < 1:
         raise DrumlmpError(f"--np {np}: the number of MPI ranks must be at least 1")
     cmd = command(run_dir, np)
-    scene = load_scene(run_dir / "scene.toml")
+    scene = load_scene(run_dir / rundir.SCENE)
     total = _total_steps(run_dir)
     started = time.time()
     meta: dict = {
@@ -433,7 +435,7 @@ def execute(run_dir: Path | str, *, np: int = 1, progress: bool = True):
         "mpi_ranks": np,
         "total_steps": total,
     }
-    write_json_atomic(run_dir / METADATA, meta)
+    RunMeta.from_dict(meta).save(run_dir)
     watcher = _Watcher(total, scene.numerics.dt, _guard_bounds(run_dir), progress,
                        _thermo_columns(run_dir))
     try:
@@ -466,10 +468,10 @@ def execute(run_dir: Path | str, *, np: int = 1, progress: bool = True):
                 .isoformat(timespec="seconds"), wall_time=round(time.time() - started, 3))
     if problem:
         meta.update(status="failed", error=problem)
-        write_json_atomic(run_dir / METADATA, meta)
+        RunMeta.from_dict(meta).save(run_dir)
         raise LammpsRunError(problem)
     meta.update(status="done")
-    write_json_atomic(run_dir / METADATA, meta)
+    RunMeta.from_dict(meta).save(run_dir)
     return RunResult(run_dir, meta["wall_time"], total, meta)
 
 
