@@ -1,6 +1,7 @@
 """What the committed accuracy studies say about a scene, for ``drumlmp info``.
 
-Reads small result files in ``runs/results/`` (written by ``benchmarks/``; nothing here runs a
+Reads small result files written by ``benchmarks/`` into ``runs/results/`` and shipped with the
+package in ``drumlmp/data/`` (copies, kept equal by tests/test_accuracy.py; nothing here runs a
 simulation):
 
 * ``contact_resolution.csv`` (benchmarks/bench_contact_resolution.py): e_n of one head-on
@@ -13,9 +14,11 @@ simulation):
 * ``accuracy_menu.json`` (benchmarks/study_menu.py): the measured CPU cost of the drum runs
   (atom-steps per CPU second) and, for each tested setting (kn, dt, R, averaging time), the
   deviation of the observables from the most expensive setting in units of its error.
+* ``study_adaptive.json`` (benchmarks/study_adaptive.py): where stop_when_steady ended the
+  mini drum's equilibration.
 
 Units: tau = sqrt(d/g), CPU seconds. Every function degrades gracefully (NaN / None) when the
-result files are missing (e.g. an installed wheel without the repository's runs/).
+result files are missing (e.g. a ``results`` directory without them).
 """
 
 from __future__ import annotations
@@ -30,9 +33,12 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from drumlmp.scene import Scene
 
-RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
+# package data, so that an installed wheel has them too (the source tree's runs/ is not in it)
+RESULTS = Path(__file__).resolve().parent / "data"
 CONTACT_CSV = "contact_resolution.csv"
 MENU_JSON = "accuracy_menu.json"
+STEADY_JSON = "study_adaptive.json"
+TABLES = (CONTACT_CSV, MENU_JSON, STEADY_JSON)
 
 
 @lru_cache(maxsize=4)
@@ -216,7 +222,7 @@ def _steady_stop_text(scene: Scene, results: Path) -> str:
     check = scene.stages.steady_check
     text = (f"ends when steady (checked every {check:g} tau, not before "
             f"{STOP_MIN_CHECKS * check:g} tau)")
-    path = results / "study_adaptive.json"
+    path = results / STEADY_JSON
     if path.exists():
         stops = [r["t_stop"] for r in json.loads(path.read_text()).get("rows", [])]
         if stops:

@@ -195,3 +195,15 @@ def test_info_says_when_a_steady_stop_may_come(tmp_path):
     assert "stopped at 40.5-44 tau" in _steady_stop_text(scene, tmp_path)
     assert any(k == "equilibration" for k, _ in info_rows(scene))
     assert not any(k == "equilibration" for k, _ in info_rows(load_scene("mini")))
+
+
+def test_the_packaged_tables_are_the_committed_results():
+    """drumlmp/data/ ships copies of runs/results' tables (an installed wheel has no runs/):
+    a benchmark that rewrote one needs its copy refreshed, cp runs/results/NAME drumlmp/data/."""
+    from pathlib import Path
+
+    results = Path(__file__).resolve().parents[1] / "runs" / "results"
+    assert accuracy.RESULTS == Path(accuracy.__file__).parent / "data"
+    for name in accuracy.TABLES:
+        assert (accuracy.RESULTS / name).read_bytes() == (results / name).read_bytes(), (
+            f"drumlmp/data/{name} differs from runs/results/{name}: copy it again")
