@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import statistics
 import subprocess
@@ -35,8 +34,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_cohesion_cost as bench  # noqa: E402
 
+from drumlmp import lammps_log  # noqa: E402
+from drumlmp.benchstats import summarise  # noqa: E402
 from drumlmp.lammps_env import child_env, lmp_path  # noqa: E402
-from drumlmp.lammps_log import loops  # noqa: E402
 
 VARIANTS = {
     "none_grot": ("none", 0.0),
@@ -81,7 +81,7 @@ class Worker:
         loop = None
         assert self.proc.stdout is not None
         for line in self.proc.stdout:
-            hit = loops(line)
+            hit = lammps_log.loops(line)
             if hit:
                 loop, self.atoms = hit[0].seconds, hit[0].atoms
             if line.strip() == mark:
@@ -96,30 +96,6 @@ class Worker:
         if self.proc.poll() is None:
             self._send("quit\n")
             self.proc.wait(timeout=60)
-
-
-def median_interval(values: list[float], level: float = 0.95) -> tuple[float, float]:
-    """Distribution-free confidence interval of the median: order statistics k and n-1-k with
-    k the largest index for which P(Binomial(n, 1/2) <= k) <= (1 - level) / 2."""
-    xs = sorted(values)
-    n = len(xs)
-    cumulative, k = 0.0, -1
-    for i in range(n):
-        cumulative += math.comb(n, i) / 2.0**n
-        if cumulative > (1.0 - level) / 2.0:
-            break
-        k = i
-    if k < 0:
-        return xs[0], xs[-1]
-    return xs[k], xs[n - 1 - k]
-
-
-def summarise(values: list[float]) -> dict:
-    q = statistics.quantiles(values, n=4)
-    lo, hi = median_interval(values)
-    return {"median": statistics.median(values), "ci95_median": [lo, hi],
-            "quartiles": [q[0], q[2]], "min": min(values), "max": max(values),
-            "rounds": len(values)}  # fmt: skip
 
 
 def main() -> None:

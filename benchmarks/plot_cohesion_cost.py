@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -24,8 +23,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from pool_interleaved import round_ratios  # noqa: E402
+from drumlmp.benchstats import round_ratios  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
 LABELS = {

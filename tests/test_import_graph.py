@@ -23,7 +23,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "drumlmp"
 LAYERS: list[tuple[str, ...]] = [
     # base: no drumlmp imports but each other
     ("drumlmp", "drumlmp.errors", "drumlmp.jsonfiles", "drumlmp.plugin_path",
-     "drumlmp.lammps_env", "drumlmp.lammps_log", "drumlmp.data"),
+     "drumlmp.lammps_env", "drumlmp.lammps_log", "drumlmp.data", "drumlmp.benchstats"),
     ("drumlmp.rundir", "drumlmp.arguments"),
     # the scene's rules use physics's stability bound, step counts and SJKR overlap, so it
     # sits below the scene; it reads a scene through its own protocol (physics.SceneLike)

@@ -1,27 +1,23 @@
-"""The statistics of benchmarks/bench_interleaved.py: the distribution-free confidence
-interval of a median from order statistics, against its definition (binomial coverage) and
-the textbook ranks; and benchmarks/pool_interleaved.py, which pools the rounds of runs."""
+"""drumlmp.benchstats, the statistics of benchmarks/bench_interleaved.py: the distribution-free
+confidence interval of a median from order statistics, against its definition (binomial
+coverage) and the textbook ranks; and the pooling of the rounds of runs
+(benchmarks/pool_interleaved.py is its command line)."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_interleaved.py"
+from drumlmp import benchstats
 
 
 @pytest.fixture(scope="module")
 def bench():
-    spec = importlib.util.spec_from_file_location("bench_interleaved", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return benchstats
 
 
 def coverage(n: int, lo_rank: int) -> float:
@@ -55,7 +51,7 @@ def test_median_interval_ignores_order(bench):
     assert bench.median_interval(values) == bench.median_interval(sorted(values))
 
 
-POOL = SCRIPT.with_name("pool_interleaved.py")
+POOL = [sys.executable, "-m", "drumlmp.benchstats"]
 
 
 def test_pooling_takes_every_round_of_every_run(tmp_path):
@@ -69,7 +65,7 @@ def test_pooling_takes_every_round_of_every_run(tmp_path):
         files.append(tmp_path / f"run{k}.json")
         files[-1].write_text(json.dumps({"reference": "none_grot", "loop_s": loops}))
     out = tmp_path / "pooled.json"
-    res = subprocess.run([sys.executable, str(POOL), *(f"{f}:w" for f in files),
+    res = subprocess.run([*POOL, *(f"{f}:w" for f in files),
                           "--goal", "1.25", "--output", str(out)],
                          capture_output=True, text=True)  # fmt: skip
     assert res.returncode == 0, res.stderr
@@ -88,7 +84,7 @@ def test_pooling_refuses_bad_input(tmp_path, spec, message):
     run = tmp_path / "run.json"
     run.write_text(json.dumps({"loop_s": {"none_grot": [1.0], "w": [1.2]}}))
     out = tmp_path / "pooled.json"
-    res = subprocess.run([sys.executable, str(POOL), spec.format(run=run), "--output", str(out)],
+    res = subprocess.run([*POOL, spec.format(run=run), "--output", str(out)],
                          capture_output=True, text=True, cwd=tmp_path)  # fmt: skip
     assert res.returncode == 2
     assert message in res.stderr and res.stderr.count("\n") == 1
