@@ -224,8 +224,8 @@ def _nearest_on_surface(m, px: float, py: float) -> tuple[float, float]:
 
 def fig5_vortex_depth(result: RunAnalysis, ax=None) -> Figure:
     """(a) vortex depth delta: the shortest segment from the core to the surface;
-    (b) shear rate along the line from the axis through the core, with the plug thickness w
-    and Eq. 8's prediction."""
+    (b) shear rate along the line from the axis through the core, with the plug thickness w,
+    the weak-shear layer w_shear and Eq. 8's prediction."""
     m, s, info = result.blocks.full, result.summary, result.info
     fig, (ax, bx) = _axes(ax, 11.0, 4.8, ncols=2)
     f = m.field
@@ -257,9 +257,14 @@ def fig5_vortex_depth(result: RunAnalysis, ax=None) -> Figure:
         if gmax is not None and np.isfinite(gmax):
             bx.axhline(flow.PLUG_FRACTION * gmax, color="0.5", ls=":",
                        label=f"{flow.PLUG_FRACTION:g} x max")
+            bx.axhline(flow.PLUG_SHEAR_FRACTION * gmax, color="0.5", ls="--", lw=0.8,
+                       label=f"{flow.PLUG_SHEAR_FRACTION:g} x max")
         if np.isfinite(s["plug_w"]):
             bx.axvline(s["plug_w"], color="tab:red", ls="--",
                        label=f"w = {_fmt(s['plug_w'], s['plug_w_err'], 2)} d")
+        if np.isfinite(s.get("plug_w_shear", np.nan)):
+            bx.axvline(s["plug_w_shear"], color="tab:orange", ls="--",
+                       label=f"w_shear = {_fmt(s['plug_w_shear'], s['plug_w_shear_err'], 2)} d")
         if np.isfinite(s["plug_w_eq8"]):
             bx.axvline(s["plug_w_eq8"], color="tab:green", ls="-.",
                        label=f"Eq. 8: {s['plug_w_eq8']:.2f} d")

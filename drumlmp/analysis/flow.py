@@ -43,6 +43,18 @@ Surface plug thickness w (Fig. 5b)
     depth s = r - r_s from the surface down to the first point where gamma reaches 0.25 of its
     maximum over the flowing layer [r_s, r_s + thickness]: the top layer moving as a plug.
     Solid-body rotation contributes only Omega to gamma, small against the maximum.
+    Where the shear rate at the surface is already above a quarter of its maximum (every
+    continuous committed R = 24 d bed, A = 0 or not) w is 0.
+Weak-shear surface layer w_shear (``plug_w_shear``)
+    The same depth with half the maximum (``PLUG_SHEAR_FRACTION``): the surface layer whose
+    shear rate stays below 0.5 of the maximum, a plug that shears weakly rather than not at
+    all. Why 0.5: the half maximum is the usual width of a peaked profile, and it lies well
+    above the shear rate's own error: differentiated over one cell from v_theta (jackknife
+    error 0.02-0.03 sqrt(gd) near the surface in the committed profiles), gamma is uncertain
+    by about 0.03-0.04 /tau, 15-20 % of its maximum (0.2-0.33 /tau); 0.25 of the maximum is
+    1.3-2 such errors above zero shear, 0.5 of it 2.5-4. Without any plug the half-filled
+    surface cells lower gamma in the first half cell: a synthetic bed sheared uniformly up to
+    the surface reads w_shear = 0.2 d on 0.5 d cells (tests/test_plug_shear.py).
 Eq. 8
     w = A (e - 1) / (e sigma sin theta), A [mgd], sigma [d]. ``plug_w_eq8`` uses the local
     angle above the core, ``theta_local`` (fitted over a third of the chord centred where the
@@ -65,6 +77,7 @@ CORE_WALL_MARGIN = 2.0  # d inside the wall
 CORE_CHORD_FRACTION = 0.6  # the core is searched below the middle 60 % of the surface
 FLOW_FRACTION = 0.1  # of Omega R: the flowing layer ends where |dv| drops below this
 PLUG_FRACTION = 0.25  # of the largest shear rate: the plug ends where the shear reaches this
+PLUG_SHEAR_FRACTION = 0.5  # ... and the weak-shear layer (plug_w_shear) where it reaches this
 MIN_PHI_VELOCITY = 0.05
 
 
@@ -289,6 +302,13 @@ def plug_thickness(prof: RadialProfile, r_f: float, fraction: float = PLUG_FRACT
             rc = r[a] + (limit - g[a]) / (g[b] - g[a]) * (r[b] - r[a])
             return float(rc - prof.r_s), gmax
     return nan, gmax
+
+
+def plug_thickness_shear(prof: RadialProfile, r_f: float,
+                         fraction: float = PLUG_SHEAR_FRACTION) -> float:
+    """w_shear [d]: depth below r_s over which the shear rate stays below ``fraction`` (0.5)
+    of its maximum in the flowing layer [r_s, r_f] (module docstring); NaN when undefined."""
+    return plug_thickness(prof, r_f, fraction)[0]
 
 
 def plug_eq8(A: float, sigma: float, theta_deg: float) -> float:

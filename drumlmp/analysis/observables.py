@@ -20,7 +20,7 @@ from drumlmp.analysis.geometry import FieldBlocks, MeanField, jackknife_error
 SCALARS = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "theta_local",
            "theta_top_paper", "theta_bottom_paper", "delta_theta_paper", "slope_break_x",
            "vortex_x", "vortex_y", "vortex_r", "delta", "delta_over_R",
-           "flowing_layer_thickness", "plug_w", "plug_w_eq8", "plug_w_eq8_overall",
+           "flowing_layer_thickness", "plug_w", "plug_w_shear", "plug_w_eq8", "plug_w_eq8_overall",
            "mass_flux_down", "mass_flux_up", "mass_flux_imbalance", "phi_bulk",
            "surface_r_s", "max_shear_rate")
 
@@ -82,6 +82,7 @@ def measure(field: MeanField, radius: float, omega: float, A: float = 0.0,
         "vortex_x": core.x, "vortex_y": core.y, "vortex_r": core.r if core.found else math.nan,
         "delta": delta, "delta_over_R": delta / radius,
         "flowing_layer_thickness": thickness, "plug_w": w,
+        "plug_w_shear": flow.plug_thickness_shear(prof, r_f),
         "plug_w_eq8": flow.plug_eq8(A, sigma, theta_local),
         "plug_w_eq8_overall": flow.plug_eq8(A, sigma, angles.overall_angle),
         "mass_flux_down": down, "mass_flux_up": up, "mass_flux_imbalance": imbalance,

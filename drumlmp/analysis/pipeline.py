@@ -69,8 +69,8 @@ DEFINITIONS = {
     "flowing_layer": "from the surface along the line to where |v_theta + Omega r| < 0.1 "
                      "Omega R beyond the core",
     "plug": "depth below the surface along the line where |dv_theta/dr| first reaches 0.25 "
-            "of its maximum in the flowing layer; Eq. 8 w = A (e-1) / (e sigma sin "
-            "theta_local)",
+            "of its maximum in the flowing layer (plug_w_shear: 0.5 of it, a surface layer "
+            "of weak shear); Eq. 8 w = A (e-1) / (e sigma sin theta_local)",
 }
 TABLES = ("surface_profile.csv", "velocity_field.csv", "vtheta_profile.csv")
 
