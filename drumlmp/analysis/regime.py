@@ -38,11 +38,12 @@ is therefore **uncertain**, not a class (the verdict, in this order):
    is one short episode, and whether a 40 tau window holds 0, 1 or 2 of them is chance;
 3. intermittent if swing > ``SWING_MAX`` x ``SWING_MARGIN`` (5.0);
 4. uncertain if swing > ``SWING_MAX`` / ``SWING_MARGIN`` (3.2) or surge_swing > ``SURGE_SWING``
-   (2.5). Why 1.25: the swing of 80 samples scatters by about 0.2 ln(swing), measured on the
-   two 40-sample halves of the 32 continuous committed beds (sd of ln(swing_1/swing_2) =
-   0.37 ln(swing)), i.e. by a factor 1.32 at swing 4; the band [3.2, 5.0] is 0.8 of that
-   scatter on either side and lies inside the committed gap (2.89 | 5.2), so no committed bed
-   changes class by it. Why a surge rule: a slow undamped cycle makes a bed whose swing is
+   (2.5). Why 1.25: the swing of 80 samples scatters by about 0.19 ln(swing), measured on
+   the two 40-sample halves of the 32 continuous committed beds (sd of ln(swing_1/swing_2) =
+   0.37 ln(swing), halved for one estimate of twice the length), i.e. by a factor 1.3 at
+   swing 4; the band [3.2, 5.0] is 0.85 of that scatter on either side and lies inside the
+   committed gap (2.89 | 5.2), so no committed bed changes class by the band alone. Why a
+   surge rule: a slow undamped cycle makes a bed whose swing is
    inside the continuous range surge all the same (A' = 0.0338, Fr = 1e-2, seed 2: swing
    2.89, a 35 tau cycle over its 90 tau record, 5 tau means from 190 to 775 mgd); its
    surge_swing is 2.84 where every other committed continuous bed has 1.05-1.94 and the
