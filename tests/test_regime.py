@@ -264,3 +264,19 @@ def test_the_validation_table_is_the_rule_on_the_committed_runs():
         assert (row["verdict"], row["central"]) == (r.regime, r.central), row["run"]
         assert float(row["swing"]) == pytest.approx(r.swing, rel=1e-4)
         assert float(row["rest_fraction"]) == pytest.approx(r.rest_fraction, abs=1e-4)
+
+
+def test_what_the_summary_records():
+    """summary.json's regime keys (as_dict) and ``avalanching``: None when uncertain (the bed
+    may or may not avalanche), as when unknown."""
+    t = np.arange(0.0, 40.0, 0.5)
+    cases = {"continuous": two_level(t, 2.0), "uncertain": two_level(t, 4.5),
+             "intermittent": two_level(t, 6.0)}
+    expected = {"continuous": False, "uncertain": None, "intermittent": True}
+    for regime, ke in cases.items():
+        r = classify(t, ke, **FLOW)
+        d = r.as_dict()
+        assert d["regime"] == regime and r.avalanching is expected[regime]
+        assert {"regime_central", "regime_surge_swing", "regime_swing",
+                "regime_rest_fraction"} <= set(d)
+    assert classify(t[:10], np.ones(10), **FLOW).avalanching is None
