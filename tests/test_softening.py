@@ -19,6 +19,8 @@ import pytest
 
 from drumlmp.plugin import ensure_plugin
 
+pytestmark = pytest.mark.validation
+
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "benchmarks" / "softening_microphysics.py"
 SIGMA = 0.01
@@ -89,12 +91,14 @@ def test_the_static_balance_has_the_known_answers() -> None:
 # ------------------------------------------------------------------ LAMMPS
 
 
+@pytest.mark.lammps
 def test_sixteen_cases(rows) -> None:
     cases = {(r.kn, r.A, r.load_grains) for r in rows}
     assert cases == {(kn, A, n) for kn in (2e5, 6e4, 2e4, 6e3) for A in (0.016901, 0.033803)
                      for n in (1, 60)}
 
 
+@pytest.mark.lammps
 def test_resting_overlap_is_the_static_balance(rows) -> None:
     """Every contact of the settled column (fix viscous, then 1/4 of the settling without it)
     at the balance of the weight it carries and the well, to 1e-8: the settling ran e^-40 of
@@ -107,6 +111,7 @@ def test_resting_overlap_is_the_static_balance(rows) -> None:
         assert r.overlap_over_sigma == pytest.approx(r.overlap / SIGMA, rel=1e-12)
 
 
+@pytest.mark.lammps
 def test_the_pair_at_rest_sees_the_well_of_its_overlap(rows) -> None:
     """single() of the bottom pair at rest: its energy over -A is exp(-(sigma - delta)^2/sigma^2)
     at the balance's delta, and its force is the weight carried (to 1e-8, from the overlap's
@@ -123,6 +128,7 @@ def test_the_pair_at_rest_sees_the_well_of_its_overlap(rows) -> None:
             assert abs(r.cohesion_at_rest) < 1e-6
 
 
+@pytest.mark.lammps
 def test_pull_off_is_the_touching_value_whatever_the_load_and_stiffness(rows) -> None:
     """Gravity turned smoothly from +1 to -1.5 F_c/n: the bottom contact lets go (its gap
     passes the well's reach), and the largest tension it held is the pull-off along the opening
@@ -139,6 +145,7 @@ def test_pull_off_is_the_touching_value_whatever_the_load_and_stiffness(rows) ->
         assert r.pulloff_measured == pytest.approx(f_c, rel=1e-3)
 
 
+@pytest.mark.lammps
 def test_the_weight_at_release_is_the_pull_off(rows) -> None:
     """The external load at the step of largest tension, n m |g| plus the column's
     quasi-static inertia g'' sum_j C_j / k_n, against the pair's tension: a grain follows the
@@ -150,6 +157,7 @@ def test_the_weight_at_release_is_the_pull_off(rows) -> None:
         assert r.pulloff_load_plus_inertia == pytest.approx(r.pulloff_measured, rel=tol), r
 
 
+@pytest.mark.lammps
 def test_the_committed_table_is_what_the_script_measures(rows) -> None:
     committed = sm.read_csv()
     assert list(committed[0]) == sm.FIELDS
