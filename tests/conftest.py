@@ -21,6 +21,17 @@ def pytest_sessionstart(session) -> None:
         pass
 
 
+def pytest_collection_modifyitems(config, items) -> None:
+    """Every test is of one kind: the files mark what runs LAMMPS (a whole file with
+    ``pytestmark``), and a test not marked ``lammps`` is a ``unit`` test; both is a mistake."""
+    for item in items:
+        kinds = {mark.name for mark in item.iter_markers()} & {"unit", "lammps"}
+        if kinds == {"unit", "lammps"}:
+            raise pytest.UsageError(f"{item.nodeid} is marked both unit and lammps")
+        if not kinds:
+            item.add_marker(pytest.mark.unit)
+
+
 @pytest.fixture
 def lmp():
     """A fresh in-process LAMMPS instance, closed after the test."""

@@ -12,6 +12,8 @@ from drumlmp import accuracy, physics
 from drumlmp.analysis import steady
 from drumlmp.scene import load_scene
 
+pytestmark = pytest.mark.unit
+
 T = np.arange(0.0, 80.0 + 1e-9, 0.5)  # 80 tau sampled every 0.5 tau, as in the studies
 
 

@@ -42,6 +42,7 @@ def real_run(tmp_path_factory):
     return out, dumps, averages
 
 
+@pytest.mark.lammps
 @pytest.mark.slow
 def test_real_run_outputs(real_run):
     out, s, _ = real_run
@@ -61,6 +62,8 @@ def test_real_run_outputs(real_run):
                 and p.name not in (rundir.LOCK, rundir.OWNED)]
 
 
+@pytest.mark.lammps
+@pytest.mark.validation
 @pytest.mark.slow
 def test_real_run_physics(real_run):
     """Angles and shape as the drum-size study found them for R = 10 d, core inside the bed
@@ -99,6 +102,7 @@ def test_real_run_physics(real_run):
     assert np.allclose(deep["v_theta"], -0.03 * deep["r"], atol=0.03)
 
 
+@pytest.mark.lammps
 @pytest.mark.slow
 def test_dumps_and_averages_agree(real_run):
     """The two data paths give the same lab-frame field within statistical error."""
@@ -279,6 +283,7 @@ def test_drum_frame_velocity_field_has_its_analytic_lab_answer():
     assert np.abs(vxl).max() < 1e-15 and np.abs(vyl).max() < 1e-15
 
 
+@pytest.mark.lammps
 def test_deck_lab_velocities_of_the_in_situ_averages(tmp_path):
     """The deck's own lab-frame atom variables (templates/fragments/averages.j2, evaluated by
     LAMMPS at time t) on the same known field: the in-situ averages bin these values."""

@@ -16,6 +16,8 @@ from drumlmp.analysis.surface import classify_shape, surface_angles
 from drumlmp.analysis.synthetic import kinked_surface, make_run, tilted_surface
 from tests.conftest import read_dump
 
+pytestmark = pytest.mark.unit
+
 OMEGA = 0.01
 R = 16.0
 

@@ -14,6 +14,8 @@ import pytest
 
 from drumlmp import benchstats
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.fixture(scope="module")
 def bench():

@@ -87,6 +87,8 @@ def test_stale_run_is_detected(tmp_path):
     assert run_status(point.run_dir)["status"] == "running"
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 def test_local_sweep_status_collect(tmp_path, capsys):
     path = write_campaign(tmp_path, '"drum.omega" = [0.01, 0.02]')
     assert main(["sweep", str(path), "--run", "--jobs", "2"]) == 0

@@ -10,6 +10,8 @@ import pytest
 
 from drumlmp.cli import main
 
+pytestmark = pytest.mark.unit
+
 
 def cli(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "drumlmp.cli", *args], capture_output=True,

@@ -16,6 +16,8 @@ from drumlmp.lammps_env import open_lammps
 from drumlmp.render import render_fragment
 from drumlmp.scene import load_scene
 
+pytestmark = [pytest.mark.lammps, pytest.mark.validation]
+
 DENSITY = physics.GRAIN_DENSITY  # unit mass for unit diameter
 
 

@@ -168,6 +168,8 @@ def dump_steps(path) -> list[int]:
     return [int(p.split("\n", 1)[0]) for p in path.read_text().split("ITEM: TIMESTEP\n")[1:]]
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 def test_stops_when_steady_and_the_deck_reproduces_the_run(tmp_path):
     scene = load_scene("mini", ADAPTIVE)
     run_dir = render(scene, tmp_path / "run")
@@ -224,6 +226,8 @@ def test_stops_when_steady_and_the_deck_reproduces_the_run(tmp_path):
         assert filecmp.cmp(run_dir / name, replay / name, shallow=False), name
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 @pytest.mark.parametrize("when", ["deciding", "decided"])
 def test_kill_and_resume(tmp_path, when):
     """Killed while the detector is still deciding (it goes on from its recorded series) or
@@ -272,6 +276,8 @@ def test_kill_and_resume(tmp_path, when):
     assert [r["step"] for r in series_rows(run_dir)] == list(range(2500, step + 1, 2500))
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 def test_two_ranks_take_the_same_decision(tmp_path):
     """Under MPI each rank gathers the same arrays and decides alike (else a rank would wait
     in a run the others never start)."""
@@ -296,6 +302,8 @@ def first_dump_frame(path) -> tuple[int, np.ndarray]:
     return int(lines[0]), np.array([[float(v) for v in ln.split()] for ln in lines[8:8 + n]])
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 def test_wall_rotation_run_records_the_drum_frame_energy(tmp_path):
     """A real run under a rotating wall: the energy its watch recorded at the stop equals the
     drum-frame energy of the first production frame (the same instant), computed here from

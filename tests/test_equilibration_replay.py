@@ -27,6 +27,8 @@ from drumlmp import equilibration as eq
 from drumlmp.analysis.regime import classify
 from drumlmp.analysis.steady import detect_steady
 
+pytestmark = [pytest.mark.unit, pytest.mark.validation]
+
 PAPER_RUNS = Path(__file__).resolve().parents[1] / "runs" / "results" / "paper_runs"
 
 # stopped by the gated detector at the recorded step, and today's rule stops there too

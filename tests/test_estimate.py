@@ -33,6 +33,7 @@ def test_scene_cost_of_the_paper_drum_by_hand():
     assert adaptive["upper_bound"] and adaptive["core_hours"] == cost["core_hours"]
 
 
+@pytest.mark.lammps
 def test_cost_counts_what_the_rendered_run_does(tmp_path):
     """Atoms and steps against the rendered data file and deck, and the dump's disk estimate
     against the dump a short run writes: 80 bytes per grain and frame is sized for paper-size
@@ -57,6 +58,7 @@ def test_cost_counts_what_the_rendered_run_does(tmp_path):
     assert dump <= cost["disk"]["dumps"] < 1.35 * dump
 
 
+@pytest.mark.lammps
 def test_calibration_is_measured_once_and_reused(tmp_path, monkeypatch):
     monkeypatch.setenv("DRUMLMP_CACHE_DIR", str(tmp_path))
     calls = []

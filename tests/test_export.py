@@ -48,6 +48,7 @@ def lab(x, y, vx, vy, t, omega):
     return xl, yl, c * vx - s * vy + omega * yl, s * vx + c * vy - omega * xl
 
 
+@pytest.mark.lammps
 def test_vtk_points_are_the_dump_in_the_lab_frame(exported):
     run, out, result = exported
     info = load_run_info(run)
@@ -78,6 +79,7 @@ def test_vtk_points_are_the_dump_in_the_lab_frame(exported):
         assert set(np.unique(pd["surface"])) == {0, 1}
 
 
+@pytest.mark.lammps
 def test_surface_flag_is_fig1s_classification(exported):
     """The last frame's flags are the blue grains of Fig. 1 (analyze's last snapshot,
     classified by analyze's surface) grain for grain."""
@@ -94,6 +96,7 @@ def test_surface_flag_is_fig1s_classification(exported):
     assert y[blue].mean() > y[~blue].mean() + 2.0
 
 
+@pytest.mark.lammps
 def test_pvd_lists_every_frame_at_its_time(exported):
     run, out, result = exported
     info = load_run_info(run)
@@ -109,6 +112,7 @@ def test_pvd_lists_every_frame_at_its_time(exported):
     assert manifest["frames"] == len(steps) and manifest["frame"] == "lab"
 
 
+@pytest.mark.lammps
 def test_grid_averages_are_an_image_grid(exported):
     run, out, _ = exported
     info = load_run_info(run)
@@ -131,6 +135,7 @@ def test_grid_averages_are_an_image_grid(exported):
                                     g["ylo"] + g["ny"] * g["bin"], info.width])
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("axis", ["periodic", "endwalls"])
 def test_wall_is_a_surface_at_radius_R(tiny_runs, tmp_path, axis):
     run = tiny_runs[axis]
@@ -169,6 +174,7 @@ def test_frames_stream_one_at_a_time(tmp_path):
     assert peaks[32] < 1.15 * peaks[4] + 50_000, peaks
 
 
+@pytest.mark.lammps
 def test_movie_has_every_production_frame_and_is_small(exported):
     from PIL import Image
 
@@ -181,6 +187,7 @@ def test_movie_has_every_production_frame_and_is_small(exported):
     assert gif.stat().st_size < 300_000
 
 
+@pytest.mark.lammps
 def test_analyze_movie(tiny_runs, tmp_path, capsys):
     run = tmp_path / "run"
     shutil.copytree(tiny_runs["endwalls"], run)
@@ -201,6 +208,7 @@ def test_frame_stride():
     assert [frame_stride(n, 200) for n in (1, 200, 201, 450)] == [1, 1, 2, 3]
 
 
+@pytest.mark.lammps
 def test_export_replaces_an_earlier_export_only(tiny_runs, tmp_path, capsys):
     run = tiny_runs["periodic"]
     out = tmp_path / "out"
@@ -227,6 +235,7 @@ def test_missing_run_dir(tmp_path, capsys):
                     words="no such directory")
 
 
+@pytest.mark.lammps
 def test_run_dir_without_dumps(run_copy, tmp_path, capsys):
     (run_copy / rundir.DUMP).unlink()
     refused_cleanly(capsys, tmp_path, "export", run_copy, "--vtk", words="dump file missing")
@@ -241,6 +250,7 @@ def _replace(lines: list[str], k: int, text: str) -> list[str]:
     return lines[:k] + [text] + lines[k + 1:]
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("damage, words", [
     (lambda lines: lines[:-3], "truncated"),
     (lambda lines: lines[:12] + ["3 1 x y z 0 0 0 0.5"] + lines[13:], "cannot read it"),
@@ -253,6 +263,7 @@ def test_corrupt_dump(run_copy, tmp_path, capsys, damage, words):
     refused_cleanly(capsys, tmp_path, "export", run_copy, "--vtk", "--movie", words=words)
 
 
+@pytest.mark.lammps
 def test_nan_in_a_late_frame_leaves_nothing(run_copy, tmp_path, capsys):
     """Found only while streaming, after four frames were written: all of them go."""
     path = run_copy / rundir.DUMP
@@ -271,6 +282,7 @@ def test_nan_in_a_late_frame_leaves_nothing(run_copy, tmp_path, capsys):
                     tmp_path / "new" / "deeper" / "out", words="not finite")
 
 
+@pytest.mark.lammps
 def test_bad_output_places(run_copy, tmp_path, capsys):
     afile = tmp_path / "a.txt"
     afile.write_text("x")
@@ -285,6 +297,7 @@ def test_bad_output_places(run_copy, tmp_path, capsys):
                     tmp_path / "bad\nname", words="control characters")
 
 
+@pytest.mark.lammps
 def test_bad_run_dir_names_and_requests(run_copy, tmp_path, capsys):
     weird = tmp_path / "run\nx"
     shutil.copytree(run_copy, weird)
@@ -292,12 +305,14 @@ def test_bad_run_dir_names_and_requests(run_copy, tmp_path, capsys):
     refused_cleanly(capsys, tmp_path, "export", run_copy, words="--vtk, --movie or both")
 
 
+@pytest.mark.lammps
 def test_a_run_in_progress_is_not_exported(run_copy, tmp_path, capsys):
     with rundir.hold(run_copy):
         refused_cleanly(capsys, tmp_path, "export", run_copy, "--vtk",
                         words="in progress")
 
 
+@pytest.mark.lammps
 def test_unwritable_place_is_refused_before_work(run_copy, tmp_path, capsys):
     before = tree(run_copy)
     refused_cleanly(capsys, tmp_path, "export", run_copy, "--vtk", "-o", "/proc/x",

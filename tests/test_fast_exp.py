@@ -18,6 +18,8 @@ import pytest
 
 from drumlmp import plugin
 
+pytestmark = pytest.mark.lammps
+
 DRIVER = r"""
 #include "fast_exp.h"
 #include "gauss_well_kernel.h"

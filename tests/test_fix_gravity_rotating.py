@@ -24,6 +24,8 @@ import pytest
 
 from tests.test_fused_pair import GRAN, bed, build_plugin, fused, load_dump, own_plugin_env, run_lmp
 
+pytestmark = pytest.mark.lammps
+
 OMEGA = 40.0
 STOCK = textwrap.dedent(
     f"""

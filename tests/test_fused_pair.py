@@ -32,6 +32,8 @@ import pytest
 from drumlmp import plugin
 from drumlmp.lammps_env import child_env, lmp_path, mpirun_path
 
+pytestmark = pytest.mark.lammps
+
 KN, KT, GN, GT, MU = 200000.0, 57142.857, 50.0, 0.0, 0.5
 GRAN_ARGS = f"{KN} {KT} {GN} {GT} {MU} 0"
 A, SIG = 0.1, 0.01

@@ -282,6 +282,7 @@ def test_scene_paths_are_named_for_what_they_are(tmp_path, capsys):
 
 # --- losing progress silently ----------------------------------------------------------------
 
+@pytest.mark.lammps
 @pytest.mark.slow
 def test_resume_without_a_readable_checkpoint_says_so_and_records_it(tmp_path):
     scene = load_scene(small_drum(output__restart_interval=0.5))

@@ -17,6 +17,8 @@ import pytest
 
 from drumlmp.analysis.geometry import FieldBlocks, Grid, jackknife_error, jackknife_field_error
 
+pytestmark = pytest.mark.unit
+
 BLOCK_MEANS = np.array([3.0, 1.0, 4.0, 1.0, 5.0, 9.0, 2.0, 6.0, 5.0, 3.0])
 # sd(m, ddof=1) / sqrt(10), by hand: mean 3.9, sum of squares 54.9, sqrt(54.9 / 9 / 10)
 EXPECTED = math.sqrt(54.9 / 90.0)

@@ -5,7 +5,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from drumlmp import lammps_log
+
+pytestmark = pytest.mark.unit
 
 # two runs of a drumlmp deck as LAMMPS 2025.7 logs them (the first with its breakdown)
 LOG = """\

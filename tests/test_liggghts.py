@@ -309,6 +309,8 @@ def _liggghts(tmp_path, deck: str) -> list[float]:
     return [float(w) for w in line.split()[1:]]
 
 
+@pytest.mark.lammps
+@pytest.mark.validation
 @needs_liggghts
 def test_binary_collision_restitution_matches_the_paper(tmp_path):
     scene = tiny()
@@ -322,6 +324,8 @@ def test_binary_collision_restitution_matches_the_paper(tmp_path):
     assert -0.0025 < e_n / expected - 1 < 0.0036
 
 
+@pytest.mark.lammps
+@pytest.mark.validation
 @needs_liggghts
 def test_oblique_frictional_collision_matches_lammps(tmp_path, lmp):
     """Friction and spin too: the same outgoing velocities as gran/hooke/history."""
@@ -378,6 +382,8 @@ print "RESULT ${{vx1}} ${{vy1}} ${{wz1}}"
     return lig, [float(v[0, 0]), float(v[0, 1]), float(w[0, 2])]
 
 
+@pytest.mark.lammps
+@pytest.mark.validation
 @needs_liggghts
 @pytest.mark.parametrize("offset, spin", [(0.0, 0.0), (0.5, 3.0), (0.5, 8.0)])
 def test_collision_with_a_frozen_wall_grain_matches_lammps(tmp_path, lmp, offset, spin):
@@ -441,6 +447,8 @@ def _root(f, lo: float, hi: float) -> float:
     return 0.5 * (lo + hi)
 
 
+@pytest.mark.lammps
+@pytest.mark.validation
 @needs_liggghts
 def test_sjkr_overlap_and_pull_off_follow_the_sjkr_law(tmp_path):
     """Hooke spring + SJKR between two grains of radius R = d/2: the net repulsion is
@@ -478,6 +486,7 @@ def test_sjkr_overlap_and_pull_off_follow_the_sjkr_law(tmp_path):
     assert run(0.0, 0.001, 0.0, 0.5 * pull_off)[1] < 0  # no cohesion: the same pull separates
 
 
+@pytest.mark.lammps
 @needs_liggghts
 def test_tiny_sjkr_drum_runs(tmp_path):
     scene = tiny(**{**SJKR, "drum.wall": "smooth", "drum.axis": "endwalls"})
@@ -487,6 +496,7 @@ def test_tiny_sjkr_drum_runs(tmp_path):
     assert result.metadata["status"] == "done"
 
 
+@pytest.mark.lammps
 @needs_liggghts
 def test_tiny_drum_keeps_every_grain_inside_and_writes_the_dump(tmp_path):
     scene = tiny()
@@ -516,6 +526,7 @@ def test_tiny_drum_keeps_every_grain_inside_and_writes_the_dump(tmp_path):
     assert (atoms[:, 2:4] @ g).mean() > 2.0
 
 
+@pytest.mark.lammps
 @needs_liggghts
 def test_liggghts_error_becomes_one_line(tmp_path):
     run_dir = lg.render(tiny(), tmp_path / "r")
@@ -529,6 +540,7 @@ def test_liggghts_error_becomes_one_line(tmp_path):
     assert json.loads((run_dir / "run.json").read_text())["status"] == "failed"
 
 
+@pytest.mark.lammps
 @needs_liggghts
 def test_blow_up_guard_stops_the_run(tmp_path):
     run_dir = lg.render(tiny(), tmp_path / "r")

@@ -13,6 +13,8 @@ from drumlmp.runner import run
 from drumlmp.scene import load_scene
 from tests.test_analysis_run import RUN_OVERRIDES
 
+pytestmark = pytest.mark.lammps
+
 
 def dump_frames(path) -> list[np.ndarray]:
     """Each frame of a dump as rows id type x y z vx vy vz radius, sorted by id."""
@@ -24,6 +26,7 @@ def dump_frames(path) -> list[np.ndarray]:
     return frames
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("A", [0.0, 0.05])  # gran/hooke/history, and the plugin's fused style
 def test_two_ranks_follow_one_rank_to_round_off(tmp_path, A):
     """A tiny drum settled for 1 tau (every grain falling, touching, on the rough wall), then

@@ -29,6 +29,7 @@ ovito_io = pytest.importorskip(
     exc_type=ImportError)
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("axis, pbc", [("periodic", (False, False, True)),
                                        ("endwalls", (False, False, False))])
 def test_ovito_imports_the_dump_as_written(tiny_runs, axis, pbc):
@@ -53,6 +54,7 @@ def test_ovito_imports_the_dump_as_written(tiny_runs, axis, pbc):
     np.testing.assert_allclose(np.diag(data.cell[:, :3]), box[:, 1] - box[:, 0])
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("axis", ["periodic", "endwalls"])
 def test_lab_frame_in_ovito_is_the_paraview_export(tiny_runs, tmp_path, axis):
     run = tiny_runs[axis]

@@ -23,7 +23,8 @@ TABLE = RESULTS / "paper_trends.csv"
 POINTS = RESULTS / "paper_points.csv"
 Z = 2.0  # a trend counts when it is 2 standard errors away from none
 
-pytestmark = pytest.mark.skipif(not POINTS.exists(), reason="no committed campaign table")
+pytestmark = [pytest.mark.skipif(not POINTS.exists(), reason="no committed campaign table"),
+              pytest.mark.unit, pytest.mark.validation]
 
 
 @pytest.fixture(scope="module")

@@ -108,6 +108,7 @@ def test_pull_off_numbers() -> None:
     assert max(-gauss(r, d)[1] for r in rs) == pytest.approx(F_MAX, rel=1e-7)
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize(("d1", "d2"), [(1.0, 1.0), (0.8, 1.0), (1.3, 0.7)])
 def test_single_via_compute_pair_local(d1: float, d2: float) -> None:
     """single() at chosen r: in the well, at rc, max pull, contact, beyond, cutoff."""
@@ -146,6 +147,7 @@ def test_single_via_compute_pair_local(d1: float, d2: float) -> None:
         lmp.close()
 
 
+@pytest.mark.lammps
 def test_energy_shift() -> None:
     """pair_modify shift yes subtracts U at the cutoff, rc + cutoff_extra * sigma."""
     sep = 1.006
@@ -158,6 +160,7 @@ def test_energy_shift() -> None:
     assert pe == pytest.approx(gauss(sep, 1.0)[0] + A * math.exp(-9.0), rel=1e-12)
 
 
+@pytest.mark.lammps
 def test_zero_depth_pairs() -> None:
     """A = 0 (as for frozen wall-wall pairs) is allowed and gives exactly nothing."""
     pair = f"pair_style gauss/cohesion 3\npair_coeff * * {A} {SIG}\npair_coeff 1 2 0.0 {SIG}"
@@ -170,6 +173,7 @@ def test_zero_depth_pairs() -> None:
         lmp.close()
 
 
+@pytest.mark.lammps
 def test_pair_write_curve(tmp_path: Path) -> None:
     """pair_write (single() on atoms 0 and 1, here d = 0.8 and 1.0) over the whole range."""
     out = tmp_path / "table.txt"
@@ -200,6 +204,7 @@ def test_pair_write_curve(tmp_path: Path) -> None:
 # ------------------------------------------------------------------ 2. forces in a run
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("newton", ["on", "off"])
 def test_two_sphere_forces_and_energy(newton: str) -> None:
     sep = 1.004
@@ -218,6 +223,7 @@ def test_two_sphere_forces_and_energy(newton: str) -> None:
     assert pe == pytest.approx(u_ref, rel=1e-12)
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("newton", ["on", "off"])
 def test_hybrid_overlay_with_granular(newton: str) -> None:
     hybrid = (
@@ -246,6 +252,7 @@ def test_hybrid_overlay_with_granular(newton: str) -> None:
         lmp.close()
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("skin", [0.1, 0.3])
 @pytest.mark.parametrize("mode", ["plain", "size"])
 def test_neighbour_modes(mode: str, skin: float) -> None:
@@ -268,6 +275,7 @@ def test_neighbour_modes(mode: str, skin: float) -> None:
         lmp.close()
 
 
+@pytest.mark.lammps
 def test_size_mode_needs_skin_above_reach() -> None:
     pair = f"pair_style gauss/cohesion 3 neigh size\npair_coeff * * {A} {SIG}"
     lmp = two_spheres(pair=pair, skin=0.015)
@@ -278,6 +286,7 @@ def test_size_mode_needs_skin_above_reach() -> None:
         lmp.close()
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize(
     ("command", "message"),
     [
@@ -306,6 +315,7 @@ def _pe_after(lmp, commands: str) -> float:
     return lmp.get_thermo("pe")
 
 
+@pytest.mark.lammps
 def test_restart_and_data_file(tmp_path: Path) -> None:
     """Coefficients and the global cutoff_extra survive restart and data files."""
     pure = f"pair_style gauss/cohesion 2.5\npair_coeff * * {A} {SIG}\npair_coeff 1 2 {2 * A} {SIG}"
@@ -398,6 +408,8 @@ def _pull(load: float, granular: bool) -> float:
         lmp.close()
 
 
+@pytest.mark.lammps
+@pytest.mark.validation
 def test_pull_off_with_granular_contact() -> None:
     """With a stiff Hookean contact the pull-off is the force at touching contact,
     2A/(e sigma): the stronger sqrt(2/e) A/sigma lies inside the overlap, masked by kn.
@@ -423,6 +435,8 @@ def well_root(load: float) -> float:
     return 0.5 * (lo + hi)
 
 
+@pytest.mark.lammps
+@pytest.mark.validation
 def test_pull_off_pure_cohesion() -> None:
     """Without a contact model the pair holds up to the true maximum sqrt(2/e) A/sigma:
     at 0.99 of it at the well's stable root, at 1.01 it separates."""
@@ -467,6 +481,7 @@ def _wall_run(region: str, atoms: list[tuple[float, float, float, float]]):
     return out
 
 
+@pytest.mark.lammps
 def test_wall_plane() -> None:
     rad = 0.5
     rc = rad - SIG
@@ -487,6 +502,7 @@ def test_wall_plane() -> None:
     assert fwall[2] == pytest.approx(-f[:, 2].sum(), rel=1e-12)
 
 
+@pytest.mark.lammps
 def test_wall_cylinder_inside() -> None:
     big_r = 5.0
     cases = [(0.8, 0.4 + 0.3 * SIG), (1.0, 0.5), (1.2, 0.6 + 1.5 * SIG), (1.0, 0.5 - 0.4 * SIG)]
@@ -537,6 +553,7 @@ print("RESULT", before, has_style())
 """
 
 
+@pytest.mark.lammps
 def test_fresh_plugin_found_by_next_instance(tmp_path: Path) -> None:
     """A plugin built after `import lammps` is auto-loaded by the next instance (no plugin load)."""
     env = dict(child_env(), DRUMLMP_PLUGIN_DIR=str(tmp_path))
@@ -552,6 +569,7 @@ def test_fresh_plugin_found_by_next_instance(tmp_path: Path) -> None:
     assert "RESULT False True" in out.stdout, out.stdout + out.stderr
 
 
+@pytest.mark.lammps
 def test_version_mismatch_refuses_to_register(tmp_path: Path) -> None:
     fake = tmp_path / "fake"
     so = plugin.ensure_plugin(plugin_dir=fake, lammps_version="1 Jan 2020")
@@ -580,6 +598,7 @@ def test_version_mismatch_refuses_to_register(tmp_path: Path) -> None:
     assert "Currently loaded plugins: 0" in text  # `plugin list`
 
 
+@pytest.mark.lammps
 def test_missing_compiler(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("PATH", str(tmp_path / "nothing-here"))
     monkeypatch.delenv("CXX", raising=False)
@@ -591,6 +610,7 @@ def test_missing_compiler(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> No
     assert not (tmp_path / "out" / plugin.PLUGIN_FILE).exists()
 
 
+@pytest.mark.lammps
 def test_build_failure_reports_compiler_error(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -613,6 +633,7 @@ def test_build_failure_reports_compiler_error(
     assert not plugin.is_built(tmp_path)
 
 
+@pytest.mark.lammps
 def test_read_only_cache_falls_back_and_says_what_to_set(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -652,6 +673,7 @@ def test_read_only_cache_falls_back_and_says_what_to_set(
     assert "\n" not in str(exc.value)
 
 
+@pytest.mark.lammps
 def test_cache_and_metadata(built_plugin: Path) -> None:
     assert built_plugin == plugin.plugin_file()
     assert plugin.is_built()
@@ -730,6 +752,7 @@ def _mpi_run(folder: Path, nproc: int) -> tuple[dict, dict]:
     return pe, forces
 
 
+@pytest.mark.lammps
 def test_mpi_one_vs_two_ranks(tmp_path: Path) -> None:
     pe1, f1 = _mpi_run(tmp_path / "np1", 1)
     pe2, f2 = _mpi_run(tmp_path / "np2", 2)

@@ -22,6 +22,8 @@ from drumlmp import equilibration as eq
 from drumlmp.analysis.regime import classify
 from drumlmp.analysis.steady import detect_steady
 
+pytestmark = pytest.mark.unit
+
 DATA = Path(__file__).parent / "data"
 FLOW = {"n_grains": 4009, "omega": 0.0122, "radius": 24.0}  # the recorded beds' drum
 

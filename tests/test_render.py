@@ -16,6 +16,8 @@ from drumlmp.packing import build_configuration
 from drumlmp.render import render, render_deck, scene_hash
 from drumlmp.scene import PRESETS, load_scene
 
+pytestmark = pytest.mark.unit
+
 GOLDEN = Path(__file__).parent / "golden"
 
 

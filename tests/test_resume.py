@@ -66,6 +66,8 @@ KILL_WINDOWS = {"equilibrate": (11000, 19000), "stage-end": (21000, 23000),
                 "production": (26000, 60000)}
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 @pytest.mark.parametrize("window", KILL_WINDOWS)
 def test_kill_and_resume(tmp_path, window):
     scene = load_scene("mini", SCENE)

@@ -21,6 +21,8 @@ from drumlmp.rundir import (
     StateFileError,
 )
 
+pytestmark = pytest.mark.unit
+
 DRUM = {"drumlmp_version": "0.1.0", "radius": 8.0, "width": 3.0, "omega": 0.02, "dt": 1e-4,
         "n_grains": 100, "production_start_step": 10, "production_end_step": 20}
 

@@ -15,6 +15,8 @@ from drumlmp.runner import parse_deck, run
 from drumlmp.scene import load_scene
 from tests.conftest import read_dump, small_drum
 
+pytestmark = pytest.mark.lammps
+
 
 def lab_frame(frame, step, omega, dt):
     """Drum-frame positions and velocities to the lab frame (clockwise drum, see drum.json)."""

@@ -12,6 +12,8 @@ from drumlmp.engines.liggghts import COHESION_REFUSAL, SJKR_MAX_OVERLAP
 from drumlmp.errors import SceneError
 from drumlmp.scene import PRESETS, load_scene, parse_override
 
+pytestmark = pytest.mark.unit
+
 
 def test_presets_load_with_paper_defaults():
     for name in PRESETS:

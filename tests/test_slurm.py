@@ -101,6 +101,8 @@ def test_sbatch_rejection_is_one_line(tmp_path, capsys, slurm_cluster):
     assert err.startswith("drumlmp: sbatch rejected the job:") and err.count("\n") == 1
 
 
+@pytest.mark.lammps
+@pytest.mark.slow
 def test_submit_sweep_and_cancel(tmp_path, capsys, slurm_cluster):
     path = write_campaign(tmp_path, '"drum.omega" = [0.01, 0.02]\n"cohesion.A" = [0.0, 0.01]',
                           name="grid")

@@ -35,6 +35,8 @@ from drumlmp.render import render
 from drumlmp.runner import run
 from drumlmp.scene import load_scene
 
+pytestmark = pytest.mark.lammps
+
 TINY = {"scene.name": "tiny", "drum.radius": 8.0, "drum.width": 3.0, "fill.settle_time": 1.0,
         "stages.equilibrate": 0.5, "stages.production": 0.5, "output.dump_interval": 0.0,
         "output.average_interval": 0.0, "output.thermo_interval": 0.1}

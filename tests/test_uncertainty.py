@@ -15,6 +15,8 @@ from drumlmp.analysis.uncertainty import (
     reduced_chi2,
 )
 
+pytestmark = pytest.mark.unit
+
 
 def ar1(n: int, rho: float, rng) -> np.ndarray:
     e = rng.normal(size=n)
