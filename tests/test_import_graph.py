@@ -27,8 +27,8 @@ LAYERS: list[tuple[str, ...]] = [
     ("drumlmp", "drumlmp.errors", "drumlmp.jsonfiles", "drumlmp.plugin_path",
      "drumlmp.lammps_env", "drumlmp.lammps_log", "drumlmp.data", "drumlmp.benchstats"),
     ("drumlmp.rundir", "drumlmp.arguments"),
-    # the scene's rules use physics's stability bound, step counts and SJKR overlap, so it
-    # sits below the scene; it reads a scene through its own protocol (physics.SceneLike)
+    # the scene's rules use physics's stability bound and step counts, so it sits below the
+    # scene; it reads a scene through its own protocol (physics.SceneLike)
     ("drumlmp.physics",),
     ("drumlmp.scene", "drumlmp.presets"),
     ("drumlmp.packing", "drumlmp.plugin", "drumlmp.accuracy", "drumlmp.deck",
