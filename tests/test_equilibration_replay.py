@@ -10,8 +10,9 @@ detector ended them); every other record holds the regime of its window (the gat
 
 A change to the decision (its window, the regime rule, the detector's thresholds) moves these
 steps. Checked: the online regime judged on the whole series instead of [t_steady, now] fails
-test_the_gated_records_are_reproduced for 7 of its 21 runs. Not caught here: a minimum of 32
-checks instead of 64 (no committed run became steady before 45 tau).
+test_the_gated_records_are_reproduced for 12 of its 23 runs (and the ungated Fr = 1e-2 stop).
+Not caught here: a minimum of 32 checks instead of 64 (no committed run became steady before
+45 tau).
 """
 
 from __future__ import annotations
@@ -37,11 +38,13 @@ REPRODUCED = {
     "seed1-A0-omega0.02582-db2cc885be": 280000,
     "seed1-A0-omega0.032275-edc4e62924": 260000,
     "seed1-A0-omega0.040825-e59b067c6c": 260000,
+    "seed1-A0.016901-omega0.020412-fe97e985c8": 200000,
     "seed1-A0.016901-omega0.02582-a3ef50eff6": 260000,
     "seed1-A0.016901-omega0.032275-302b9aadaa": 240000,
     "seed1-A0.016901-omega0.040825-dfb0592f6f": 260000,
     "seed1-A0.033803-omega0.02582-e2a54d532d": 240000,
     "seed1-A0.033803-omega0.040825-e2e37886a7": 260000,
+    "seed2-A0-omega0.012162-f4b9e781c2": 220000,
     "seed2-A0-omega0.020412-2ba9766589": 240000,
     "seed2-A0-omega0.02582-e50046af16": 220000,
     "seed2-A0-omega0.040825-1e9ccc42f7": 260000,
@@ -56,12 +59,10 @@ REPRODUCED = {
     "width10-e7d689ff5d": 240000,
 }
 # stopped by the gated detector before the uncertain verdict existed: at the recorded step the
-# window [t_steady, stop] swings by 2.7-3.7 (the tail of the relaxation from the tilted start
-# and, for seed2-A0.033803 at Fr = 1e-2, its 35 tau surge): today's rule goes on past it
+# window [t_steady, stop] swings by 3.3-3.7 (in part the tail of the relaxation from the tilted
+# start; seed2-A0.033803 at Fr = 1e-2 surges on a 35 tau cycle): today's rule goes on past it
 HELD_BY_THE_MARGINS = {
     "dt0.0001-44e0f52e02": 500000,
-    "seed1-A0.016901-omega0.020412-fe97e985c8": 200000,
-    "seed2-A0-omega0.012162-f4b9e781c2": 220000,
     "seed2-A0.033803-omega0.020412-c2375d87ba": 200000,
     "seed4-6ebb89da4e": 220000,
 }
@@ -73,7 +74,7 @@ CAPPED = ("base-a8e17b3162", "seed1-A0-omega0.0060811-cd0dea7b52",
 UNGATED = {
     "seed1-A0.033803-omega0.0060811-97f3c808ef": (180000, None),  # Fr = 8.9e-4, stick-slip
     "seed1-A0.033803-omega0.012162-f0dc5b586e": (240000, None),  # Fr = 3.6e-3, intermittent
-    "seed1-A0.033803-omega0.020412-f89597835f": (240000, None),  # Fr = 1e-2
+    "seed1-A0.033803-omega0.020412-f89597835f": (240000, 240000),  # Fr = 1e-2
     "seed1-A0.033803-omega0.032275-570a3b2e73": (240000, 240000),  # Fr = 2.5e-2
 }
 
@@ -142,9 +143,8 @@ def test_the_capped_runs_are_not_stopped(run):
 @pytest.mark.parametrize("run", sorted(UNGATED))
 def test_the_ungated_stops(run):
     """The record holds no regime, and the detector without the regime stops exactly there;
-    today's rule does not stop the avalanching beds at Fr = 8.9e-4 and 3.6e-3 (nor the
-    Fr = 1e-2 one, whose window at the stop swings by more than 3.2), only the Fr = 2.5e-2
-    one at the same step."""
+    today's rule does not stop the avalanching beds at Fr = 8.9e-4 and 3.6e-3, and stops
+    the Fr = 1e-2 and 2.5e-2 ones at the same steps."""
     recorded, today = UNGATED[run]
     stop, steps, series, flow = load(run)
     assert stop["stopped_by"] == "steady-state detector" and "regime" not in stop

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import tomllib
 from pathlib import Path
 
@@ -142,15 +143,15 @@ def committed_bed(run: str):
 
 @pytest.mark.parametrize("run, regime, at_rest, swing, surge", [
     # A = 0.1 (A' = 0.0169) and A = 0.2 (A' = 0.0338) at Fr = 8.9e-4: stick-slip
-    ("seed1-A0.016901-omega0.0060811-7da37965db", "stick-slip", 44, 1927.1521, 1501.5991),
-    ("seed1-A0.033803-omega0.0060811-97f3c808ef", "stick-slip", 40, 3814.3595, 932.47151),
+    ("seed1-A0.016901-omega0.0060811-7da37965db", "stick-slip", 44, 1927.1521, math.inf),
+    ("seed1-A0.033803-omega0.0060811-97f3c808ef", "stick-slip", 40, 3814.3595, math.inf),
     # Fr = 3.6e-3: intermittent
-    ("seed1-A0.016901-omega0.012162-a183056261", "intermittent", 0, 5.2062432, 5.1052054),
-    ("seed1-A0.033803-omega0.012162-f0dc5b586e", "intermittent", 0, 9.7652679, 9.5155182),
+    ("seed1-A0.016901-omega0.012162-a183056261", "intermittent", 0, 5.2062432, 2.8190757),
+    ("seed1-A0.033803-omega0.012162-f0dc5b586e", "intermittent", 0, 9.7652679, 4.6837636),
     # Fr = 1e-2 and 4e-2: continuous; the surging seed-2 bed uncertain (its surge swing)
-    ("seed1-A0.033803-omega0.020412-f89597835f", "continuous", 0, 1.5462690, 1.4576866),
-    ("seed2-A0.033803-omega0.020412-c2375d87ba", "uncertain", 0, 2.8871071, 2.8422122),
-    ("seed1-A0-omega0.040825-e59b067c6c", "continuous", 0, 1.1137917, 1.0986141),
+    ("seed1-A0.033803-omega0.020412-f89597835f", "continuous", 0, 1.5462690, 1.4785028),
+    ("seed2-A0.033803-omega0.020412-c2375d87ba", "uncertain", 0, 2.8871071, 2.4276564),
+    ("seed1-A0-omega0.040825-e59b067c6c", "continuous", 0, 1.1137917, 1.1007330),
 ])
 def test_committed_beds_rest_swing_and_verdict(run, regime, at_rest, swing, surge):
     """The numbers behind the verdict, not only the verdict: the rest fraction is a count of
@@ -160,7 +161,8 @@ def test_committed_beds_rest_swing_and_verdict(run, regime, at_rest, swing, surg
     ~1e-6; rel 1e-5 allows that and nothing else. Catches the rest threshold taken from the
     10th instead of the 90th percentile (the A = 0.1 bed then rests in 6 of 81 samples, and
     the verdict alone, stick-slip at > 5 %, did not notice), and each bed is judged with its
-    own Omega (the rest floor goes as Omega^2)."""
+    own Omega (the rest floor goes as Omega^2). The stick-slip beds' detrended 5 tau means
+    reach zero: their surge swing is infinite."""
     r = committed_bed(run)
     assert r.samples == 81
     assert r.rest_fraction == pytest.approx(at_rest / 81, abs=1e-12)
@@ -210,18 +212,23 @@ def test_swing_near_the_threshold_is_uncertain(ratio, regime):
 
 
 def test_a_slow_surge_with_a_continuous_swing_is_uncertain():
-    """A 35 tau undamped cycle (the committed seed-2 bed at A' = 0.0338, Fr = 1e-2): the mean
-    flow over 5 tau swings by a factor ~3 while K90/K10 stays below 3.2; the same amplitude
-    as fast noise is continuous."""
+    """A 35 tau undamped cycle (the committed seed-2 bed at A' = 0.0338, Fr = 1e-2) of +-55 %:
+    K90/K10 stays below 3.2, the detrended 5 tau means swing by more than 2.2; the same values
+    in random order (fast noise) are continuous, and so is a steady drift of the same size
+    (what is left of a relaxation: the detrending takes it off)."""
     rng = np.random.default_rng(2)
     t = np.arange(0.0, 40.0, 0.5)
-    slow = 450.0 * (1.0 + 0.5 * np.sin(2.0 * np.pi * t / 35.0)) + 20 * rng.normal(size=t.size)
+    slow = 450.0 * (1.0 + 0.55 * np.sin(2.0 * np.pi * t / 35.0 + 1.0))
+    slow += 20.0 * rng.normal(size=t.size)
     r = classify(t, slow, **FLOW)
-    assert r.surge_swing > 2.5 and r.swing < 3.2, r.describe()
+    assert r.surge_swing > 2.2 and r.swing < 3.2, r.describe()
     assert r.central == "continuous" and r.regime == "uncertain"
     shuffled = classify(t, rng.permutation(slow), **FLOW)  # same values, no slow cycle
     assert shuffled.swing == pytest.approx(r.swing)
     assert shuffled.surge_swing < 1.5 and shuffled.regime == "continuous"
+    drift = 700.0 - 12.0 * t + 20.0 * rng.normal(size=t.size)  # 700 -> 230 mgd, no cycle
+    d = classify(t, drift, **FLOW)
+    assert d.swing > 2.2 and d.surge_swing < 1.3 and d.regime == "continuous", d.describe()
 
 
 def test_the_online_rule_never_calls_an_uncertain_bed_steady():

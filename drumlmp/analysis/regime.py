@@ -20,8 +20,9 @@ mobile grains, the thermo column ``ke`` or the same sum over a dump frame:
 - ``swing``: K_90 / K_10 of the series;
 - ``surge_swing``: K_90 / K_10 of the series' running mean over ``SURGE_WINDOW`` (5 tau), the
   swing of the mean flow itself (a surge), without the fast fluctuations of a steady flow
-  (correlated over 1.5-8.5 tau in the committed beds); NaN for a series shorter than two
-  windows.
+  (correlated over 1.5-8.5 tau in the committed beds); the series' least-squares line is
+  taken off first, so that what is left of a relaxation (a drift, the steady-state
+  detector's business) is not read as a surge; NaN for a series shorter than two windows.
 
 The central thresholds (``regime_central``, the rule before the margins): stick-slip if
 rest_fraction > ``STICK_SLIP_REST``, otherwise intermittent if swing > ``SWING_MAX``, otherwise
@@ -38,7 +39,7 @@ is therefore **uncertain**, not a class (the verdict, in this order):
    is one short episode, and whether a 40 tau window holds 0, 1 or 2 of them is chance;
 3. intermittent if swing > ``SWING_MAX`` x ``SWING_MARGIN`` (5.0);
 4. uncertain if swing > ``SWING_MAX`` / ``SWING_MARGIN`` (3.2) or surge_swing > ``SURGE_SWING``
-   (2.5). Why 1.25: the swing of 80 samples scatters by about 0.19 ln(swing), measured on
+   (2.2). Why 1.25: the swing of 80 samples scatters by about 0.19 ln(swing), measured on
    the two 40-sample halves of the 32 continuous committed beds (sd of ln(swing_1/swing_2) =
    0.37 ln(swing), halved for one estimate of twice the length), i.e. by a factor 1.3 at
    swing 4; the band [3.2, 5.0] is 0.85 of that scatter on either side and lies inside the
@@ -46,9 +47,14 @@ is therefore **uncertain**, not a class (the verdict, in this order):
    surge rule: a slow undamped cycle makes a bed whose swing is
    inside the continuous range surge all the same (A' = 0.0338, Fr = 1e-2, seed 2: swing
    2.89, a 35 tau cycle over its 90 tau record, 5 tau means from 190 to 775 mgd); its
-   surge_swing is 2.84 where every other committed continuous bed has 1.05-1.94 and the
-   intermittent ones 5.1-9.5. 2.5 lies between, and is tuned on this one bed:
-   benchmarks/regime_validation.py applies the rule to runs it was not tuned on;
+   surge_swing is 2.43 where every other committed continuous bed has 1.04-1.88 (the
+   intermittent ones 2.8-4.7). 2.2 lies between, and is tuned on this one bed:
+   benchmarks/regime_validation.py applies the rule to runs it was not tuned on. Without the
+   detrending the windows of the online rule, which hold the tail of the relaxation, read
+   surge swings of 2.6-2.8 on beds that flow steadily in production. The price: a cycle about
+   as long as the window is partly taken for a drift; a +-50 % sine of 35 tau period over a
+   40 tau window reads 2.0-2.6 depending on its phase, +-55 % 2.1-3.0 (flagged in 3 of 4
+   phases, by the surge alone);
 5. otherwise continuous.
 
 An uncertain bed is not the paper's regime until a longer window or a rerun settles it: the
@@ -71,7 +77,7 @@ SWING_MAX = 4.0  # K_90 / K_10 above this: intermittent
 REST_MARGIN = 2.0  # rest fraction within this factor of STICK_SLIP_REST: uncertain
 SWING_MARGIN = 1.25  # swing within this factor of SWING_MAX: uncertain
 SURGE_WINDOW = 5.0  # tau: running mean whose swing is the surge_swing
-SURGE_SWING = 2.5  # surge_swing above this (and not intermittent): uncertain
+SURGE_SWING = 2.2  # surge_swing above this (and not intermittent): uncertain
 REGIME_MIN_SAMPLES = 16  # kinetic-energy samples: with fewer the regime is "unknown"
 
 
@@ -151,8 +157,9 @@ def classify(t, ke, *, n_grains: int, omega: float, radius: float,
 
 
 def surge_swing(t, ke, window: float = SURGE_WINDOW) -> float:
-    """K_90 / K_10 of the running mean of ``ke`` over ``window`` [tau] (samples taken as evenly
-    spaced at the median step); NaN when the series spans fewer than two windows."""
+    """K_90 / K_10 of the running mean over ``window`` [tau] of ``ke`` with its least-squares
+    line taken off (about its mean), samples taken as evenly spaced at the median step; NaN
+    when the series spans fewer than two windows, inf when a detrended mean reaches 0."""
     t = np.asarray(t, float)
     ke = np.asarray(ke, float)
     if t.size < 2:
@@ -161,6 +168,8 @@ def surge_swing(t, ke, window: float = SURGE_WINDOW) -> float:
     m = max(2, int(round(window / step))) if step > 0 else 0
     if m == 0 or ke.size < 2 * m:
         return math.nan
+    # a drift is relaxation (the steady-state detector's business), a surge goes back and forth
+    ke = ke - np.polyval(np.polyfit(t, ke, 1), t) + ke.mean()
     smooth = np.convolve(ke, np.ones(m) / m, mode="valid")
     lo, hi = np.percentile(smooth, [10, 90])
     return float(hi / lo) if lo > 0 else math.inf

@@ -317,9 +317,9 @@ def steady_decision(series: dict[str, tuple[np.ndarray, np.ndarray]],
     uncertain bed (near a regime threshold, or surging): stopping it would start production
     on a bed that may not be continuous, while going on costs at most the rest of the cap and
     gives the later checks a longer window to settle it. Replayed on the committed paper-R24
-    series (tests/test_equilibration_replay.py), 5 of the 26 stops of the gated detector do
-    not come by their recorded step: their windows swing by 2.7-3.7, mostly the tail of the
-    relaxation from the tilted start (and one bed's 35 tau surge)."""
+    series (tests/test_equilibration_replay.py), 3 of the 26 stops of the gated detector do
+    not come by their recorded step: their windows swing by 3.3-3.7 (part of it the tail of
+    the relaxation from the tilted start; one of them is the bed with a 35 tau surge)."""
 
     finite = {}
     for name, (t, y) in series.items():
