@@ -16,6 +16,7 @@ import pytest
 
 from drumlmp import equilibration as eq
 from drumlmp.analysis.geometry import lab_to_drum
+from drumlmp.analysis.instant import kinetic_energy
 from drumlmp.analysis.synthetic import bed_positions, tilted_surface
 from drumlmp.errors import SceneError
 from drumlmp.lammps_env import child_env, lmp_path
@@ -55,7 +56,7 @@ def test_bed_observables_known_angle_in_the_drum_frame():
 
 def test_kinetic_energy():
     m = np.array([1.0, 2.0])
-    assert eq.kinetic_energy(np.array([1.0, 0.0]), np.array([0.0, 1.0]), np.zeros(2), m) == 1.5
+    assert kinetic_energy(np.array([1.0, 0.0]), np.array([0.0, 1.0]), np.zeros(2), m) == 1.5
 
 
 
