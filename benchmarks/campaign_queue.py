@@ -1,6 +1,7 @@
 """Run campaigns one after another on one core and keep every finished state point.
 
-    python benchmarks/campaign_queue.py [--keep DIR] CAMPAIGN.toml [CAMPAIGN.toml ...]
+    python benchmarks/campaign_queue.py [--keep DIR] [--order A,B,...] [--wait-pid PID]
+                                        CAMPAIGN.toml [CAMPAIGN.toml ...]
 
 For each campaign: ``drumlmp sweep`` renders its run directories (nothing twice), then each
 pending run is run on one core (``drumlmp run DIR -q``, resumed when a checkpoint exists),
@@ -11,7 +12,10 @@ into the tree it commits from) (summary.json, the profiles, the per-frame
 series, the steady-state record, scene.toml, run.json, and cpu_time.json with the CPU seconds
 of the run), so that a campaign spanning machines keeps what it finished: commit that folder
 as runs finish. A run already copied is skipped. Two queues may run side by side (one core
-each) on different campaigns.
+each) on different campaigns. ``--order``: run first the run directories whose name holds
+A, then B, ... (the rest after them, by name); ``--wait-pid``: start when that process has
+ended (a run left by an earlier queue). A run whose run.json says done is analysed and kept
+without running it again; a run held by another process is tried again at the end.
 """
 
 from __future__ import annotations
@@ -56,14 +60,42 @@ def keep(run_dir: Path, dest: Path, cpu_s: float | None) -> None:
     os.replace(tmp, dest)
 
 
-def run_campaign(campaign: Path, kept: Path = KEPT) -> None:
+def status_of(run_dir: Path) -> str | None:
+    try:
+        return json.loads((run_dir / "run.json").read_text()).get("status")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def ordered(run_dirs: list[Path], order: list[str]) -> list[Path]:
+    def rank(p: Path) -> tuple[int, str]:
+        hits = [i for i, key in enumerate(order) if key in p.name]
+        return (hits[0] if hits else len(order), p.name)
+    return sorted(run_dirs, key=rank)
+
+
+def run_campaign(campaign: Path, kept: Path = KEPT, order: list[str] | None = None) -> None:
     name = tomllib.loads(campaign.read_text())["name"]
     subprocess.run([str(DRUMLMP), "sweep", str(campaign)], check=True)
     runs = campaign.parent / "runs" / name
-    for run_dir in sorted(p for p in runs.iterdir() if (p / "in.drum").exists()):
-        dest = kept / name / run_dir.name
-        if dest.exists():
-            continue
+    pending = ordered([p for p in runs.iterdir() if (p / "in.drum").exists()], order or [])
+    for _attempt in range(2):
+        retry = []
+        for run_dir in pending:
+            if not keep_one(name, run_dir, kept / name / run_dir.name):
+                retry.append(run_dir)
+        if not retry:
+            return
+        pending = retry
+        time.sleep(60)
+
+
+def keep_one(name: str, run_dir: Path, dest: Path) -> bool:
+    """Run (unless done), analyse and keep one run directory; False to try it again."""
+    if dest.exists():
+        return True
+    cpu = None
+    if status_of(run_dir) != "done":
         print(f"[{time.strftime('%H:%M:%S')}] {name}/{run_dir.name}: run", flush=True)
         before = children_cpu()
         cmd = [str(DRUMLMP), "run", str(run_dir), "-q"]
@@ -71,22 +103,32 @@ def run_campaign(campaign: Path, kept: Path = KEPT) -> None:
             cmd.append("--resume")
         if subprocess.run(cmd).returncode != 0:
             print(f"{run_dir}: run failed", flush=True)
-            continue
+            return False
         cpu = children_cpu() - before
-        if subprocess.run([str(DRUMLMP), "analyze", str(run_dir)]).returncode != 0:
-            print(f"{run_dir}: analysis failed", flush=True)
-            continue
-        keep(run_dir, dest, cpu)
-        print(f"[{time.strftime('%H:%M:%S')}] {name}/{run_dir.name}: kept ({cpu:.0f} CPU s)",
-              flush=True)
+    if subprocess.run([str(DRUMLMP), "analyze", str(run_dir)]).returncode != 0:
+        print(f"{run_dir}: analysis failed", flush=True)
+        return True
+    keep(run_dir, dest, cpu)
+    print(f"[{time.strftime('%H:%M:%S')}] {name}/{run_dir.name}: kept", flush=True)
+    return True
 
 
 def main(argv: list[str]) -> int:
-    kept = KEPT
-    if argv[:1] == ["--keep"]:
-        kept, argv = Path(argv[1]).resolve(), argv[2:]
+    kept, order, wait = KEPT, [], None
+    while argv[:1] and argv[0].startswith("--"):
+        flag, value, argv = argv[0], argv[1], argv[2:]
+        if flag == "--keep":
+            kept = Path(value).resolve()
+        elif flag == "--order":
+            order = [v for v in value.split(",") if v]
+        elif flag == "--wait-pid":
+            wait = int(value)
+        else:
+            raise SystemExit(f"campaign_queue: unknown option {flag}")
+    while wait is not None and Path(f"/proc/{wait}").exists():
+        time.sleep(10)
     for campaign in argv:
-        run_campaign(Path(campaign).resolve(), kept)
+        run_campaign(Path(campaign).resolve(), kept, order)
     return 0
 
 
