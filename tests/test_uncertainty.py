@@ -123,3 +123,14 @@ def test_packing_scatter_recovers_a_known_between_packing_spread():
     none = packing_scatter(groups(0.0))
     assert none["low"] == 0.0 and none["sigma"] < 0.15
     assert packing_scatter([([1.0], [0.1])])["dof"] == 0  # one packing: nothing to say
+
+
+def test_packing_scatter_with_one_degree_of_freedom():
+    """Two packings of one state point (dof = 1): dof - sqrt(2 dof) < 0, so no finite sigma_p
+    brings chi^2 that low; the upper end of the range is infinite, not an endless search."""
+    from drumlmp.analysis.uncertainty import packing_scatter
+
+    sp = packing_scatter([(np.array([1.0, 3.0]), np.array([0.5, 0.5]))])
+    assert sp["dof"] == 1 and sp["high"] == math.inf
+    # chi^2(sigma_p) = 4 / (2 (0.25 + sigma_p^2)) = 1 at sigma_p^2 = 1.75
+    assert sp["sigma"] == pytest.approx(math.sqrt(1.75), rel=1e-9)

@@ -161,6 +161,8 @@ def packing_scatter(groups) -> dict[str, float]:
         # chi^2(sigma_p) falls monotonically from chi^2(0): bisection on [0, spread]
         if _pooled_chi2(clean, 0.0)[0] <= target:
             return 0.0
+        if target <= 0.0:  # chi^2 > 0 for every finite sigma_p (dof <= 2: dof - band <= 0)
+            return math.inf
         lo, hi = 0.0, max(spread, 1e-300)
         while _pooled_chi2(clean, hi)[0] > target:
             hi *= 2.0
