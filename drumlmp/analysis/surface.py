@@ -245,12 +245,32 @@ class SlopeRegions:
         return np.where((xq >= self.x_lo - 1e-9) & (xq <= self.x_hi + 1e-9), out, np.nan)
 
 
-def _hinge_fit(x: np.ndarray, h: np.ndarray, xk: float) -> tuple[np.ndarray, float]:
-    dx = x - xk
-    basis = np.column_stack([np.ones_like(x), np.minimum(dx, 0.0), np.maximum(dx, 0.0)])
-    coef, *_ = np.linalg.lstsq(basis, h, rcond=None)
-    resid = h - basis @ coef
-    return coef, float(resid @ resid)
+def _hinge_candidates(xs: np.ndarray, min_region: float) -> np.ndarray:
+    """Allowed breaks on a grid of a quarter column: each piece >= ``min_region`` of the span
+    and >= MIN_REGION_COLUMNS columns."""
+    x_lo, x_hi = float(xs.min()), float(xs.max())
+    span = x_hi - x_lo
+    step = float(np.median(np.diff(xs))) if xs.size > 1 else 1.0
+    grid = np.arange(x_lo, x_hi + 1e-9, step / 4.0)
+    n_top = (xs[None, :] < grid[:, None]).sum(axis=1)
+    n_bottom = (xs[None, :] > grid[:, None]).sum(axis=1)
+    ok = (np.minimum(n_top, n_bottom) >= MIN_REGION_COLUMNS) & \
+        (np.minimum(grid - x_lo, x_hi - grid) >= min_region * span - 1e-9)
+    return grid[ok]
+
+
+def hinge_fits(xs: np.ndarray, hs: np.ndarray, breaks: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares hinges h = a + b_top min(x - x_k, 0) + b_bottom max(x - x_k, 0) for every
+    break x_k and every profile: ``hs`` (n,) or (draws, n). Returns the coefficients
+    (draws, breaks, 3) and the residual sums of squares (draws, breaks)."""
+    hs = np.atleast_2d(hs)
+    dx = xs[None, :] - breaks[:, None]  # (k, n)
+    basis = np.stack([np.ones_like(dx), np.minimum(dx, 0.0), np.maximum(dx, 0.0)], axis=-1)
+    pinv = np.linalg.pinv(basis)  # (k, 3, n)
+    coef = np.einsum("kpn,dn->dkp", pinv, hs)
+    resid = hs[:, None, :] - np.einsum("knp,dkp->dkn", basis, coef)
+    return coef, np.einsum("dkn,dkn->dk", resid, resid)
 
 
 def slope_regions(x: np.ndarray, h: np.ndarray, radius: float, shoulder: float = SHOULDER,
@@ -258,31 +278,37 @@ def slope_regions(x: np.ndarray, h: np.ndarray, radius: float, shoulder: float =
                   ) -> SlopeRegions:
     """The paper's theta_top and theta_bottom of the surface h(x) in a drum of ``radius``
     [d]: the wall shoulders cut, then a hinge with a free break (module docstring)."""
+    return slope_regions_many(x, h, radius, None, shoulder, min_region, threshold)[0]
+
+
+def slope_regions_many(x: np.ndarray, h: np.ndarray, radius: float,
+                       draws: np.ndarray | None = None, shoulder: float = SHOULDER,
+                       min_region: float = MIN_REGION, threshold: float = SHAPE_THRESHOLD_DEG
+                       ) -> list[SlopeRegions]:
+    """:func:`slope_regions` of ``h`` and, when given, of each row of ``draws`` (profiles on
+    the same columns, e.g. h resampled within its errors), with the columns the shoulder
+    rule keeps for ``h`` itself."""
     x, h = np.asarray(x, float), np.asarray(h, float)
     nan = float("nan")
     keep = np.isfinite(h)
     keep[keep] = radius - np.hypot(x[keep], h[keep]) >= shoulder
-    xs, hs = x[keep], h[keep]
+    profiles = h[None, :] if draws is None else np.vstack([h, np.asarray(draws, float)])
+    xs = x[keep]
+    blank = SlopeRegions(nan, nan, nan, nan, nan, (nan, nan, nan), threshold)
     if xs.size < 2 * MIN_REGION_COLUMNS:
-        return SlopeRegions(nan, nan, nan, nan, nan, (nan, nan, nan), threshold)
+        return [blank] * len(profiles)
     x_lo, x_hi = float(xs.min()), float(xs.max())
-    span = x_hi - x_lo
-    step = float(np.median(np.diff(xs))) if xs.size > 1 else 1.0
-    candidates = np.arange(x_lo, x_hi + 1e-9, step / 4.0)
-    best: tuple[float, float, np.ndarray] | None = None
-    for xk in candidates:
-        n_top, n_bottom = int(np.sum(xs < xk)), int(np.sum(xs > xk))
-        if min(n_top, n_bottom) < MIN_REGION_COLUMNS or \
-                min(xk - x_lo, x_hi - xk) < min_region * span - 1e-9:
-            continue
-        coef, sse = _hinge_fit(xs, hs, float(xk))
-        if best is None or sse < best[0] - 1e-12:
-            best = (sse, float(xk), coef)
-    if best is None:
-        return SlopeRegions(nan, nan, nan, x_lo, x_hi, (nan, nan, nan), threshold)
-    _, xk, (a, b_top, b_bottom) = best
-    return SlopeRegions(slope_angle(b_top), slope_angle(b_bottom), xk, x_lo, x_hi,
-                        (float(a), float(b_top), float(b_bottom)), threshold)
+    breaks = _hinge_candidates(xs, min_region)
+    if breaks.size == 0:
+        return [blank] * len(profiles)
+    coef, sse = hinge_fits(xs, profiles[:, keep], breaks)
+    best = np.argmin(sse, axis=1)  # the first of equal minima: the uppermost break
+    out = []
+    for d, k in enumerate(best):
+        a, b_top, b_bottom = (float(v) for v in coef[d, k])
+        out.append(SlopeRegions(slope_angle(b_top), slope_angle(b_bottom), float(breaks[k]),
+                                x_lo, x_hi, (a, b_top, b_bottom), threshold))
+    return out
 
 
 def local_angle(x: np.ndarray, h: np.ndarray, x0: float, half_width: float) -> float:
