@@ -247,7 +247,7 @@ def execute_deck(run_dir: Path, *, progress: bool | str = True, dt: float | None
     if resumed is not None:
         meta["resumed"] = resumed.to_dict()
     with working_directory(run_dir):
-        log = "none" if resuming else "log.lammps"
+        log = "none" if resuming else rundir.LOG
         lmp = lammps.lammps(cmdargs=["-nocite", "-log", log, "-screen", "none"])
         try:
             rank = int(lmp.extract_setting("world_rank"))

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drumlmp import rundir
 from drumlmp.analysis.geometry import FieldBlocks, Grid
 from drumlmp.analysis.runinfo import DataSet, RunInfo
 from drumlmp.errors import DrumlmpError
@@ -24,11 +25,11 @@ def averages_grid(info: RunInfo, path: Path) -> Grid:
     names the averages file in the message when drum.json lacks it)."""
     g = info.averages_grid
     if not g:
-        raise DrumlmpError(f"{info.run_dir / 'drum.json'}: no averages_grid for {path.name}")
+        raise DrumlmpError(f"{info.run_dir / rundir.INFO}: no averages_grid for {path.name}")
     try:
         return Grid.square(g["xlo"], g["ylo"], g["bin"], g["nx"], g["ny"], g["depth"])
     except (KeyError, TypeError, ValueError):
-        raise DrumlmpError(f"{info.run_dir / 'drum.json'}: averages_grid incomplete") from None
+        raise DrumlmpError(f"{info.run_dir / rundir.INFO}: averages_grid incomplete") from None
 
 
 def read_averages(info: RunInfo) -> DataSet:
@@ -42,7 +43,7 @@ def read_averages(info: RunInfo) -> DataSet:
 
     path = info.averages_path
     if path is None:
-        raise DrumlmpError(f"{info.run_dir / 'drum.json'}: this run wrote no in-situ averages "
+        raise DrumlmpError(f"{info.run_dir / rundir.INFO}: this run wrote no in-situ averages "
                            "(output.average_interval = 0)")
     if not path.exists():
         raise DrumlmpError(f"{path}: averages file missing")
@@ -122,7 +123,7 @@ def _samples_per_block(info: RunInfo) -> int:
         return info.average_samples
     # fallback, only for old run directories (drum.json without average_samples)
     try:
-        text = (info.run_dir / "in.drum").read_text()
+        text = (info.run_dir / rundir.DECK).read_text()
     except OSError:
         return 1
     m = re.search(r"ave/chunk\s+(\d+)\s+(\d+)\s+(\d+)", text)

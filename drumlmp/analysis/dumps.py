@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drumlmp import rundir
 from drumlmp.analysis.geometry import FieldBlocks, Grid, drum_to_lab
 from drumlmp.analysis.instant import (
     FRAME_KEYS,
@@ -321,7 +322,7 @@ def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = No
 
     path = info.dump_path
     if path is None:
-        raise DrumlmpError(f"{info.run_dir / 'drum.json'}: this run wrote no dumps "
+        raise DrumlmpError(f"{info.run_dir / rundir.INFO}: this run wrote no dumps "
                            "(output.dump_interval = 0)")
     header = check_dump(path, info)
     grid = grid or info.default_grid()

@@ -193,7 +193,7 @@ def production_surface(info: RunInfo) -> FreeSurface:
     from drumlmp.analysis.observables import measure
 
     ana = info.run_dir / rundir.ANALYSIS
-    csv, summary = ana / "surface_profile.csv", ana / "summary.json"
+    csv, summary = ana / "surface_profile.csv", ana / rundir.SUMMARY_FILE
     data = [p for p in (info.run_dir / rundir.INFO, info.dump_path) if p is not None]
     try:
         fresh = summary.stat().st_mtime >= max(p.stat().st_mtime for p in data)

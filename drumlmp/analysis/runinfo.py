@@ -181,7 +181,7 @@ def _mean_cubed_diameter(run_dir: Path) -> float:
 
     Only for run directories written before drum.json recorded ``grain_d3_mean`` (drumlmp
     renders it since then): a fallback, not the way a new run directory is read."""
-    data = run_dir / "data.drum"
+    data = run_dir / rundir.DATA
     try:
         with data.open() as f:
             for line in f:
@@ -204,7 +204,7 @@ def _mean_cubed_diameter(run_dir: Path) -> float:
     except (OSError, ValueError):
         pass
     try:  # fallback of the fallback: the polydispersity of scene.toml, <d^3> = 1 + p^2
-        text = (run_dir / "scene.toml").read_text()
+        text = (run_dir / rundir.SCENE).read_text()
         m = re.search(r"^polydispersity\s*=\s*([0-9.eE+-]+)", text, re.M)
         if m:
             return 1.0 + float(m.group(1)) ** 2

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drumlmp import rundir
 from drumlmp.analysis.geometry import Grid, lab_to_drum
 
 SurfaceFn = Callable[[np.ndarray], np.ndarray]
@@ -165,19 +166,19 @@ def make_run(run_dir: Path, surface: SurfaceFn, velocity: VelocityFn | None = No
         "box": box, "dt": dt, "n_grains": n, "cohesion_A": cohesion_A,
         "cohesion_sigma": cohesion_sigma, "production_start_step": start_step,
         "production_end_step": start_step + (n_frames - 1) * dump_interval,
-        "dump_file": "dump.grains.lammpstrj" if dump else None,
+        "dump_file": rundir.DUMP if dump else None,
         "dump_interval_steps": dump_interval if dump else None,
-        "averages_file": "averages.chunks.txt" if averages else None,
+        "averages_file": rundir.AVERAGES if averages else None,
     }
     if averages:
         info["averages_grid"] = {"nx": grid.nx, "ny": grid.ny, "bin": bin, "xlo": grid.xlo,
                                  "ylo": grid.ylo, "depth": width,
                                  "interval_steps": frames_per_block * dump_interval,
                                  "columns": ["xlab", "ylab", "vxlab", "vylab"]}
-    (run_dir / "drum.json").write_text(json.dumps(info, indent=2) + "\n")
-    (run_dir / "run.json").write_text(json.dumps({"status": "done", "wall_time": 1.0}) + "\n")
+    (run_dir / rundir.INFO).write_text(json.dumps(info, indent=2) + "\n")
+    (run_dir / rundir.META).write_text(json.dumps({"status": "done", "wall_time": 1.0}) + "\n")
     if dump:
-        write_dump(run_dir / "dump.grains.lammpstrj", frames, box, omega=omega, dt=dt,
+        write_dump(run_dir / rundir.DUMP, frames, box, omega=omega, dt=dt,
                    frame=frame)
     if averages:
         # block b holds frames (b*fpb, (b+1)*fpb]; its end step is that of its last frame
@@ -185,7 +186,7 @@ def make_run(run_dir: Path, surface: SurfaceFn, velocity: VelocityFn | None = No
         for b in range(n_frames // frames_per_block):
             sel = frames[b * frames_per_block:(b + 1) * frames_per_block]
             blocks.append((sel[-1]["step"], sel))
-        write_chunks(run_dir / "averages.chunks.txt", grid, blocks)
+        write_chunks(run_dir / rundir.AVERAGES, grid, blocks)
         info["production_start_step"] = start_step - dump_interval
-        (run_dir / "drum.json").write_text(json.dumps(info, indent=2) + "\n")
+        (run_dir / rundir.INFO).write_text(json.dumps(info, indent=2) + "\n")
     return run_dir
