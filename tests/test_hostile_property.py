@@ -1,23 +1,33 @@
 """Property-based hostile input (hypothesis): every scene field, and the campaign's name and
-[slurm] table, drawn in range, out of range, of the wrong type, and as injection attempts.
+[slurm] table, drawn in range, out of range, of the wrong type, and as injection attempts;
+and run directories holding what a user or an accident leaves there (foreign files and
+folders, symbolic links, missing files, reordered or repeated dump frames).
 
 Whatever is drawn, ``drumlmp render`` / ``drumlmp submit --dry-run`` either exit 0 and write a
 deck / a job script in which no drawn string is a command, or exit 2 with one line and write
-nothing.
+nothing; and whatever a directory holds, ``render --force``, ``run``, ``demo``, ``analyze``
+and ``export`` on it exit 0 or 2 (one line) and leave every file drumlmp did not write as it
+was (hashed before and after).
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import json
 import math
+import os
 import shlex
+import shutil
 import subprocess
 import tempfile
 from pathlib import Path
 
-from hypothesis import HealthCheck, given, settings
+import pytest
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
+from drumlmp import rundir
 from drumlmp.cli import main
 from drumlmp.scene import SCHEMA
 
@@ -181,3 +191,136 @@ def test_both_outcomes_were_drawn():
     print(f"hostile property tests: {OUTCOMES}")
     if sum(OUTCOMES.values()):
         assert OUTCOMES["rendered"] > 0 and OUTCOMES["refused"] > 0, OUTCOMES
+
+
+# --- whatever a directory holds, what drumlmp did not write never changes ------------------
+
+OUTSIDE = "outside.txt"  # a user's file next to the directory: what planted links point to
+FOREIGN_FILES = ["notes.txt", "thesis.tex", ".hidden", "sub/data.csv", "analysis/notes.txt",
+                 "export/my_wall.vtu", ".analysis.old/keep.txt", "analysis/sub/x.dat"]
+LINK_NAMES = [rundir.LOCK, rundir.META, rundir.LOG, rundir.DUMP, rundir.DECK, rundir.OWNED,
+              rundir.RESUME_INFO, "analysis/summary.json", "export"]
+mutation = st.one_of(
+    st.tuples(st.just("file"), st.sampled_from(FOREIGN_FILES)),
+    st.tuples(st.just("link"), st.sampled_from(LINK_NAMES)),
+    st.tuples(st.just("remove"), st.sampled_from([*rundir.RUN_FILES, rundir.OWNED, rundir.DUMP,
+                                                  rundir.INFO, "analysis/.drumlmp-owned.json"])),
+    st.tuples(st.just("frames"), st.sampled_from(["reorder", "repeat"])))
+
+
+@functools.cache
+def templates() -> Path:
+    """Made once: a rendered run directory, and a synthetic run with a drumlmp analysis and
+    export (no simulation)."""
+    from drumlmp.analysis.synthetic import make_run, tilted_surface
+    from drumlmp.render import render
+    from drumlmp.scene import load_scene
+
+    from .conftest import small_drum
+
+    root = Path(tempfile.mkdtemp(prefix="drumlmp-property-"))
+    render(load_scene(small_drum()), root / "rendered")
+    syn = make_run(root / "synthetic", tilted_surface(25.0), None, radius=8.0, width=3.0,
+                   n_frames=4, frames_per_block=2)
+    assert run_cli("analyze", syn, "--source", "averages")[0] == 0
+    assert run_cli("export", syn, "--vtk", "-q")[0] == 0
+    return root
+
+
+def digest(path: Path) -> tuple:
+    """What a user's entry is: a link's target, or a file's bytes."""
+    if path.is_symlink():
+        return ("link", os.readlink(path))
+    return ("file", hashlib.sha256(path.read_bytes()).hexdigest())
+
+
+def plant(d: Path, kind: str, name: str, outside: Path) -> list[Path]:
+    """Apply one mutation to run directory ``d``; returns the user's entries it made."""
+    path = d / name
+    if kind == "file":
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if path.parent.is_symlink() or not path.parent.is_dir():
+            return []
+        path.write_text(f"the user's {name}")
+        return [path]
+    if kind == "link":
+        if not path.parent.is_dir() or path.parent.is_symlink():
+            return []
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
+        elif path.exists() or path.is_symlink():
+            path.unlink()
+        path.symlink_to(outside)
+        return [path]
+    if kind == "remove":
+        if path.is_file() and not path.is_symlink():
+            path.unlink()
+        return []
+    dump = d / rundir.DUMP
+    if dump.is_file() and not dump.is_symlink():  # frames: reorder or repeat, keep the size
+        lines = dump.read_text().splitlines(keepends=True)
+        per = int(lines[3]) + 9
+        frames = [lines[i:i + per] for i in range(0, len(lines), per)]
+        frames = frames[1:] + frames[:1] if name == "reorder" else [frames[0], *frames[:-1]]
+        dump.write_text("".join(sum(frames, [])))
+    return []
+
+
+def drawn_commands(d: Path) -> list[list]:
+    """The commands drawn on ``d``; one that would start a simulation only where it must be
+    refused (no real run in this test)."""
+    out = [["render", "mini", "--set", "drum.radius=8", "--set", "drum.width=3", "-o", d,
+            "--force"],
+           ["analyze", d, "--source", "averages"], ["analyze", d, "-o", d],
+           ["export", d, "--vtk", "-q"], ["export", d, "--vtk", "-q", "-o", d / rundir.ANALYSIS]]
+    try:
+        rundir.refuse_links(d)
+        linked = False
+    except rundir.DrumlmpError:
+        linked = True
+    if linked or rundir.damaged_run_dir(d) is not None or not rundir.is_run_dir(d):
+        out.append(["run", d, "-q"])  # damaged, linked or no deck: refused
+    if not rundir.is_ours(d):  # somebody else's files inside: never replaced
+        out += [["demo", "-o", d], ["run", "mini", "-o", d, "--force", "-q"]]
+    return out
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(base=st.sampled_from(["rendered", "synthetic"]),
+       mutations=st.lists(mutation, min_size=1, max_size=4),
+       pick=st.integers(0, 7))
+def test_no_file_drumlmp_did_not_write_ever_changes(base, mutations, pick, monkeypatch_figures):
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        outside = root / OUTSIDE
+        outside.write_text("the user's file outside")
+        d = root / "d"
+        shutil.copytree(templates() / base, d, symlinks=True)
+        theirs = [outside]
+        for kind, name in mutations:
+            theirs += plant(d, kind, name, outside)
+        before = {p: digest(p) for p in theirs}
+        todo = drawn_commands(d)
+        args = todo[pick % len(todo)]
+        rc, err = run_cli(*args)
+        event(f"{args[0]} exit {rc}")  # --hypothesis-show-statistics: what was drawn
+        assert rc in (0, 2), err
+        assert "Traceback" not in err, err
+        if rc == 2:
+            lines = [ln for ln in err.splitlines() if ln.startswith("drumlmp: ")]
+            assert len(lines) == 1, err
+        for path, was in before.items():
+            assert (path.exists() or path.is_symlink()) and digest(path) == was, \
+                f"{args}: {path} changed"
+
+
+@pytest.fixture(scope="module")
+def monkeypatch_figures():
+    """No figures in the property test (the slowest part of an analysis, and nothing it
+    writes decides what is replaced)."""
+    from drumlmp.analysis import figures
+
+    saved = figures.run_figures
+    figures.run_figures = lambda result: {}
+    yield
+    figures.run_figures = saved
