@@ -1,0 +1,833 @@
+"""Brewster, Grest & Levine (2009) from our own runs: the table, the state points, the error
+check, the two frames side by side, the figures.
+
+Two steps, so that a campaign can span machines that are not kept:
+
+    python -m drumlmp.analysis.paper harvest RUN_DIR... [--into DIR]  # analysed runs ->
+                                                                     # committed folders
+    python -m drumlmp.analysis.paper report [--results DIR]           # committed folders ->
+                                                                     # tables and figures
+
+``harvest`` copies an analysed run directory's small tables (summary.json, the profiles, the
+per-frame series, the steady-state record, scene.toml, run.json) into a committed folder
+(``runs/results/campaign_runs/<campaign>/<run>/``; the first campaign's runs sit in
+``runs/results/paper_runs/<run>/``). ``report`` needs nothing but those folders and writes,
+into ``runs/results/``:
+
+- ``paper_trends.csv``: one row per run (scene values, frame, every observable and its error,
+  the regime, where equilibration stopped, CPU time);
+- ``paper_points.csv``: one row per state point (R, W, k_n, dt, A, Omega, frame): the seed
+  mean of every observable and its error (the larger of the seeds' scatter and the quoted
+  errors combined with the packing scatter), the regimes of its runs;
+- ``paper_errors.json``: are the quoted errors right? per frame, the pooled reduced chi^2 of
+  the seeds about their state point's mean and the packing scatter sigma_p that the run's own
+  errors do not hold;
+- ``frame_study.csv``: every state point run in both frames, each observable in both, their
+  difference and that difference in combined standard errors;
+- figures: ``frame_study_observables.png`` (observables against Fr in both frames),
+  ``frame_study_z.png`` (the frames' difference in sigma against Fr), the paper's Figs. 2-6
+  from the frame that is right at the measured Fr, and the regime map of every run.
+
+Runs analysed before the paper's angle measure existed (their summary.json has no
+``theta_top_paper``) are re-measured from their ``surface_profile.csv`` by the same rule; the
+error of such a re-measured angle is propagated from the profile's per-column errors h_err
+by resampling (columns independent, ``PROFILE_DRAWS`` draws), marked ``angles_paper_from``.
+
+Scaling: a drum of radius R keeps the paper's R/l_c (l_c = 2A/(e sigma), the cohesive length)
+and Fr = R Omega^2/g with A' = A R/142 and Omega' = Omega sqrt(142/R); the tables give both the
+simulated and the paper-equivalent values. Pure pandas/numpy on the committed files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from drumlmp.analysis import surface
+from drumlmp.analysis import uncertainty as unc
+
+PAPER_R = 142.0
+PAPER_FR_MAX = 3.6e-3  # the paper's fastest rate, Omega = 5e-3 at R = 142 d
+PROFILE_DRAWS = 400
+FIRST_CAMPAIGN = "paper-R24"  # its runs are the folders directly in paper_runs/
+COPY = ("summary.json", "surface_profile.csv", "vtheta_profile.csv", "frame_series.csv",
+        "velocity_field.csv")
+RUN_FILES = ("scene.toml", "equilibrate.steady.json", "equilibrate.steady.csv", "run.json")
+ANGLES_PAPER = ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper")
+OBSERVABLES = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", *ANGLES_PAPER,
+               "theta_local", "delta_over_R", "plug_w", "plug_w_shear", "plug_w_eq8",
+               "flowing_layer_thickness", "mass_flux_imbalance")
+CHECKED = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", *ANGLES_PAPER,
+           "delta_over_R", "flowing_layer_thickness")
+SCENE_FIELDS = (("cohesion", "A"), ("drum", "omega"), ("drum", "radius"), ("drum", "width"),
+                ("drum", "rotation"), ("fill", "seed"), ("contact", "kn"),
+                ("contact", "gamma_n"), ("numerics", "dt"))
+SCENE_DEFAULTS = {"drum.rotation": "gravity", "contact.gamma_n": 50.0}
+POINT_KEYS = ["drum.radius", "drum.width", "contact.kn", "numerics.dt", "cohesion.A",
+              "drum.omega", "drum.rotation"]
+GRID = {"drum.radius": 24.0, "drum.width": 5.0, "numerics.dt": 2.5e-4, "contact.kn": 2e5}
+
+
+def default_results() -> Path:
+    """runs/results/ of the source tree this module sits in."""
+    return Path(__file__).resolve().parents[2] / "runs" / "results"
+
+
+def cohesive_length(A: float, sigma: float) -> float:
+    """l_c [d] = pull-off force at contact / mg = 2A / (e sigma) (A in mgd)."""
+    return 2.0 * A / (math.e * sigma)
+
+
+# --------------------------------------------------------------------------- harvest
+
+def harvest(run_dirs: list[Path], into: Path) -> list[Path]:
+    """Copy each analysed run directory's small tables into ``into/<run name>/``."""
+    kept = []
+    for run_dir in run_dirs:
+        run_dir = Path(run_dir)
+        if not (run_dir / "analysis" / "summary.json").exists():
+            print(f"{run_dir}: not analysed, skipped", file=sys.stderr)
+            continue
+        dest = Path(into) / run_dir.name
+        dest.mkdir(parents=True, exist_ok=True)
+        for name in COPY:
+            if (run_dir / "analysis" / name).exists():
+                shutil.copy2(run_dir / "analysis" / name, dest / name)
+        for name in RUN_FILES:
+            if (run_dir / name).exists():
+                shutil.copy2(run_dir / name, dest / name)
+        kept.append(dest)
+    return kept
+
+
+# --------------------------------------------------------------------------- the run table
+
+def kept_runs(results: Path) -> list[tuple[str, Path]]:
+    """(campaign, folder) of every committed run: paper_runs/<run> and
+    campaign_runs/<campaign>/<run>."""
+    out = []
+    first = results / "paper_runs"
+    if first.is_dir():
+        out += [(FIRST_CAMPAIGN, d) for d in sorted(first.iterdir())
+                if (d / "summary.json").exists()]
+    later = results / "campaign_runs"
+    if later.is_dir():
+        for camp in sorted(p for p in later.iterdir() if p.is_dir()):
+            out += [(camp.name, d) for d in sorted(camp.iterdir())
+                    if (d / "summary.json").exists()]
+    return out
+
+
+def remeasure_paper_angles(profile: pd.DataFrame, radius: float, draws: int = PROFILE_DRAWS,
+                           seed: int = 0) -> dict[str, float]:
+    """The paper's angles of a committed surface profile (x, h, h_err) and their errors by
+    resampling h within h_err (columns independent)."""
+    x, h = profile["x"].to_numpy(float), profile["h"].to_numpy(float)
+    err = profile["h_err"].to_numpy(float) if "h_err" in profile else np.zeros_like(h)
+    err = np.where(np.isfinite(err), err, 0.0)
+    rng = np.random.default_rng(seed)
+    draws = h[None, :] + rng.normal(0.0, 1.0, (draws, h.size)) * err[None, :]
+    r, *resampled = surface.slope_regions_many(x, h, radius, draws)
+    out = {"theta_top_paper": r.theta_top, "theta_bottom_paper": r.theta_bottom,
+           "delta_theta_paper": r.delta_theta, "slope_break_x": r.x_break}
+    for k, attr in zip(ANGLES_PAPER, ("theta_top", "theta_bottom", "delta_theta")):
+        out[k + "_err"] = float(np.nanstd([getattr(d, attr) for d in resampled], ddof=1))
+    return out
+
+
+def coriolis_from_profile(path: Path, omega: float) -> float:
+    """2 Omega u / g with u the fastest speed relative to the drum along the line through
+    the core (the profile's dv), as the analysis records it in frame_forces; for runs
+    analysed before it did."""
+    if not path.exists():
+        return math.nan
+    dv = pd.read_csv(path)["dv"].abs()
+    return 2.0 * omega * float(dv.max()) if dv.notna().any() else math.nan
+
+
+def plug_shear_from_profile(path: Path, summary: dict) -> float:
+    """w_shear of a committed v_theta profile (no error: the profile holds no leave-one-out
+    parts), as the analysis measures it on the mean field; for runs analysed before it did."""
+    from drumlmp.analysis import flow
+
+    prof = pd.read_csv(path)
+    try:
+        r_s, r_core = float(summary["surface_r_s"]), float(summary["vortex_r"])
+        r_f = r_s + float(summary["flowing_layer_thickness"])
+    except (KeyError, TypeError, ValueError):
+        return math.nan
+    r = prof["r"].to_numpy(float)
+    nan = np.full_like(r, np.nan)
+    radial = flow.RadialProfile(r, nan, nan, nan, nan, nan,
+                                prof["shear_rate"].to_numpy(float), 0.0, -1.0, r_s, r_core)
+    return float(flow.plug_thickness_shear(radial, r_f))
+
+
+def _read_json(path: Path) -> dict:
+    if not path.exists():
+        return {}
+    data = json.loads(path.read_text())
+    return data if isinstance(data, dict) else {}
+
+
+def _number(value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return math.nan
+    return v
+
+
+def row_of(campaign: str, folder: Path) -> dict | None:
+    """The table row of one committed run folder (None without a regime: too old)."""
+    s = _read_json(folder / "summary.json")
+    if "regime" not in s:
+        return None
+    scene = tomllib.loads((folder / "scene.toml").read_text())
+    row: dict = {"run": folder.name, "campaign": campaign, "folder": str(folder)}
+    for section, key in SCENE_FIELDS:
+        name = f"{section}.{key}"
+        row[name] = scene.get(section, {}).get(key, SCENE_DEFAULTS.get(name))
+    sigma = scene.get("cohesion", {}).get("sigma", 0.01)
+    R, A, omega = row["drum.radius"], row["cohesion.A"], row["drum.omega"]
+    row["froude"] = R * omega**2
+    lc = cohesive_length(A, sigma)
+    row["R_over_lc"] = R / lc if lc > 0 else math.inf
+    row["paper_A"] = A * PAPER_R / R
+    row["paper_omega"] = omega * math.sqrt(R / PAPER_R)
+    if "theta_top_paper" not in s and (folder / "surface_profile.csv").exists():
+        s = {**s, **remeasure_paper_angles(pd.read_csv(folder / "surface_profile.csv"), R)}
+        row["angles_paper_from"] = "surface_profile.csv (h_err resampled)"
+    else:
+        row["angles_paper_from"] = "analysis (block jackknife)"
+    if "plug_w_shear" not in s and (folder / "vtheta_profile.csv").exists():
+        s = {**s, "plug_w_shear": plug_shear_from_profile(folder / "vtheta_profile.csv", s)}
+    scaled = s.get("errors_correlation_scaled", {}) or {}
+    for key in OBSERVABLES:
+        row[key] = _number(s.get(key))
+        row[key + "_err"] = _number(s.get(key + "_err"))
+        row[key + "_err_scaled"] = _number(scaled.get(key, row[key + "_err"]))
+    row["slope_break_x"] = _number(s.get("slope_break_x"))
+    row["shape"] = s.get("shape")
+    row["shape_paper"] = (s.get("shape_paper")
+                          or surface.classify_shape(row["delta_theta_paper"]))
+    stop = _read_json(folder / "equilibrate.steady.json")
+    row["steady_time"] = stop.get("t_steady")
+    row["equilibration_time"] = s.get("equilibration_time")
+    row["equilibration_stopped_by"] = s.get("equilibration_stopped_by")
+    row["equilibration_regime"] = (stop.get("regime") or {}).get("regime")
+    for key in ("regime", "avalanching", "regime_swing", "regime_rest_fraction",
+                "regime_ke_mean"):
+        row[key] = s.get(key)
+    row["continuous_throughout"] = row["regime"] == "continuous" and \
+        row["equilibration_regime"] in (None, "continuous")
+    forces = s.get("frame_forces") or {}
+    row["coriolis_flow_over_g"] = _number(forces.get("coriolis_flow_over_g"))
+    if not math.isfinite(row["coriolis_flow_over_g"]):
+        row["coriolis_flow_over_g"] = coriolis_from_profile(folder / "vtheta_profile.csv",
+                                                            omega)
+    row["t0"], row["t1"] = (s.get("time_span") or [None, None])[:2]
+    meta = _read_json(folder / "run.json")
+    row["wall_time_s"] = meta.get("wall_time")
+    row["plugin_version"] = meta.get("plugin_version")
+    row["cpu_s"] = _read_json(folder / "cpu_time.json").get("cpu_s")
+    return row
+
+
+def build_table(results: Path) -> pd.DataFrame:
+    rows = [r for camp, d in kept_runs(results) if (r := row_of(camp, d)) is not None]
+    table = pd.DataFrame(rows)
+    table = table.sort_values(["drum.rotation", "drum.radius", "drum.width", "contact.kn",
+                               "cohesion.A", "drum.omega", "fill.seed", "campaign"])
+    return table.reset_index(drop=True)
+
+
+# --------------------------------------------------------------------------- state points
+
+def _continuous(table: pd.DataFrame) -> pd.Series:
+    return table["continuous_throughout"].astype(bool)
+
+
+def state_points(table: pd.DataFrame, packing: dict[str, float] | None = None
+                 ) -> pd.DataFrame:
+    """Seed means per state point, with the error from the seeds and the quoted error.
+
+    ``packing``: per observable, the scatter between packings that a run's own error does
+    not hold (:func:`error_check`, pooled over both frames); each run's error as an estimate
+    of its state point is then sqrt(sigma_run^2 + sigma_p^2)."""
+    packing = packing or {}
+    out = []
+    for key, g in table.groupby(POINT_KEYS, sort=True):
+        row = dict(zip(POINT_KEYS, key))
+        row.update(froude=g["froude"].iloc[0], R_over_lc=g["R_over_lc"].iloc[0],
+                   paper_A=g["paper_A"].iloc[0], paper_omega=g["paper_omega"].iloc[0],
+                   seeds=len(g), regimes="/".join(sorted(set(g["regime"].astype(str)) | {
+                       f"{e} (equilibration)" for e in g["equilibration_regime"].dropna()
+                       if e != "continuous"})),
+                   all_continuous=bool(_continuous(g).all()),
+                   steady_time_mean=pd.to_numeric(g["steady_time"], errors="coerce").mean(),
+                   cpu_s_mean=pd.to_numeric(g["cpu_s"], errors="coerce").mean(),
+                   coriolis_flow_over_g=g["coriolis_flow_over_g"].mean())
+        for k in OBSERVABLES:
+            v, e = g[k].astype(float), g[k + "_err"].astype(float)
+            n = int(v.notna().sum())
+            row[k] = v.mean()
+            row[k + "_err_seeds"] = v.std(ddof=1) / math.sqrt(n) if n > 1 else math.nan
+            sp = packing.get(k, 0.0)
+            sp = 0.0 if not math.isfinite(sp) else sp
+            row[k + "_err_quoted"] = math.sqrt((e**2 + sp**2).sum()) / n if n else math.nan
+            row[k + "_err"] = np.nanmax([row[k + "_err_seeds"], row[k + "_err_quoted"]])
+        for col in ("shape", "shape_paper"):
+            shapes = g[col].astype(str)
+            row[col] = shapes.iloc[0] if shapes.nunique() == 1 else "/".join(sorted(set(shapes)))
+        row["shape_paper_of_mean"] = surface.classify_shape(row["delta_theta_paper"])
+        out.append(row)
+    return pd.DataFrame(out)
+
+
+def error_check(table: pd.DataFrame) -> dict:
+    """Per frame: the pooled reduced chi^2 of the seeds about their state point's weighted
+    mean, and the packing scatter sigma_p (Paule-Mandel) that the quoted errors do not hold."""
+    result: dict = {"definition": "per frame (and both frames pooled) and observable: sum "
+                    "over continuous state points with >= 2 seeds of sum_i ((x_i - weighted "
+                    "mean) / sigma_i)^2, divided by "
+                    "the summed degrees of freedom (n - 1 per point); 1 if the quoted errors "
+                    "are right, its standard deviation sqrt(2 / dof). packing_sd: the "
+                    "between-packing scatter sigma_p that makes that chi^2 equal its dof with "
+                    "errors sqrt(sigma_i^2 + sigma_p^2) (Paule-Mandel), with the range for "
+                    "chi^2 = dof -+ sqrt(2 dof)", "frames": {}}
+    cont = table[_continuous(table)]
+    groups = [(rot, runs) for rot, runs in cont.groupby("drum.rotation")]
+    for rotation, runs in groups + [("both", cont)]:
+        result["frames"][rotation] = _check_runs(runs)
+    return result
+
+
+def _check_runs(runs: pd.DataFrame) -> dict:
+    """The reduced chi^2 and the packing scatter of one set of continuous runs."""
+    frame: dict = {}
+    for err_kind, name in (("_err", "quoted"), ("_err_scaled", "correlation_scaled")):
+        for k in CHECKED:
+            chi, dof, largest = 0.0, 0, None
+            for key, g in runs.groupby(POINT_KEYS):
+                c, n = unc.reduced_chi2(g[k], g[k + err_kind])
+                if n:
+                    chi += c * n
+                    dof += n
+                    if largest is None or c > largest[1]:
+                        largest = (dict(zip(POINT_KEYS, key)), c, n)
+            entry = frame.setdefault(k, {})
+            entry[name] = {"reduced_chi2": chi / dof if dof else None, "dof": dof,
+                           "chi2_sd": math.sqrt(2.0 / dof) if dof else None}
+            if largest is not None and dof > largest[2]:
+                point, c, n = largest
+                entry[name]["largest_point"] = {
+                    "point": point, "reduced_chi2": c, "dof": n,
+                    "reduced_chi2_without": (chi - c * n) / (dof - n)}
+    for k in OBSERVABLES:
+        groups = [(g[k], g[k + "_err"]) for _, g in runs.groupby(POINT_KEYS)]
+        frame.setdefault(k, {})["packing_sd"] = unc.packing_scatter(groups)
+    return frame
+
+
+def packing_sds(check: dict) -> dict[str, float]:
+    """sigma_p per observable, pooled over both frames (the packing scatter is a property of
+    the packing; the wall frame alone has few degrees of freedom)."""
+    frame = check["frames"].get("both", {})
+    return {k: v["packing_sd"]["sigma"] for k, v in frame.items() if "packing_sd" in v}
+
+
+def on_grid(frame: pd.DataFrame) -> pd.DataFrame:
+    """Rows of the grid's drum (R = 24 d, W = 5 d, k_n = 2e5, dt = 2.5e-4)."""
+    keep = np.ones(len(frame), bool)
+    for key, value in GRID.items():
+        keep &= np.isclose(frame[key].astype(float), value)
+    return frame[keep]
+
+
+def right_frame(froude: float) -> str:
+    """The frame whose physics holds at this Fr: the paper's rotating gravity inside the
+    paper's range (Fr <= 3.6e-3), the turning wall above it."""
+    return "gravity" if froude <= PAPER_FR_MAX * 1.01 else "wall"
+
+
+# --------------------------------------------------------------------------- the two frames
+
+FRAME_OBSERVABLES = ("theta_top", "theta_bottom", "delta_theta", "overall_angle",
+                     *ANGLES_PAPER, "delta_over_R", "flowing_layer_thickness", "plug_w")
+
+
+def frame_comparison(points: pd.DataFrame) -> pd.DataFrame:
+    """Every state point run in both frames: each observable in both, the difference
+    (wall - gravity), its combined error and the difference in sigma."""
+    keys = [k for k in POINT_KEYS if k != "drum.rotation"]
+    grav = points[points["drum.rotation"] == "gravity"].set_index(keys)
+    wall = points[points["drum.rotation"] == "wall"].set_index(keys)
+    common = grav.index.intersection(wall.index)
+    rows = []
+    for idx in common:
+        g, w = grav.loc[idx], wall.loc[idx]
+        row = dict(zip(keys, idx))
+        row.update(froude=g["froude"], paper_A=g["paper_A"], paper_omega=g["paper_omega"],
+                   seeds_gravity=int(g["seeds"]), seeds_wall=int(w["seeds"]),
+                   regimes_gravity=g["regimes"], regimes_wall=w["regimes"],
+                   continuous_both=bool(g["all_continuous"] and w["all_continuous"]),
+                   coriolis_flow_over_g=w["coriolis_flow_over_g"],
+                   coriolis_scale_over_g=2.0 * row["drum.omega"] * math.sqrt(row["drum.radius"]))
+        for k in FRAME_OBSERVABLES:
+            diff = w[k] - g[k]
+            err = math.hypot(g[k + "_err"], w[k + "_err"])
+            row.update({f"{k}_gravity": g[k], f"{k}_gravity_err": g[k + "_err"],
+                        f"{k}_wall": w[k], f"{k}_wall_err": w[k + "_err"],
+                        f"{k}_diff": diff, f"{k}_diff_err": err,
+                        f"{k}_z": diff / err if err > 0 else math.nan})
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    return out.sort_values(["cohesion.A", "drum.omega"]).reset_index(drop=True) if len(out) \
+        else out
+
+
+def parting_froude(comparison: pd.DataFrame, z: float = 2.0) -> dict:
+    """Per observable: the smallest Fr from which every continuous state point's frames
+    differ by more than ``z`` sigma (None if none does), and the largest |z| below it."""
+    out = {}
+    cont = comparison[comparison["continuous_both"]] if len(comparison) else comparison
+    for k in FRAME_OBSERVABLES:
+        if not len(cont):
+            out[k] = None
+            continue
+        by_fr = cont.groupby(cont["froude"].round(6))[f"{k}_z"].apply(
+            lambda s: float(s.abs().min()) if s.notna().any() else math.nan)
+        parted = None
+        for fr in sorted(by_fr.index, reverse=True):
+            if by_fr[fr] > z:
+                parted = fr
+            else:
+                break
+        out[k] = {"parted_from_froude": parted,
+                  "min_abs_z_by_froude": {f"{fr:.3g}": round(v, 2) for fr, v in by_fr.items()}}
+    return out
+
+
+# --------------------------------------------------------------------------- figures
+
+def _fig(w=6.4, h=4.8, nrows=1, ncols=1):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(nrows, ncols, figsize=(w * ncols, h * nrows),
+                             constrained_layout=True, squeeze=False)
+    return fig, axes.ravel()
+
+
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+FRAME_STYLE = {"gravity": dict(marker="o", ls="--", mfc="none"),
+               "wall": dict(marker="s", ls="-")}
+
+
+def frame_figures(points: pd.DataFrame, comparison: pd.DataFrame, out: Path) -> list[Path]:
+    """Observables against Fr in both frames, per A; and the difference in sigma."""
+    written = []
+    grid = on_grid(points)
+    grid = grid[grid["all_continuous"]]
+    keys = ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper", "delta_theta",
+            "overall_angle", "delta_over_R")
+    labels = {"theta_top_paper": "theta_top (paper's measure) [deg]",
+              "theta_bottom_paper": "theta_bottom (paper's measure) [deg]",
+              "delta_theta_paper": "delta_theta (paper's measure) [deg], > 0 concave",
+              "delta_theta": "delta_theta (thirds) [deg], > 0 concave",
+              "overall_angle": "overall angle [deg]", "delta_over_R": "vortex depth delta / R"}
+    fig, axes = _fig(5.0, 4.0, 2, 3)
+    As = sorted(grid["paper_A"].round(4).unique())
+    for ax, k in zip(axes, keys):
+        for i, a in enumerate(As):
+            for rot, style in FRAME_STYLE.items():
+                g = grid[(grid["paper_A"].round(4) == a) & (grid["drum.rotation"] == rot)]
+                g = g.sort_values("froude")
+                if len(g):
+                    ax.errorbar(g["froude"], g[k], g[k + "_err"], color=f"C{i}", capsize=2,
+                                label=f"A = {a:.2g} (paper), {rot}", **style)
+        if k.startswith("delta_theta"):
+            ax.axhspan(-surface.SHAPE_THRESHOLD_DEG, surface.SHAPE_THRESHOLD_DEG, color="0.9",
+                       zorder=-1)
+        ax.set_xscale("log")
+        ax.set_xlabel("Fr = R Omega^2 / g")
+        ax.set_ylabel(labels[k])
+    axes[0].legend(fontsize=6)
+    fig.suptitle("R = 24 d, W = 5 d: rotating gravity (open, dashed) against the turning wall "
+                 "(filled); continuous state points, seed means", fontsize=10)
+    written.append(_save(fig, out / "frame_study_observables.png"))
+
+    if len(comparison):
+        fig, axes = _fig(5.0, 4.0, 1, 2)
+        for ax, ks in zip(axes, (("theta_top_paper", "theta_bottom_paper", "delta_theta_paper",
+                                  "overall_angle"), ("delta_theta", "delta_over_R",
+                                                     "flowing_layer_thickness"))):
+            for j, k in enumerate(ks):
+                c = comparison
+                ax.scatter(c["froude"] * (1 + 0.04 * (j - 1)), c[f"{k}_z"], s=25, label=k,
+                           marker="os^v"[j])
+            ax.axhspan(-2, 2, color="0.9", zorder=-1)
+            ax.axvline(PAPER_FR_MAX, color="0.4", lw=0.8, ls=":")
+            ax.set_xscale("log")
+            ax.set_xlabel("Fr = R Omega^2 / g (dotted: the paper's top rate)")
+            ax.set_ylabel("(wall - gravity) / combined error")
+            ax.legend(fontsize=7)
+        fig.suptitle("Where the frames part: grey band |z| < 2", fontsize=10)
+        written.append(_save(fig, out / "frame_study_z.png"))
+    return written
+
+
+def _paper_table(points: pd.DataFrame) -> pd.DataFrame:
+    """State points as analysis.figures' comparison figures read a series: paper-equivalent
+    A and Omega in the cohesion_A and omega columns."""
+    t = points.copy()
+    t["run"] = [f"A{a:.2g}-Om{o:.3g}" for a, o in zip(t["paper_A"], t["paper_omega"])]
+    t["cohesion_A"] = t["paper_A"].round(4)
+    t["omega"] = t["paper_omega"]
+    t["radius"] = t["drum.radius"]
+    t["cohesion_sigma"] = 0.01
+    t["theta_local"] = np.nan
+    return t
+
+
+def paper_figures(table: pd.DataFrame, points: pd.DataFrame, results: Path) -> list[Path]:
+    """The paper's figures in the frame that is right at each Fr, and the regime map."""
+    from drumlmp.analysis import figures as figs
+
+    out = results
+    written = []
+    grid = on_grid(points)
+    right = grid[[right_frame(fr) == rot for fr, rot in zip(grid["froude"],
+                                                             grid["drum.rotation"])]]
+    cont = right[right["all_continuous"]]
+
+    # the regime map: every run, both frames, W and the cohesionless row told apart
+    fig, (ax,) = _fig(7.0, 5.0)
+    marks = {"continuous": "o", "uncertain": "D", "intermittent": "s", "stick-slip": "x"}
+    finite = table["R_over_lc"].replace(np.inf, np.nan)
+    top = float(np.nanmax(finite)) * 2.0 if finite.notna().any() else 100.0
+    for regime, mk in marks.items():
+        for rot, color in (("gravity", "C0"), ("wall", "C3")):
+            for width, size in ((5.0, 40), (10.0, 140)):
+                sub = table[(table["regime"] == regime) & (table["drum.rotation"] == rot)
+                            & np.isclose(table["drum.width"], width)]
+                if not len(sub):
+                    continue
+                rl = np.where(np.isfinite(sub["R_over_lc"]), sub["R_over_lc"], top)
+                jitter = 1.0 + 0.03 * (sub["fill.seed"].to_numpy(float) - 1.5)
+                # W = 10 d: large open markers around the W = 5 d ones
+                style = ({"color": color} if mk == "x" else
+                         {"edgecolors": color,
+                          "facecolors": "none" if width == 10.0 else color})
+                ax.scatter(sub["froude"] * jitter, rl, marker=mk, s=size,
+                           label=f"{regime}, {rot}, W = {width:g} d", **style)
+    ax.axhline(top, color="0.7", lw=0.6)
+    ax.text(1e-3, top * 1.08, "cohesionless (A = 0)", fontsize=7)
+    ax.axvspan(5.5e-5, PAPER_FR_MAX, color="0.92", zorder=-1, label="paper's Fr range")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("Fr = R Omega^2 / g")
+    ax.set_ylabel("R / l_c")
+    ax.legend(fontsize=6, ncol=2)
+    ax.set_title("Flow regime of every run, R = 24 d (k_n = 2e5 and softened)")
+    written.append(_save(fig, out / "paper_regime_map.png"))
+
+    if len(cont):
+        # Fig. 3 with both angle definitions, and Fig. 5a, through analysis.figures
+        t = _paper_table(cont)
+        fig, axes = _fig(5.5, 4.4, 1, 2)
+        figs.compare_fig3(t.assign(theta_top=t["theta_top_paper"],
+                                   theta_top_err=t["theta_top_paper_err"],
+                                   delta_theta=t["delta_theta_paper"],
+                                   delta_theta_err=t["delta_theta_paper_err"]), ax=list(axes))
+        axes[0].set_xlabel("paper-equivalent Omega [1/tau] (turning wall above Fr = 3.6e-3)")
+        axes[0].set_title("Fig. 3: theta_top, the paper's measure", fontsize=10)
+        axes[1].set_xlabel("paper-equivalent A [mgd]")
+        axes[1].set_title("Fig. 3 inset: delta_theta (paper's measure), > 0 concave",
+                          fontsize=10)
+        written.append(_save(fig, out / "paper_fig3_theta_top.png"))
+        fig, axes = _fig(5.5, 4.4, 1, 2)
+        figs.compare_fig3(t, ax=list(axes))
+        axes[0].set_title("Fig. 3: theta_top over the upper third", fontsize=10)
+        axes[1].set_title("delta_theta of the thirds", fontsize=10)
+        written.append(_save(fig, out / "paper_fig3_theta_top_thirds.png"))
+        fig, axes = _fig(5.5, 4.4, 1, 2)
+        figs.compare_fig5(t, ax=list(axes))
+        fig.delaxes(axes[1])  # Fig. 5b: profile_figures, with w_shear and every run
+        axes[0].set_xlabel("paper-equivalent A [mgd]")
+        axes[0].set_title("Fig. 5a: vortex depth (seed means, right frame)", fontsize=10)
+        written.append(_save(fig, out / "paper_fig5a_vortex_depth.png"))
+    return written
+
+
+def _right_runs(table: pd.DataFrame) -> pd.DataFrame:
+    """Continuous runs of the grid's drum in the frame that is right at their Fr."""
+    grid = on_grid(table)
+    right = [right_frame(fr) == rot for fr, rot in zip(grid["froude"], grid["drum.rotation"])]
+    return grid[np.asarray(right, bool) & _continuous(grid).to_numpy()]
+
+
+def _first_seed(runs: pd.DataFrame) -> pd.DataFrame:
+    """One run per state point (the lowest seed), so that a figure shows one curve each."""
+    return runs.sort_values("fill.seed").drop_duplicates(["cohesion.A", "drum.omega"])
+
+
+def _a_colors(As) -> dict:
+    return {a: f"C{i}" for i, a in enumerate(sorted(As))}
+
+
+def profile_figures(table: pd.DataFrame, results: Path) -> list[Path]:
+    """Figs. 2, 4, 5b and 6 from the committed profiles of the runs in the right frame: (a)
+    the cohesions at one rate, (b) the rates at the strongest cohesion."""
+    from drumlmp.analysis import figures as figs
+
+    runs = _first_seed(_right_runs(table))
+    if not len(runs):
+        return []
+    runs = runs.assign(A_p=runs["paper_A"].round(4))
+    colors = _a_colors(runs["A_p"].unique())
+    rates = runs.groupby("A_p")["drum.omega"].apply(lambda s: set(s.round(7)))
+    common = set.intersection(*rates.tolist())
+    om_fixed = min(common) if common else runs["drum.omega"].min()
+    a_fixed = runs["A_p"].max()
+    at_rate = runs[np.isclose(runs["drum.omega"], om_fixed)].sort_values("A_p")
+    at_a = runs[runs["A_p"] == a_fixed].sort_values("drum.omega")
+    cmap = _cmap(len(at_a))
+    written = []
+
+    def label_a(r):
+        return f"A = {r['paper_A']:.2g} (paper)"
+
+    def label_om(r):
+        return (f"Omega = {r['paper_omega'] * 1e3:.3g}e-3 (Fr = {r['froude']:.2g}, "
+                f"{r['drum.rotation']})")
+
+    # Fig. 2: the free surface h(x) with its error band, and its deviation from the chord
+    fig, axes = _fig(5.6, 4.0, 2, 2)
+    for col, (sel, color_of, label) in enumerate(
+            ((at_rate, lambda i, r: colors[r["A_p"]], label_a),
+             (at_a, lambda i, r: cmap(i), label_om))):
+        for i, (_, r) in enumerate(sel.iterrows()):
+            f = Path(r["folder"]) / "surface_profile.csv"
+            if not f.exists():
+                continue
+            prof = pd.read_csv(f)
+            x, h = prof["x"].to_numpy(float), prof["h"].to_numpy(float)
+            err = prof["h_err"].to_numpy(float) if "h_err" in prof else np.zeros_like(h)
+            chord = h[0] + (h[-1] - h[0]) * (x - x[0]) / (x[-1] - x[0])
+            c = color_of(i, r)
+            for ax, y in ((axes[col], h), (axes[2 + col], h - chord)):
+                ax.plot(x, y, color=c, lw=1.2, label=label(r))
+                ax.fill_between(x, y - err, y + err, color=c, alpha=0.25, lw=0)
+        axes[col].set_ylabel("h [d]")
+        axes[2 + col].set_ylabel("h - chord [d] (> 0 convex)")
+        axes[2 + col].axhline(0, color="0.5", lw=0.8)
+        for ax in (axes[col], axes[2 + col]):
+            ax.set_xlabel("x [d] (along the mean surface)")
+            ax.legend(fontsize=7)
+    om_p = at_rate["paper_omega"].iloc[0] if len(at_rate) else math.nan
+    axes[0].set_title(f"(a) Omega = {om_p * 1e3:.3g}e-3 (paper), seed 1; band: +-1 sigma",
+                      fontsize=9)
+    axes[1].set_title(f"(b) A = {a_fixed:.2g} (paper), seed 1", fontsize=9)
+    fig.suptitle("Fig. 2: free surfaces, R = 24 d (turning wall above Fr = 3.6e-3)",
+                 fontsize=10)
+    written.append(_save(fig, results / "paper_fig2_surface_profiles.png"))
+
+    # Fig. 4: the velocity field at the lowest and the highest rate of the middle cohesion
+    mid = sorted(runs["A_p"].unique())[len(runs["A_p"].unique()) // 2]
+    sel = runs[runs["A_p"] == mid].sort_values("drum.omega")
+    picks = [r for _, r in sel.iloc[[0, -1]].drop_duplicates("run").iterrows()
+             if (Path(r["folder"]) / "velocity_field.csv").exists()]
+    if picks:
+        fig, axes = _fig(5.6, 4.6, 1, len(picks))
+        for ax, r in zip(axes, picks):
+            f = pd.read_csv(Path(r["folder"]) / "velocity_field.csv")
+            f = f[f["in_bed"].astype(bool) | (f["phi"] > 0.05)]
+            sm = _read_json(Path(r["folder"]) / "summary.json")
+            q = ax.quiver(f["x"], f["y"], f["vx"], f["vy"], f["speed"], cmap="viridis",
+                          angles="xy", scale_units="xy", scale=0.5, width=0.004)
+            ax.quiverkey(q, 0.78, 0.92, 1.0, "1 sqrt(gd)", labelpos="E",
+                         fontproperties={"size": 7})
+            fig.colorbar(q, ax=ax, shrink=0.7, label="|v| [sqrt(gd)]")
+            R = float(r["drum.radius"])
+            tt = np.linspace(0, 2 * np.pi, 200)
+            ax.plot(R * np.cos(tt), R * np.sin(tt), "k-", lw=0.8)
+            ax.plot([0], [0], "kx", ms=9, label="drum axis")
+            if "vortex_x" in sm:
+                ax.plot([sm["vortex_x"]], [sm["vortex_y"]], "o", color="red", ms=7,
+                        label="vortex core")
+            ax.set_xlim(-R - 1, R + 1)
+            ax.set_ylim(-R - 1, 0.6 * R)
+            ax.set_aspect("equal")
+            ax.set_xlabel("x [d]")
+            ax.set_ylabel("y [d]")
+            ax.legend(fontsize=7, loc="upper left")
+            ax.set_title(f"A = {r['paper_A']:.2g}, {label_om(r)}", fontsize=8)
+        fig.suptitle("Fig. 4: velocity field (as velocity_field.csv holds it: z and time "
+                     "averaged)", fontsize=10)
+        written.append(_save(fig, results / "paper_fig4_velocity_field.png"))
+
+    # Fig. 5b: the plug against the local surface angle, each A in its colour, with Eq. 8
+    fig, (ax,) = _fig(6.4, 4.6)
+    allruns = _right_runs(table)
+    allruns = allruns.assign(A_p=allruns["paper_A"].round(4))
+    th = np.linspace(15.0, 45.0, 100)
+    for a, g in allruns.groupby("A_p"):
+        c = colors.get(a, "k")
+        ax.errorbar(g["theta_local"], g["plug_w"], g["plug_w_err"], fmt="o", color=c,
+                    capsize=2, label=f"A = {a:.2g} (paper): strict w")
+        ax.plot(g["theta_local"], g["plug_w_shear"], "^", mfc="none", color=c,
+                label=f"A = {a:.2g}: w_shear")
+        A_sim = float(g["cohesion.A"].iloc[0])
+        if A_sim > 0:
+            ax.plot(th, (math.e - 1.0) * A_sim / (math.e * 0.01 * np.sin(np.radians(th))),
+                    "-", color=c, lw=1, label=f"Eq. 8, A' = {A_sim:.3g}")
+    ax.set_xlabel("local surface angle theta_local [deg] (as the tables use it)")
+    ax.set_ylabel("plug thickness [d]")
+    ax.legend(fontsize=7)
+    ax.set_title("Fig. 5b: the surface plug, every continuous run in the right frame",
+                 fontsize=10)
+    written.append(_save(fig, results / "paper_fig5b_plug.png"))
+
+    # Fig. 6: v_theta along the line through the core, (a) the cohesions, (b) the rates
+    fig, axes = _fig(6.4, 4.8, 1, 2)
+    for ax, sel in ((axes[0], at_rate), (axes[1], at_a)):
+        rows = [r for _, r in sel.iterrows()
+                if (Path(r["folder"]) / "vtheta_profile.csv").exists()]
+        if not rows:
+            continue
+        t = pd.DataFrame(rows)
+        t = t.assign(radius=t["drum.radius"], omega=t["paper_omega"], cohesion_A=t["A_p"],
+                     run=[f"seed {int(sd)}" for sd in t["fill.seed"]])
+        figs.compare_fig6(t, [pd.read_csv(Path(r["folder"]) / "vtheta_profile.csv")
+                              for r in rows], ax=ax)
+    axes[0].set_title(f"Fig. 6a: A varies, Omega = {om_p * 1e3:.3g}e-3 (paper)", fontsize=9)
+    axes[1].set_title(f"Fig. 6b: Omega varies, A = {a_fixed:.2g} (paper)", fontsize=9)
+    written.append(_save(fig, results / "paper_fig6_vtheta.png"))
+    return written
+
+
+def _cmap(n: int):
+    import matplotlib
+
+    cm = matplotlib.colormaps["plasma"]
+    return lambda i: cm(0.1 + 0.75 * i / max(n - 1, 1))
+
+
+# --------------------------------------------------------------------------- summary text
+
+def _pm(v: float, e: float, digits: int) -> str:
+    if not np.isfinite(v):
+        return "n/a"
+    return f"{v:.{digits}f} ± {e:.{digits}f}" if np.isfinite(e) else f"{v:.{digits}f}"
+
+
+def markdown(points: pd.DataFrame, comparison: pd.DataFrame, check: dict) -> str:
+    lines = ["# The reduced drum: state points (python -m drumlmp.analysis.paper report)", "",
+             "Seed means; errors: the larger of the seeds' scatter (std/sqrt(n)) and the "
+             "quoted errors combined with the packing scatter of the frame. Angles in "
+             "degrees: theta_top, delta_theta of the paper's measure (regions of constant "
+             "slope) and of the thirds.", "",
+             "| frame | W | k_n | A (paper) | Omega (paper) | Fr | seeds | regime | theta_top | "
+             "delta_theta | theta_top (thirds) | delta_theta (thirds) | overall | shape | "
+             "delta/R | flowing layer | CPU s |", "|" + "---|" * 17]
+    for _, r in points.iterrows():
+        lines.append(
+            f"| {r['drum.rotation']} | {r['drum.width']:g} | {r['contact.kn']:.3g} | "
+            f"{r['paper_A']:.2g} | "
+            f"{r['paper_omega'] * 1e3:.3g}e-3 | {r['froude']:.2g} | {int(r['seeds'])} | "
+            f"{r['regimes']} | {_pm(r['theta_top_paper'], r['theta_top_paper_err'], 1)} | "
+            f"{_pm(r['delta_theta_paper'], r['delta_theta_paper_err'], 1)} | "
+            f"{_pm(r['theta_top'], r['theta_top_err'], 1)} | "
+            f"{_pm(r['delta_theta'], r['delta_theta_err'], 1)} | "
+            f"{_pm(r['overall_angle'], r['overall_angle_err'], 1)} | {r['shape_paper']} | "
+            f"{_pm(r['delta_over_R'], r['delta_over_R_err'], 3)} | "
+            f"{_pm(r['flowing_layer_thickness'], r['flowing_layer_thickness_err'], 1)} | "
+            f"{r['cpu_s_mean']:.0f} |")
+    if len(comparison):
+        lines += ["", "## The two frames (wall - gravity, in combined sigma)", "",
+                  "| A (paper) | Fr | theta_top | theta_bottom | delta_theta | overall | "
+                  "delta_theta (thirds) | delta/R | flowing layer | Coriolis 2 Omega u / g |",
+                  "|" + "---|" * 10]
+        for _, r in comparison.iterrows():
+            cells = [f"{r[f'{k}_diff']:+.2f} ({r[f'{k}_z']:+.1f}σ)" for k in
+                     ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper",
+                      "overall_angle", "delta_theta", "delta_over_R",
+                      "flowing_layer_thickness")]
+            lines.append(f"| {r['paper_A']:.2g} | {r['froude']:.2g} | " + " | ".join(cells)
+                         + f" | {r['coriolis_flow_over_g']:.2f} |")
+    lines += ["", "## Are the errors right? (seeds of the continuous state points)", "",
+              "| frame | observable | reduced chi^2 (quoted) | dof | without its largest "
+              "point | packing scatter sigma_p (range) |", "|---|---|---|---|---|---|"]
+    for rot, frame in check["frames"].items():
+        for k, v in frame.items():
+            q = v.get("quoted")
+            if q and q["dof"]:
+                sp = v["packing_sd"]
+                without = q.get("largest_point", {}).get("reduced_chi2_without", math.nan)
+                lines.append(f"| {rot} | {k} | {q['reduced_chi2']:.2f} ± {q['chi2_sd']:.2f} | "
+                             f"{q['dof']} | {without:.2f} | {sp['sigma']:.3g} "
+                             f"({sp['low']:.3g}–{sp['high']:.3g}) |")
+    return "\n".join(lines) + "\n"
+
+
+def report(results: Path) -> dict[str, Path]:
+    """Tables, error check, frame comparison and figures from the committed run folders."""
+    results = Path(results)
+    table = build_table(results)
+    check = error_check(table)
+    points = state_points(table, packing_sds(check))
+    comparison = frame_comparison(on_grid(points))
+    files = {"table": results / "paper_trends.csv", "points": results / "paper_points.csv",
+             "errors": results / "paper_errors.json", "frames": results / "frame_study.csv",
+             "parting": results / "frame_study.json", "summary": results / "paper_summary.md"}
+    table.to_csv(files["table"], index=False, float_format="%.6g")
+    points.to_csv(files["points"], index=False, float_format="%.6g")
+    files["errors"].write_text(json.dumps(check, indent=1, default=float) + "\n")
+    comparison.to_csv(files["frames"], index=False, float_format="%.6g")
+    files["parting"].write_text(json.dumps(parting_froude(comparison), indent=1) + "\n")
+    files["summary"].write_text(markdown(points, comparison, check))
+    for p in (frame_figures(points, comparison, results)
+              + paper_figures(table, points, results) + profile_figures(table, results)):
+        files[p.stem] = p
+    return files
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="cmd", required=True)
+    h = sub.add_parser("harvest", help="analysed run directories -> committed folders")
+    h.add_argument("runs", nargs="+", type=Path)
+    h.add_argument("--into", type=Path, required=True, help="the committed campaign folder")
+    r = sub.add_parser("report", help="committed folders -> tables, figures")
+    r.add_argument("--results", type=Path, default=None)
+    args = parser.parse_args(argv)
+    if args.cmd == "harvest":
+        for p in harvest(args.runs, args.into):
+            print(p)
+    else:
+        for name, p in report(args.results or default_results()).items():
+            print(f"{name:28s} {p}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
