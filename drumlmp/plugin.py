@@ -1,7 +1,8 @@
 """Build, cache and locate the Gaussian-cohesion LAMMPS plugin (``gausscohesionplugin.so``).
 
-The C++ sources ship as package data (``drumlmp.pair_styles``). They are compiled with
-CMake against the headers inside the lammps wheel, and the result is cached in
+The C++ sources ship as package data (``drumlmp.pair_styles``); their one list is
+``set(DRUMLMP_PLUGIN_SOURCES ...)`` in its CMakeLists.txt (:func:`plugin_sources`). They are
+compiled with CMake against the headers inside the lammps wheel, and the result is cached in
 :func:`drumlmp.plugin_path.plugin_dir`, which the wheel puts on ``LAMMPS_PLUGIN_PATH``:
 every LAMMPS started afterwards (``lmp -in``, ``lammps.lammps()``) auto-loads it.
 
@@ -34,24 +35,8 @@ from drumlmp.plugin_path import plugin_dir as _default_plugin_dir
 
 STAMP_FILE = "gausscohesionplugin.stamp.json"
 LOG_FILE = "gausscohesionplugin-build.log"
-SOURCES = (
-    "CMakeLists.txt",
-    "lammpsplugin_abi.h",
-    "gausscohesionplugin.cpp",
-    "pair_gauss_cohesion.h",
-    "pair_gauss_cohesion.cpp",
-    "fix_wall_gauss_cohesion.h",
-    "fix_wall_gauss_cohesion.cpp",
-    "fix_gravity_rotating.h",
-    "fix_gravity_rotating.cpp",
-    "fix_neigh_history_abi.h",
-    "gauss_well_tables.h",
-    "pair_gran_hooke_history_gauss.h",
-    "pair_gran_hooke_history_gauss.cpp",
-    "fast_exp.h",
-    "gauss_well_kernel.h",
-    "gauss_well_kernel.cpp",
-)
+CMAKE_FILE = "CMakeLists.txt"
+SOURCE_LIST = "DRUMLMP_PLUGIN_SOURCES"  # the variable of CMAKE_FILE that lists every source
 COMPILERS = ("c++", "g++", "clang++")
 _MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
 
@@ -111,10 +96,49 @@ def mpi_include_dir() -> Path:
     raise PluginError("mpi.h not found: install the mpich wheel (pip install 'lammps[mpi]')")
 
 
+def parse_source_list(cmake_text: str) -> tuple[str, ...]:
+    """The file names of ``set(DRUMLMP_PLUGIN_SOURCES ...)`` in the plugin's CMakeLists.txt.
+
+    That list is the one place the plugin's sources (headers included) are named: CMake
+    compiles it, and drumlmp hashes and copies exactly those files. It must be literal: plain
+    file names ending in .h or .cpp, ``#`` comments allowed, no variables."""
+    start = re.search(rf"^[ \t]*set\([ \t]*{SOURCE_LIST}\b", cmake_text, re.MULTILINE)
+    if start is None:
+        raise PluginError(f"{CMAKE_FILE} of the plugin has no set({SOURCE_LIST} ...)")
+    names: list[str] = []
+    closed = False
+    for line in cmake_text[start.end():].splitlines():
+        code = line.split("#", 1)[0]
+        if ")" in code:
+            code, closed = code.split(")", 1)[0], True
+        names.extend(code.split())
+        if closed:
+            break
+    if not closed:
+        raise PluginError(f"{CMAKE_FILE} of the plugin: set({SOURCE_LIST} ...) has no ')'")
+    bad = [n for n in names if not re.fullmatch(r"[A-Za-z0-9_.+-]+\.(h|cpp)", n)]
+    if bad or not names or len(set(names)) != len(names):
+        raise PluginError(
+            f"{CMAKE_FILE} of the plugin: set({SOURCE_LIST} ...) must list plain .h and .cpp "
+            f"file names, each once (got {' '.join(names) or 'nothing'})"
+        )
+    return tuple(names)
+
+
+def plugin_sources() -> tuple[str, ...]:
+    """Every file the plugin is built from: CMakeLists.txt, then the sources it lists."""
+    pkg = resources.files("drumlmp.pair_styles")
+    try:
+        text = pkg.joinpath(CMAKE_FILE).read_text(encoding="utf-8")
+    except FileNotFoundError as exc:
+        raise PluginError(f"plugin source missing from drumlmp.pair_styles: {exc}") from None
+    return (CMAKE_FILE, *parse_source_list(text))
+
+
 def _read_sources() -> dict[str, bytes]:
     pkg = resources.files("drumlmp.pair_styles")
     try:
-        return {name: pkg.joinpath(name).read_bytes() for name in SOURCES}
+        return {name: pkg.joinpath(name).read_bytes() for name in plugin_sources()}
     except FileNotFoundError as exc:
         raise PluginError(f"plugin source missing from drumlmp.pair_styles: {exc}") from None
 

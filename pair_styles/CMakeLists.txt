@@ -34,15 +34,27 @@ endif()
 # check puts a compare and branch behind every sqrt of the pair loops
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -fno-math-errno")
 
-# MODULE: a dlopen()-only object; PREFIX "" gives gausscohesionplugin.so, the
-# "*plugin.so" name LAMMPS auto-loads from LAMMPS_PLUGIN_PATH
+# Every source of the plugin, headers included: the one list of them. drumlmp/plugin.py reads
+# it from here to hash, copy and build exactly these files, so keep it literal: plain file
+# names of this folder, no variables or generator expressions (tests/test_plugin.py checks
+# that it names every *.h and *.cpp here and nothing else).
 set(DRUMLMP_PLUGIN_SOURCES
+  lammpsplugin_abi.h
   gausscohesionplugin.cpp
+  pair_gauss_cohesion.h
   pair_gauss_cohesion.cpp
+  fix_wall_gauss_cohesion.h
   fix_wall_gauss_cohesion.cpp
+  fix_gravity_rotating.h
   fix_gravity_rotating.cpp
+  fix_neigh_history_abi.h
+  gauss_well_tables.h
+  pair_gran_hooke_history_gauss.h
   pair_gran_hooke_history_gauss.cpp
-  gauss_well_kernel.cpp)
+  fast_exp.h
+  gauss_well_kernel.h
+  gauss_well_kernel.cpp
+)
 # the well's batch loop vectorises only when GCC may turn the clamp of fast_exp.h into a max
 # instruction; its inputs are finite distances, so these flags change no result there
 set_source_files_properties(gauss_well_kernel.cpp PROPERTIES
@@ -54,6 +66,8 @@ if(DRUMLMP_KERNEL_CLONES)
   set_property(SOURCE gauss_well_kernel.cpp APPEND PROPERTY
     COMPILE_DEFINITIONS DRUMLMP_KERNEL_CLONES)
 endif()
+# MODULE: a dlopen()-only object; PREFIX "" gives gausscohesionplugin.so, the
+# "*plugin.so" name LAMMPS auto-loads from LAMMPS_PLUGIN_PATH
 add_library(gausscohesionplugin MODULE ${DRUMLMP_PLUGIN_SOURCES})
 set_target_properties(gausscohesionplugin PROPERTIES
   PREFIX ""

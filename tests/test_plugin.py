@@ -685,6 +685,55 @@ def test_cache_and_metadata(built_plugin: Path) -> None:
     assert plugin.lammps_include_dir().joinpath("pair.h").is_file()
 
 
+# ------------------------------------------------------------------ sources
+
+
+def test_source_list_is_the_folder() -> None:
+    """CMakeLists.txt's DRUMLMP_PLUGIN_SOURCES, the one list that CMake compiles and drumlmp
+    hashes and copies, names every *.h and *.cpp of pair_styles/, and nothing that is not
+    there."""
+    from importlib import resources
+
+    folder = resources.files("drumlmp.pair_styles")
+    on_disk = {e.name for e in folder.iterdir() if e.name.endswith((".h", ".cpp"))}
+    names = plugin.plugin_sources()
+    assert names[0] == plugin.CMAKE_FILE
+    listed = names[1:]
+    assert len(set(listed)) == len(listed)
+    missing = sorted(n for n in listed if not folder.joinpath(n).is_file())
+    assert not missing, f"listed in CMakeLists.txt but not in pair_styles/: {missing}"
+    unlisted = sorted(on_disk - set(listed))
+    assert not unlisted, f"in pair_styles/ but not in CMakeLists.txt's source list: {unlisted}"
+    assert sorted(plugin._read_sources()) == sorted(names)
+
+
+def test_source_list_parsing() -> None:
+    text = textwrap.dedent(
+        """\
+        project(x)
+        set(DRUMLMP_PLUGIN_SOURCES
+          a.h   # a header (with a parenthesis)
+          a.cpp b.cpp
+          )
+        add_library(x MODULE ${DRUMLMP_PLUGIN_SOURCES})
+        """
+    )
+    assert plugin.parse_source_list(text) == ("a.h", "a.cpp", "b.cpp")
+    assert plugin.parse_source_list("set(DRUMLMP_PLUGIN_SOURCES a.cpp)") == ("a.cpp",)
+    bad_lists = [
+        "set(OTHER a.cpp)",  # no list
+        "set(DRUMLMP_PLUGIN_SOURCES a.cpp",  # not closed
+        "set(DRUMLMP_PLUGIN_SOURCES)",  # empty
+        "set(DRUMLMP_PLUGIN_SOURCES ${MORE} a.cpp)",  # a variable drumlmp cannot expand
+        "set(DRUMLMP_PLUGIN_SOURCES a.cpp a.cpp)",
+        "set(DRUMLMP_PLUGIN_SOURCES sub/a.cpp)",
+        "set(DRUMLMP_PLUGIN_SOURCES notes.txt)",
+    ]
+    for bad in bad_lists:
+        with pytest.raises(PluginError, match="DRUMLMP_PLUGIN_SOURCES"):
+            plugin.parse_source_list(bad)
+
+
 # ------------------------------------------------------------------ 7. MPI
 
 
