@@ -1,8 +1,14 @@
 /* -*- c++ -*- -------------------------------------------------------------
-   drumlmp: the per-type-pair tables of the Gaussian well (A, sigma, cutoff_extra) that
-   pair gauss/cohesion and pair gran/hooke/history/gauss share: pair_coeff parsing, mixing
-   and the derived constants, restart and data-file I/O, written once here so that both
-   styles read, check, derive and store them the same way.
+   drumlmp: the per-type-pair tables of the Gaussian well that pair
+   gauss/cohesion and pair gran/hooke/history/gauss share, declared once:
+   the three read from pair_coeff (A, sigma, cutoff_extra) and the four
+   derived from them in init_one() (reach, 2 A / sigma^2, 1 / sigma^2,
+   the shift), with their allocation, pair_coeff parsing, mixing and
+   mirroring, restart and data-file I/O, so that both styles read, check,
+   derive and store them the same way.
+
+   Each table is (ntypes + 1)^2, indexed [itype][jtype] as LAMMPS' own
+   per-type-pair arrays; setflag stays the Pair's (Pair::init() reads it).
 ------------------------------------------------------------------------- */
 
 #ifndef DRUMLMP_GAUSS_WELL_TABLES_H
@@ -11,6 +17,7 @@
 #include "atom.h"
 #include "error.h"
 #include "lammps.h"
+#include "memory.h"
 #include "pair.h"
 #include "utils.h"
 
@@ -19,12 +26,49 @@
 #include <mpi.h>
 
 namespace LAMMPS_NS {
-namespace GaussWellTables {
+
+struct GaussWellTables {
+  double **a = nullptr;            // well depth A (energy)
+  double **sigma = nullptr;        // well width sigma (distance)
+  double **cut_extra = nullptr;    // range beyond rc in units of sigma, per pair
+  double **reach = nullptr;        // (cut_extra - 1) * sigma: range beyond contact ri + rj
+  double **coef_f = nullptr;       // 2 A / sigma^2
+  double **inv_sig2 = nullptr;     // 1 / sigma^2
+  double **offset = nullptr;       // energy at the cutoff (pair_modify shift yes)
+
+  // the seven tables for types 1..ntypes (row and column 0 unused), every entry 0
+  void allocate(Memory *memory, int ntypes)
+  {
+    const int np1 = ntypes + 1;
+    memory->create(a, np1, np1, "pair:a");
+    memory->create(sigma, np1, np1, "pair:sigma");
+    memory->create(cut_extra, np1, np1, "pair:cut_extra");
+    memory->create(reach, np1, np1, "pair:reach");
+    memory->create(coef_f, np1, np1, "pair:coef_f");
+    memory->create(inv_sig2, np1, np1, "pair:inv_sig2");
+    memory->create(offset, np1, np1, "pair:offset");
+    for (int i = 0; i < np1; i++)
+      for (int j = 0; j < np1; j++) {
+        a[i][j] = sigma[i][j] = cut_extra[i][j] = reach[i][j] = 0.0;
+        coef_f[i][j] = inv_sig2[i][j] = offset[i][j] = 0.0;
+      }
+  }
+
+  // frees what allocate() created (the pointers become nullptr)
+  void destroy(Memory *memory)
+  {
+    memory->destroy(a);
+    memory->destroy(sigma);
+    memory->destroy(cut_extra);
+    memory->destroy(reach);
+    memory->destroy(coef_f);
+    memory->destroy(inv_sig2);
+    memory->destroy(offset);
+  }
 
   // pair_coeff I J A sigma [cutoff_extra]: checked, then set for every i <= j of the ranges
-  inline void coeff(LAMMPS *lmp, const char *style, int narg, char **arg,
-                    double cut_extra_default, int **setflag, double **a, double **sigma,
-                    double **cut_extra)
+  void coeff(LAMMPS *lmp, const char *style, int narg, char **arg, double cut_extra_default,
+             int **setflag)
   {
     Error *error = lmp->error;
     if (narg < 4 || narg > 5)
@@ -59,12 +103,18 @@ namespace GaussWellTables {
     if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients (no type pair set)");
   }
 
+  // a new global cutoff_extra in pair_style replaces the explicitly set ones, as lj/cut does
+  void reset_cut_extra(int ntypes, int **setflag, double cut)
+  {
+    for (int i = 1; i <= ntypes; i++)
+      for (int j = i; j <= ntypes; j++)
+        if (setflag[i][j]) cut_extra[i][j] = cut;
+  }
+
   // init_one() (offset_flag: pair_modify shift): mix an unset pair from i,i and j,j (the
   // pair's mix rule for A and sigma, the larger cutoff_extra), derive its constants, and
   // mirror everything to j,i
-  inline void mix_and_derive(Pair *pair, int offset_flag, int i, int j, int **setflag,
-                             double **a, double **sigma, double **cut_extra, double **reach,
-                             double **coef_f, double **inv_sig2, double **offset)
+  void mix_and_derive(Pair *pair, int offset_flag, int i, int j, int **setflag)
   {
     if (setflag[i][j] == 0) {
       a[i][j] = pair->mix_energy(a[i][i], a[j][j], sigma[i][i], sigma[j][j]);
@@ -86,9 +136,9 @@ namespace GaussWellTables {
     offset[j][i] = offset[i][j];
   }
 
-  // For i <= j: setflag, then (if set) A, sigma, cutoff_extra.
-  inline void write_restart(FILE *fp, int ntypes, int **setflag, double **a, double **sigma,
-                            double **cut_extra)
+  // restart file, after the style's settings: for i <= j, setflag, then (if set) A, sigma,
+  // cutoff_extra (the derived tables are rebuilt by init_one())
+  void write_restart(FILE *fp, int ntypes, int **setflag) const
   {
     for (int i = 1; i <= ntypes; i++)
       for (int j = i; j <= ntypes; j++) {
@@ -101,9 +151,8 @@ namespace GaussWellTables {
       }
   }
 
-  // Rank 0 reads, everybody receives (the tables must be allocated already).
-  inline void read_restart(FILE *fp, int ntypes, int me, MPI_Comm world, Error *error,
-                           int **setflag, double **a, double **sigma, double **cut_extra)
+  // what write_restart() wrote: rank 0 reads, everybody receives (allocate() first)
+  void read_restart(FILE *fp, int ntypes, int me, MPI_Comm world, Error *error, int **setflag)
   {
     for (int i = 1; i <= ntypes; i++)
       for (int j = i; j <= ntypes; j++) {
@@ -122,23 +171,22 @@ namespace GaussWellTables {
       }
   }
 
-  // "PairCoeffs" section of write_data: one line per type.
-  inline void write_data(FILE *fp, int ntypes, double **a, double **sigma, double **cut_extra)
+  // "PairCoeffs" section of write_data: one line per type
+  void write_data(FILE *fp, int ntypes) const
   {
     for (int i = 1; i <= ntypes; i++)
       fprintf(fp, "%d %.15g %.15g %.15g\n", i, a[i][i], sigma[i][i], cut_extra[i][i]);
   }
 
-  // "PairIJ Coeffs" section: one line per pair i <= j.
-  inline void write_data_all(FILE *fp, int ntypes, double **a, double **sigma,
-                             double **cut_extra)
+  // "PairIJ Coeffs" section: one line per pair i <= j
+  void write_data_all(FILE *fp, int ntypes) const
   {
     for (int i = 1; i <= ntypes; i++)
       for (int j = i; j <= ntypes; j++)
         fprintf(fp, "%d %d %.15g %.15g %.15g\n", i, j, a[i][j], sigma[i][j], cut_extra[i][j]);
   }
+};
 
-}    // namespace GaussWellTables
 }    // namespace LAMMPS_NS
 
 #endif

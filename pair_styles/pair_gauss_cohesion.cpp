@@ -71,13 +71,7 @@ PairGaussCohesion::~PairGaussCohesion()
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
-    memory->destroy(a);
-    memory->destroy(sigma);
-    memory->destroy(cut_extra);
-    memory->destroy(reach);
-    memory->destroy(coef_f);
-    memory->destroy(inv_sig2);
-    memory->destroy(offset);
+    tables.destroy(memory);
     memory->destroy(maxrad);
   }
 }
@@ -115,7 +109,7 @@ void PairGaussCohesion::compute(int eflag, int vflag)
     const int itype = type[i];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    const double *reach_i = reach[itype];
+    const double *reach_i = tables.reach[itype];
 
     for (int jj = 0; jj < jnum; jj++) {
       int j = jlist[jj];
@@ -134,10 +128,10 @@ void PairGaussCohesion::compute(int eflag, int vflag)
       if (cut <= 0.0 || rsq >= cut * cut) continue;
 
       const double r = sqrt(rsq);
-      const double dr = r - (radsum - sigma[itype][jtype]);    // r - rc
-      const double g = exp(-dr * dr * inv_sig2[itype][jtype]);
+      const double dr = r - (radsum - tables.sigma[itype][jtype]);    // r - rc
+      const double g = exp(-dr * dr * tables.inv_sig2[itype][jtype]);
       // force on i is del * fpair; fpair < 0 pulls i toward j (r > rc)
-      const double fpair = -factor_lj * coef_f[itype][jtype] * dr * g / r;
+      const double fpair = -factor_lj * tables.coef_f[itype][jtype] * dr * g / r;
 
       f[i][0] += delx * fpair;
       f[i][1] += dely * fpair;
@@ -148,7 +142,8 @@ void PairGaussCohesion::compute(int eflag, int vflag)
         f[j][2] -= delz * fpair;
       }
 
-      if (eflag) evdwl = factor_lj * (-a[itype][jtype] * g - offset[itype][jtype]);
+      if (eflag)
+        evdwl = factor_lj * (-tables.a[itype][jtype] * g - tables.offset[itype][jtype]);
       if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair, delx, dely, delz);
     }
   }
@@ -168,13 +163,7 @@ void PairGaussCohesion::allocate()
     for (int j = i; j < np1; j++) setflag[i][j] = 0;
 
   memory->create(cutsq, np1, np1, "pair:cutsq");
-  memory->create(a, np1, np1, "pair:a");
-  memory->create(sigma, np1, np1, "pair:sigma");
-  memory->create(cut_extra, np1, np1, "pair:cut_extra");
-  memory->create(reach, np1, np1, "pair:reach");
-  memory->create(coef_f, np1, np1, "pair:coef_f");
-  memory->create(inv_sig2, np1, np1, "pair:inv_sig2");
-  memory->create(offset, np1, np1, "pair:offset");
+  tables.allocate(memory, atom->ntypes);
   memory->create(maxrad, np1, "pair:maxrad");
   for (int i = 0; i < np1; i++) maxrad[i] = 0.0;
 }
@@ -212,11 +201,7 @@ void PairGaussCohesion::settings(int narg, char **arg)
   }
 
   // a new global cutoff resets the explicitly set ones, as lj/cut does
-  if (allocated) {
-    for (int i = 1; i <= atom->ntypes; i++)
-      for (int j = i; j <= atom->ntypes; j++)
-        if (setflag[i][j]) cut_extra[i][j] = cut_extra_global;
-  }
+  if (allocated) tables.reset_cut_extra(atom->ntypes, setflag, cut_extra_global);
 }
 
 /* ----------------------------------------------------------------------
@@ -226,8 +211,7 @@ void PairGaussCohesion::settings(int narg, char **arg)
 void PairGaussCohesion::coeff(int narg, char **arg)
 {
   if (!allocated) allocate();
-  GaussWellTables::coeff(lmp, "gauss/cohesion", narg, arg, cut_extra_global, setflag, a, sigma,
-                         cut_extra);
+  tables.coeff(lmp, "gauss/cohesion", narg, arg, cut_extra_global, setflag);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -304,8 +288,10 @@ void PairGaussCohesion::check_radii()
 
 double PairGaussCohesion::init_one(int i, int j)
 {
-  GaussWellTables::mix_and_derive(this, offset_flag, i, j, setflag, a, sigma, cut_extra,
-                                  reach, coef_f, inv_sig2, offset);
+  tables.mix_and_derive(this, offset_flag, i, j, setflag);
+  double **const reach = tables.reach;
+  double **const sigma = tables.sigma;
+  double **const cut_extra = tables.cut_extra;
 
   if (list_mode == LIST_SIZE && reach[i][j] >= neighbor->skin)
     error->all(FLERR,
@@ -323,7 +309,7 @@ double PairGaussCohesion::init_one(int i, int j)
   if (list_mode == LIST_SIZE) cut = MAX(radi + radj, cut_extra[i][j] * sigma[i][j]);
 
   // A = 0 (e.g. frozen wall-wall pairs): make compute() reject the pair before sqrt/exp
-  if (a[i][j] == 0.0) reach[i][j] = reach[j][i] = -std::numeric_limits<double>::max();
+  if (tables.a[i][j] == 0.0) reach[i][j] = reach[j][i] = -std::numeric_limits<double>::max();
 
   return cut;
 }
@@ -337,16 +323,16 @@ double PairGaussCohesion::single(int i, int j, int itype, int jtype, double rsq,
                                  double /*factor_coul*/, double factor_lj, double &fforce)
 {
   const double radsum = atom->radius[i] + atom->radius[j];
-  const double cut = radsum + reach[itype][jtype];
+  const double cut = radsum + tables.reach[itype][jtype];
   if (cut <= 0.0 || rsq >= cut * cut) {
     fforce = 0.0;
     return 0.0;
   }
   const double r = sqrt(rsq);
-  const double dr = r - (radsum - sigma[itype][jtype]);
-  const double g = exp(-dr * dr * inv_sig2[itype][jtype]);
-  fforce = -factor_lj * coef_f[itype][jtype] * dr * g / r;
-  return factor_lj * (-a[itype][jtype] * g - offset[itype][jtype]);
+  const double dr = r - (radsum - tables.sigma[itype][jtype]);
+  const double g = exp(-dr * dr * tables.inv_sig2[itype][jtype]);
+  fforce = -factor_lj * tables.coef_f[itype][jtype] * dr * g / r;
+  return factor_lj * (-tables.a[itype][jtype] * g - tables.offset[itype][jtype]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -354,7 +340,7 @@ double PairGaussCohesion::single(int i, int j, int itype, int jtype, double rsq,
 void PairGaussCohesion::write_restart(FILE *fp)
 {
   write_restart_settings(fp);
-  GaussWellTables::write_restart(fp, atom->ntypes, setflag, a, sigma, cut_extra);
+  tables.write_restart(fp, atom->ntypes, setflag);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -363,8 +349,7 @@ void PairGaussCohesion::read_restart(FILE *fp)
 {
   read_restart_settings(fp);
   allocate();
-  GaussWellTables::read_restart(fp, atom->ntypes, comm->me, world, error, setflag, a, sigma,
-                                cut_extra);
+  tables.read_restart(fp, atom->ntypes, comm->me, world, error, setflag);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -397,12 +382,12 @@ void PairGaussCohesion::read_restart_settings(FILE *fp)
 
 void PairGaussCohesion::write_data(FILE *fp)
 {
-  GaussWellTables::write_data(fp, atom->ntypes, a, sigma, cut_extra);
+  tables.write_data(fp, atom->ntypes);
 }
 
 /* ---------------------------------------------------------------------- */
 
 void PairGaussCohesion::write_data_all(FILE *fp)
 {
-  GaussWellTables::write_data_all(fp, atom->ntypes, a, sigma, cut_extra);
+  tables.write_data_all(fp, atom->ntypes);
 }

@@ -9,11 +9,21 @@
    with ri, rj the per-atom radii, so the well minimum sits sigma inside
    contact and polydisperse packings work without per-type radii.  Meant
    to be overlaid on a granular contact style (hybrid/overlay).
+
+   The reference style: no deck drumlmp renders uses it (cohesive decks
+   use the fused gran/hooke/history/gauss).  It is the well alone, kept
+   for single-pair checks of the closed forms (tests/test_plugin.py:
+   single(), forces, pull-off, shift, 1 vs 2 MPI ranks), as the
+   hybrid/overlay reference the fused style must reproduce
+   (tests/test_fused_pair.py), for the pull-off probe of
+   tests/test_stability.py, and for overlaying on other contact styles.
+   It shares its tables with the fused style (gauss_well_tables.h).
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_PAIR_GAUSS_COHESION_H
 #define LMP_PAIR_GAUSS_COHESION_H
 
+#include "gauss_well_tables.h"
 #include "pair.h"
 
 namespace LAMMPS_NS {
@@ -43,13 +53,9 @@ class PairGaussCohesion : public Pair {
   double cut_extra_global;    // range beyond rc in units of sigma (default 3)
   int list_mode;              // LIST_PLAIN or LIST_SIZE
 
-  double **a;            // well depth A (energy)
-  double **sigma;        // well width sigma (distance)
-  double **cut_extra;    // range beyond rc in units of sigma, per pair
-  double **reach;        // (cut_extra - 1) * sigma: range beyond contact ri + rj
-  double **coef_f;       // 2 A / sigma^2
-  double **inv_sig2;     // 1 / sigma^2
-  double **offset;       // energy at the cutoff (pair_modify shift yes)
+  // A, sigma, cutoff_extra and the derived constants per type pair; reach is set to
+  // -DBL_MAX where A = 0 so that compute() rejects those pairs before sqrt/exp
+  GaussWellTables tables;
 
   double *maxrad;      // largest radius per type (incl. future fix pour/deposit)
   double maxrad_all;   // largest radius of any type

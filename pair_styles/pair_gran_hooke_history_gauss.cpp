@@ -79,7 +79,6 @@ PairGranHookeHistoryGauss::PairGranHookeHistoryGauss(LAMMPS *lmp) : Pair(lmp)
   cut_extra_global = 3.0;
 
   onerad_dynamic = onerad_frozen = maxrad_dynamic = maxrad_frozen = nullptr;
-  a = sigma = cut_extra = reach = coef_f = inv_sig2 = offset = nullptr;
   cohesive = nullptr;
   any_cohesive = 0;
   uniform_well = 0;
@@ -117,13 +116,7 @@ PairGranHookeHistoryGauss::~PairGranHookeHistoryGauss()
     delete[] maxrad_dynamic;
     delete[] maxrad_frozen;
 
-    memory->destroy(a);
-    memory->destroy(sigma);
-    memory->destroy(cut_extra);
-    memory->destroy(reach);
-    memory->destroy(coef_f);
-    memory->destroy(inv_sig2);
-    memory->destroy(offset);
+    tables.destroy(memory);
     memory->destroy(cohesive);
   }
 }
@@ -571,20 +564,10 @@ void PairGranHookeHistoryGauss::allocate()
   for (int i = 0; i <= n; i++)
     onerad_dynamic[i] = onerad_frozen[i] = maxrad_dynamic[i] = maxrad_frozen[i] = 0.0;
 
-  memory->create(a, n + 1, n + 1, "pair:a");
-  memory->create(sigma, n + 1, n + 1, "pair:sigma");
-  memory->create(cut_extra, n + 1, n + 1, "pair:cut_extra");
-  memory->create(reach, n + 1, n + 1, "pair:reach");
-  memory->create(coef_f, n + 1, n + 1, "pair:coef_f");
-  memory->create(inv_sig2, n + 1, n + 1, "pair:inv_sig2");
-  memory->create(offset, n + 1, n + 1, "pair:offset");
+  tables.allocate(memory, n);
   memory->create(cohesive, n + 1, n + 1, "pair:cohesive");
   for (int i = 0; i <= n; i++)
-    for (int j = 0; j <= n; j++) {
-      a[i][j] = sigma[i][j] = cut_extra[i][j] = reach[i][j] = 0.0;
-      coef_f[i][j] = inv_sig2[i][j] = offset[i][j] = 0.0;
-      cohesive[i][j] = 0;
-    }
+    for (int j = 0; j <= n; j++) cohesive[i][j] = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -647,11 +630,8 @@ void PairGranHookeHistoryGauss::settings(int narg, char **arg)
     error->all(FLERR, "Pair style {}: kt = 0 with tangential damping divides by kt", STYLE);
 
   // a new global cutoff resets the explicitly set ones, as lj/cut does
-  if (allocated && cut_new != cut_extra_global) {
-    for (int i = 1; i <= atom->ntypes; i++)
-      for (int j = i; j <= atom->ntypes; j++)
-        if (setflag[i][j]) cut_extra[i][j] = cut_new;
-  }
+  if (allocated && cut_new != cut_extra_global)
+    tables.reset_cut_extra(atom->ntypes, setflag, cut_new);
   cut_extra_global = cut_new;
 }
 
@@ -662,7 +642,7 @@ void PairGranHookeHistoryGauss::settings(int narg, char **arg)
 void PairGranHookeHistoryGauss::coeff(int narg, char **arg)
 {
   if (!allocated) allocate();
-  GaussWellTables::coeff(lmp, STYLE, narg, arg, cut_extra_global, setflag, a, sigma, cut_extra);
+  tables.coeff(lmp, STYLE, narg, arg, cut_extra_global, setflag);
 }
 
 /* ----------------------------------------------------------------------
@@ -788,25 +768,25 @@ double PairGranHookeHistoryGauss::init_one(int i, int j)
 {
   if (!allocated) allocate();
 
-  GaussWellTables::mix_and_derive(this, offset_flag, i, j, setflag, a, sigma, cut_extra,
-                                  reach, coef_f, inv_sig2, offset);
-  cohesive[i][j] = cohesive[j][i] = (a[i][j] > 0.0) ? 1 : 0;
+  tables.mix_and_derive(this, offset_flag, i, j, setflag);
+  const GaussWellTables &t = tables;
+  cohesive[i][j] = cohesive[j][i] = (t.a[i][j] > 0.0) ? 1 : 0;
   any_cohesive |= cohesive[i][j];
   // beyond 26 sigma the well is below exp(-676) A, and the batch's exp() is exact down to
   // exp(-708) only
-  if (cohesive[i][j] && cut_extra[i][j] > CUT_EXTRA_MAX)
+  if (cohesive[i][j] && t.cut_extra[i][j] > CUT_EXTRA_MAX)
     error->all(FLERR, "Pair {}: cutoff_extra must be <= {} (in units of sigma), got {}", STYLE,
-               CUT_EXTRA_MAX, cut_extra[i][j]);
+               CUT_EXTRA_MAX, t.cut_extra[i][j]);
 
   // flat copy for compute(); reach 0 where A = 0 so those pairs stop at contact
   CohParam cp;
   cp.coh = cohesive[i][j];
-  cp.reach = cohesive[i][j] ? reach[i][j] : 0.0;
-  cp.sigma = sigma[i][j];
-  cp.inv_sig2 = inv_sig2[i][j];
-  cp.coef_f = coef_f[i][j];
-  cp.a = a[i][j];
-  cp.offset = offset[i][j];
+  cp.reach = cohesive[i][j] ? t.reach[i][j] : 0.0;
+  cp.sigma = t.sigma[i][j];
+  cp.inv_sig2 = t.inv_sig2[i][j];
+  cp.coef_f = t.coef_f[i][j];
+  cp.a = t.a[i][j];
+  cp.offset = t.offset[i][j];
   const int ntp = atom->ntypes + 1;
   if (cohpar.size() != (size_t) ntp * ntp) cohpar.assign((size_t) ntp * ntp, CohParam());
   cohpar[i * ntp + j] = cp;
@@ -818,7 +798,7 @@ double PairGranHookeHistoryGauss::init_one(int i, int j)
   cutoff = MAX(cutoff, maxrad_dynamic[i] + maxrad_frozen[j]);
 
   // plus the cohesive reach beyond contact (only where A > 0, so A = 0 keeps gran's list)
-  if (cohesive[i][j] && reach[i][j] > 0.0) cutoff += reach[i][j];
+  if (cohesive[i][j] && t.reach[i][j] > 0.0) cutoff += t.reach[i][j];
   return cutoff;
 }
 
@@ -827,7 +807,7 @@ double PairGranHookeHistoryGauss::init_one(int i, int j)
 void PairGranHookeHistoryGauss::write_restart(FILE *fp)
 {
   write_restart_settings(fp);
-  GaussWellTables::write_restart(fp, atom->ntypes, setflag, a, sigma, cut_extra);
+  tables.write_restart(fp, atom->ntypes, setflag);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -836,8 +816,7 @@ void PairGranHookeHistoryGauss::read_restart(FILE *fp)
 {
   read_restart_settings(fp);
   allocate();
-  GaussWellTables::read_restart(fp, atom->ntypes, comm->me, world, error, setflag, a, sigma,
-                                cut_extra);
+  tables.read_restart(fp, atom->ntypes, comm->me, world, error, setflag);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -888,14 +867,14 @@ void PairGranHookeHistoryGauss::read_restart_settings(FILE *fp)
 
 void PairGranHookeHistoryGauss::write_data(FILE *fp)
 {
-  GaussWellTables::write_data(fp, atom->ntypes, a, sigma, cut_extra);
+  tables.write_data(fp, atom->ntypes);
 }
 
 /* ---------------------------------------------------------------------- */
 
 void PairGranHookeHistoryGauss::write_data_all(FILE *fp)
 {
-  GaussWellTables::write_data_all(fp, atom->ntypes, a, sigma, cut_extra);
+  tables.write_data_all(fp, atom->ntypes);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -934,13 +913,14 @@ double PairGranHookeHistoryGauss::single(int i, int j, int itype, int jtype, dou
   // cohesion
   double eng = 0.0, fcoh = 0.0;
   if (cohesive[itype][jtype]) {
-    const double cut = radsum + reach[itype][jtype];
+    const GaussWellTables &t = tables;
+    const double cut = radsum + t.reach[itype][jtype];
     if (rsq < cut * cut) {
       const double r = sqrt(rsq);
-      const double dr = r - (radsum - sigma[itype][jtype]);
-      const double g = exp(-dr * dr * inv_sig2[itype][jtype]);
-      fcoh = -coef_f[itype][jtype] * dr * g / r;
-      eng = -a[itype][jtype] * g - offset[itype][jtype];
+      const double dr = r - (radsum - t.sigma[itype][jtype]);
+      const double g = exp(-dr * dr * t.inv_sig2[itype][jtype]);
+      fcoh = -t.coef_f[itype][jtype] * dr * g / r;
+      eng = -t.a[itype][jtype] * g - t.offset[itype][jtype];
     }
   }
 

@@ -25,6 +25,7 @@
 #ifndef LMP_PAIR_GRAN_HOOKE_HISTORY_GAUSS_H
 #define LMP_PAIR_GRAN_HOOKE_HISTORY_GAUSS_H
 
+#include "gauss_well_tables.h"
 #include "pair.h"
 
 #include <cstdint>
@@ -72,14 +73,8 @@ class PairGranHookeHistoryGauss : public Pair {
 
   // cohesion (as gauss/cohesion)
   double cut_extra_global;
-  double **a;            // well depth A (energy)
-  double **sigma;        // well width sigma (distance)
-  double **cut_extra;    // range beyond rc in units of sigma
-  double **reach;        // (cut_extra - 1) * sigma: range beyond contact; 0 if A = 0
-  double **coef_f;       // 2 A / sigma^2
-  double **inv_sig2;     // 1 / sigma^2
-  double **offset;       // energy at the cutoff (pair_modify shift yes)
-  int **cohesive;        // 1 if A > 0 for this type pair
+  GaussWellTables tables;    // A, sigma, cutoff_extra and the derived constants per type pair
+  int **cohesive;            // 1 if A > 0 for this type pair
 
   // per type pair, flat (ntypes+1)^2, for the inner loop
   struct CohParam {
