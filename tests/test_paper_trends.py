@@ -1,12 +1,22 @@
-"""The paper's statements (Brewster, Grest & Levine 2009) tested on our committed campaign table.
+"""The paper's statements (Brewster, Grest & Levine 2009) tested on the committed state points.
 
-No simulation here: runs/results/paper_trends.csv (one row per run, written by
-``benchmarks/paper_trends.py harvest``) and paper_points.csv (seed means per state point,
-``report``) are what the campaign measured. Only state points whose every run flowed
-continuously count (the paper's regime). A trend is claimed when it stands out of the errors:
-slopes at 2 standard errors, differences at 2 combined errors. A statement that our reduced
-drums do not reproduce is marked xfail(strict=True) with its numbers; docs/paper.md says what
-we think is behind it.
+No simulation here: runs/results/paper_points.csv (seed means per state point, written by
+``python -m drumlmp.analysis.paper report`` from the committed run folders) is what the
+campaigns measured at R = 24 d, W = 5 d, k_n = 2e5. Only state points whose every run flowed
+continuously count (the paper's regime). Each statement is judged twice:
+
+- ``gravity``: every point in the rotating-gravity frame, the paper's method (kept as the
+  paper's method; above Fr = 3.6e-3 it leaves out Coriolis and centrifugal forces);
+- ``right``: every point in the frame that is right at its Fr (rotating gravity inside the
+  paper's range, the turning wall above it, drumlmp.analysis.paper.right_frame).
+
+The angles are the paper's measure (regions of constant slope, ``*_paper``) and, as a second
+definition, the fixed thirds. A trend is claimed when it stands out of the errors: slopes at 2
+standard errors, differences at 2 combined errors. The errors are the state point's (the larger
+of the seeds' scatter and the quoted errors with the packing scatter). A statement the data do
+not reproduce is marked xfail(strict=True) with its numbers; docs/paper.md says what is behind
+it. A statement whose frame has too few continuous points yet is skipped, naming what is
+missing.
 """
 
 from __future__ import annotations
@@ -18,28 +28,37 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from drumlmp.analysis.paper import right_frame
+
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
 TABLE = RESULTS / "paper_trends.csv"
 POINTS = RESULTS / "paper_points.csv"
 Z = 2.0  # a trend counts when it is 2 standard errors away from none
+# the plug measures are threshold crossings on the v_theta profile's grid of 0.25 d: a value
+# is not known better than that grid's rounding, 0.25 / sqrt(12) d, whatever the seeds say
+PLUG_RESOLUTION = 0.25 / math.sqrt(12.0)
 
 pytestmark = [pytest.mark.skipif(not POINTS.exists(), reason="no committed campaign table"),
               pytest.mark.unit, pytest.mark.validation]
 
+FRAMES = ("gravity", "right")
 
-@pytest.fixture(scope="module")
-def points() -> pd.DataFrame:
+
+def _grid_points() -> pd.DataFrame:
     p = pd.read_csv(POINTS)
-    # the grid's drum only (the W = 10 d and time-step checks are other drums)
-    base = (p["drum.radius"] == 24.0) & (p["drum.width"] == 5.0) & (p["numerics.dt"] == 2.5e-4)
+    base = ((p["drum.radius"] == 24.0) & (p["drum.width"] == 5.0)
+            & (p["numerics.dt"] == 2.5e-4) & (p["contact.kn"] == 2e5))
     p = p[base & p["all_continuous"].astype(bool)].copy()
     p["A"] = p["paper_A"].round(4)
     return p
 
 
-@pytest.fixture(scope="module")
-def runs() -> pd.DataFrame:
-    return pd.read_csv(TABLE)
+def in_frame(frame: str) -> pd.DataFrame:
+    p = _grid_points()
+    if frame == "gravity":
+        return p[p["drum.rotation"] == "gravity"]
+    keep = [right_frame(fr) == rot for fr, rot in zip(p["froude"], p["drum.rotation"])]
+    return p[np.asarray(keep, bool)]
 
 
 def by_A(points: pd.DataFrame, min_points: int):
@@ -47,6 +66,13 @@ def by_A(points: pd.DataFrame, min_points: int):
         g = g.sort_values("paper_omega")
         if len(g) >= min_points:
             yield A, g
+
+
+def need(points: pd.DataFrame, frame: str, what: str, enough: bool) -> None:
+    if not enough:
+        have = ", ".join(f"A = {A:g}: Fr {sorted(g['froude'].round(4))}"
+                         for A, g in points.groupby("A")) or "none"
+        pytest.skip(f"{frame} frame: {what} not yet among the continuous points ({have})")
 
 
 def weighted_slope(x, y, e) -> tuple[float, float]:
@@ -59,74 +85,118 @@ def weighted_slope(x, y, e) -> tuple[float, float]:
     return float(slope), float(1.0 / math.sqrt(sxx))
 
 
-def test_table_has_the_required_columns(runs):
-    for col in ("cohesion.A", "drum.omega", "drum.radius", "fill.seed", "froude", "R_over_lc",
-                "theta_top", "theta_top_err", "theta_bottom", "delta_theta", "overall_angle",
-                "shape", "delta_over_R", "plug_w", "plug_w_eq8", "flowing_layer_thickness",
-                "mass_flux_imbalance", "steady_time", "regime", "avalanching"):
+def test_weighted_slope_of_a_known_line():
+    slope, err = weighted_slope([0.0, 1.0, 2.0], [1.0, 3.0, 5.0], [1.0, 1.0, 1.0])
+    assert slope == pytest.approx(2.0) and err == pytest.approx(1.0 / math.sqrt(2.0))
+
+
+def test_table_has_the_required_columns():
+    runs = pd.read_csv(TABLE)
+    for col in ("cohesion.A", "drum.omega", "drum.radius", "drum.rotation", "fill.seed",
+                "froude", "R_over_lc", "theta_top", "theta_top_err", "theta_top_paper",
+                "theta_top_paper_err", "delta_theta", "delta_theta_paper", "overall_angle",
+                "shape", "shape_paper", "delta_over_R", "plug_w", "plug_w_shear",
+                "plug_w_eq8", "flowing_layer_thickness", "steady_time", "regime",
+                "avalanching", "coriolis_flow_over_g"):
         assert col in runs.columns, col
-    # every run's regime is one of the classifier's verdicts, and avalanching says the same
-    assert set(runs["regime"]) <= {"continuous", "intermittent", "stick-slip", "unknown"}
-    assert (runs["avalanching"].astype(bool) == (runs["regime"] != "continuous")).all()
+    assert set(runs["regime"]) <= {"continuous", "uncertain", "intermittent", "stick-slip"}
+    # avalanching says what the regime says (None, read as NaN, for an uncertain bed)
+    sure = runs[runs["regime"] != "uncertain"]
+    assert (sure["avalanching"].astype(bool) == (sure["regime"] != "continuous")).all()
+    assert runs.loc[runs["regime"] == "uncertain", "avalanching"].isna().all()
 
 
-@pytest.mark.xfail(strict=True, reason="holds at A = 0 and 0.1 (slopes 6.7 and 5.0 standard "
-                   "errors), not at A = 0.2: theta_top 26.9, 27.6, 28.0, 28.7 deg at Fr 1e-2, "
-                   "1.6e-2, 2.5e-2, 4e-2, slope 1.9 standard errors (docs/paper.md)")
-def test_theta_top_rises_with_omega_at_every_A(points):
-    checked = 0
-    for A, g in by_A(points, 3):
-        slope, err = weighted_slope(g["paper_omega"], g["theta_top"], g["theta_top_err"])
-        assert slope > Z * err, f"A = {A}: d theta_top / d Omega = {slope:.3g} +- {err:.2g}"
-        checked += 1
-    if not checked:
-        pytest.skip("no A with 3 continuous rotation rates yet")
 
 
-@pytest.mark.xfail(strict=True, reason="the slopes fall with A (424 +- 63, 400 +- 81, 197 +- "
-                   "102 deg per 1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but not by "
-                   "2 combined errors (0.2 and 1.6) (docs/paper.md)")
-def test_slope_of_theta_top_falls_with_A(points):
-    slopes = [(A, *weighted_slope(g["paper_omega"], g["theta_top"], g["theta_top_err"]))
+@pytest.mark.parametrize("measure", ["theta_top_paper", "theta_top"])
+@pytest.mark.parametrize("frame", FRAMES)
+def test_theta_top_rises_with_omega_at_every_A(frame, measure):
+    points = in_frame(frame)
+    slopes = [(A, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
               for A, g in by_A(points, 3)]
-    if len(slopes) < 2:
-        pytest.skip("fewer than two A with 3 continuous rotation rates")
+    need(points, frame, "an A with 3 continuous rates", len(slopes) > 0)
+    for A, s, e in slopes:
+        assert s > Z * e, f"A = {A}: d {measure} / d Omega = {s:.3g} +- {e:.2g}"
+
+
+@pytest.mark.parametrize("measure", [
+    pytest.param("theta_top_paper", marks=pytest.mark.xfail(strict=True, reason=(
+        "gravity frame: the slopes do not fall with A (182 +- 70, 508 +- 86, 317 +- 108 deg "
+        "per 1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2)"))),
+    pytest.param("theta_top", marks=pytest.mark.xfail(strict=True, reason=(
+        "gravity frame: the slopes fall with A (424 +- 60, 401 +- 73, 196 +- 94) but not by "
+        "2 combined errors (0.2 and 1.7)")))])
+def test_slope_of_theta_top_falls_with_A_gravity_frame(measure):
+    points = in_frame("gravity")
+    slopes = [(A, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
+              for A, g in by_A(points, 3)]
+    need(points, "gravity", "two A with 3 continuous rates", len(slopes) >= 2)
     for (a0, s0, e0), (a1, s1, e1) in zip(slopes, slopes[1:]):
         assert s0 - s1 > Z * math.hypot(e0, e1), \
             f"slope at A = {a0}: {s0:.3g} +- {e0:.2g}, at A = {a1}: {s1:.3g} +- {e1:.2g}"
 
 
-def test_lowest_omega_flat_or_convex_for_every_A(points):
-    for A, g in by_A(points, 1):
-        low = g.iloc[0]
-        # flat or convex: delta_theta not above the +2 deg flat band beyond its error
-        assert low["delta_theta"] - Z * low["delta_theta_err"] <= 2.0, \
-            f"A = {A}, Omega = {low['paper_omega']:.3g}: delta_theta = {low['delta_theta']:.2f}"
+@pytest.mark.parametrize("measure", ["theta_top_paper", "theta_top"])
+@pytest.mark.parametrize("frame", FRAMES)
+def test_theta_top_rises_with_A_at_the_lowest_rate(frame, measure):
+    """At the lowest rate where all three cohesions flow: theta_top rises across A = 0-0.2."""
+    points = in_frame(frame)
+    full = [om for om, g in points.groupby(points["paper_omega"].round(7)) if len(g) >= 3]
+    need(points, frame, "a rate with all three A continuous", bool(full))
+    g = points[points["paper_omega"].round(7) == min(full)].sort_values("A")
+    s, e = weighted_slope(g["A"], g[measure], g[measure + "_err"])
+    assert s > Z * e, f"Omega = {min(full):.3g}: d {measure} / dA = {s:.3g} +- {e:.2g}"
 
 
-def crossover(g: pd.DataFrame) -> float:
+SHAPE_XFAIL = {
+    ("gravity", "delta_theta_paper"): "gravity frame, paper's measure: delta_theta does not "
+    "rise with Omega at any A (slopes -1.4, +0.7, -0.5 standard errors at A = 0, 0.1, 0.2); "
+    "every bed convex, -3.0 to -5.3 deg",
+    ("gravity", "delta_theta"): "gravity frame, thirds: delta_theta rises with Omega at A = 0 "
+    "and 0.1 (3.3 and 4.8 standard errors) but not at A = 0.2 (0.7); the thirds take in the "
+    "wall shoulders",
+}
+
+
+def _shape_param(frame, measure):
+    reason = SHAPE_XFAIL.get((frame, measure))
+    marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
+    return pytest.param(frame, measure, marks=marks, id=f"{frame}-{measure}")
+
+
+@pytest.mark.parametrize("frame,measure", [_shape_param(f, m) for f in FRAMES
+                                           for m in ("delta_theta_paper", "delta_theta")])
+def test_surface_turns_from_convex_toward_concave_as_omega_rises(frame, measure):
+    """The shape at low Omega against high Omega: delta_theta (> 0 concave) rises with Omega
+    at every A (the paper: convex or flat at low Omega, inverted S at high Omega)."""
+    points = in_frame(frame)
+    slopes = [(A, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
+              for A, g in by_A(points, 3)]
+    need(points, frame, "an A with 3 continuous rates", len(slopes) > 0)
+    for A, s, e in slopes:
+        assert s > Z * e, f"A = {A}: d {measure} / d Omega = {s:.3g} +- {e:.2g}"
+
+
+def crossover(g: pd.DataFrame, key: str) -> float:
     """Omega where delta_theta crosses 0 upwards (linear interpolation), inf if never."""
-    om, dth = g["paper_omega"].to_numpy(), g["delta_theta"].to_numpy()
+    om, dth = g["paper_omega"].to_numpy(), g[key].to_numpy()
     for i in range(len(om) - 1):
         if dth[i] <= 0 < dth[i + 1]:
             return float(om[i] + (om[i + 1] - om[i]) * -dth[i] / (dth[i + 1] - dth[i]))
     return 0.0 if dth[0] > 0 else math.inf
 
 
-@pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d, W = 5 d: every continuous bed "
-                   "is convex (delta_theta -3.5 to -9.7 deg), no crossover at any A; delta_theta "
-                   "rises toward 0 with Omega (A = 0: -6.8 -> -3.5, A = 0.1: -7.7 -> -4.3) and "
-                   "falls with A at every rate (docs/paper.md)")
-def test_convex_to_concave_crossover_moves_to_larger_omega_with_A(points):
-    cross = [(A, crossover(g)) for A, g in by_A(points, 3)]
-    if len(cross) < 2:
-        pytest.skip("fewer than two A with 3 continuous rotation rates")
+@pytest.mark.xfail(strict=True, reason="gravity frame: every continuous bed is convex "
+                   "(paper's measure -3.0 to -5.3 deg, thirds -3.4 to -9.7): no crossover")
+def test_convex_to_concave_crossover_gravity_frame():
+    points = in_frame("gravity")
+    cross = [(A, crossover(g, "delta_theta_paper")) for A, g in by_A(points, 3)]
     assert any(math.isfinite(c) for _, c in cross), f"no crossover at any A: {cross}"
-    for (a0, c0), (a1, c1) in zip(cross, cross[1:]):
-        assert c1 >= c0, f"crossover at A = {a0}: {c0:.3g}, at A = {a1}: {c1:.3g}"
 
 
-def test_vortex_depth_rises_with_A_at_every_omega(points):
+@pytest.mark.parametrize("frame", FRAMES)
+def test_vortex_depth_rises_with_A_at_every_omega(frame):
+    points = in_frame(frame)
     checked = 0
     for om, g in points.groupby(points["paper_omega"].round(7)):
         g = g.sort_values("A")
@@ -135,26 +205,60 @@ def test_vortex_depth_rises_with_A_at_every_omega(points):
         slope, err = weighted_slope(g["A"], g["delta_over_R"], g["delta_over_R_err"])
         assert slope > Z * err, f"Omega = {om:.3g}: d(delta/R)/dA = {slope:.3g} +- {err:.2g}"
         checked += 1
-    if not checked:
-        pytest.skip("no rotation rate with three continuous cohesion strengths")
+    need(points, frame, "a rate with all three A continuous", checked > 0)
 
 
-@pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d: the measured plug w is 0 "
+@pytest.mark.parametrize("frame", FRAMES)
+def test_vortex_depth_grows_with_omega_more_slowly_with_cohesion(frame):
+    """delta/R rises with Omega at every A, and its slope at the strongest cohesion is below
+    the cohesionless one (the paper: the vortex sinks with Omega, less so as A grows)."""
+    points = in_frame(frame)
+    slopes = [(A, *weighted_slope(g["paper_omega"], g["delta_over_R"],
+                                  g["delta_over_R_err"])) for A, g in by_A(points, 3)]
+    need(points, frame, "A = 0 and A = 0.2 with 3 continuous rates each",
+         len(slopes) >= 2 and slopes[0][0] == 0.0 and slopes[-1][0] > 0.15)
+    for A, s, e in slopes:
+        assert s > Z * e, f"A = {A}: d(delta/R)/dOmega = {s:.3g} +- {e:.2g}"
+    (a0, s0, e0), (a1, s1, e1) = slopes[0], slopes[-1]
+    assert s0 - s1 > Z * math.hypot(e0, e1), \
+        f"slope at A = {a0}: {s0:.3g} +- {e0:.2g}, at A = {a1}: {s1:.3g} +- {e1:.2g}"
+
+
+def _plug_error(e) -> np.ndarray:
+    e = np.asarray(e, float)
+    return np.sqrt(np.where(np.isfinite(e), e, 0.0) ** 2 + PLUG_RESOLUTION**2)
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_a_weakly_sheared_surface_layer_with_cohesion_and_not_without(frame):
+    """The plug at A > 0 against A = 0: w_shear (the depth over which the shear rate stays
+    below half its maximum) at the strongest cohesion exceeds the cohesionless one, the rates
+    where both flow taken together; the strict w (a quarter of the maximum) is reported."""
+    points = in_frame(frame)
+    a_max = points["A"].max() if len(points) else 0.0
+    dry = points[points["A"] == 0].set_index(points["paper_omega"].round(7)[points["A"] == 0])
+    wet = points[points["A"] == a_max]
+    wet = wet.set_index(wet["paper_omega"].round(7))
+    common = dry.index.intersection(wet.index)
+    need(points, frame, "a rate where A = 0 and A = 0.2 both flow",
+         a_max > 0.15 and len(common) > 0)
+    diff = wet.loc[common, "plug_w_shear"] - dry.loc[common, "plug_w_shear"]
+    err = np.hypot(_plug_error(wet.loc[common, "plug_w_shear_err"]),
+                   _plug_error(dry.loc[common, "plug_w_shear_err"]))
+    w = 1.0 / err**2
+    mean, mean_err = float((w * diff).sum() / w.sum()), float(1.0 / math.sqrt(w.sum()))
+    assert mean > Z * mean_err, \
+        f"w_shear(A = {a_max:g}) - w_shear(0) = {mean:.3f} +- {mean_err:.3f} d"
+
+
+@pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d: the strict plug w is 0 "
                    "where Eq. 8 predicts 1.8-2.1 d (A = 0.1) and 3.5-4.0 d (A = 0.2), 2-4 "
                    "grains, about the width of the free surface itself (docs/paper.md)")
-def test_plug_follows_eq8_within_20_percent(points):
-    cohesive = points[points["A"] > 0]
-    if cohesive.empty:
-        pytest.skip("no continuous cohesive state point")
+@pytest.mark.parametrize("frame", FRAMES)
+def test_plug_follows_eq8_within_20_percent(frame):
+    cohesive = in_frame(frame)
+    cohesive = cohesive[cohesive["A"] > 0]
+    need(cohesive, frame, "a continuous cohesive state point", len(cohesive) > 0)
     ratio = cohesive["plug_w"] / cohesive["plug_w_eq8"]
     assert ((ratio - 1.0).abs() <= 0.2).all(), \
         "w / w_Eq8 = " + ", ".join(f"{r:.2f}" for r in ratio)
-
-
-def test_no_plug_without_cohesion(points):
-    dry = points[points["A"] == 0]
-    if dry.empty:
-        pytest.skip("no continuous cohesionless state point")
-    # "no plug": the shear rate is largest at the surface, w within 2 errors of 0 and < 1 d
-    assert (dry["plug_w"] - Z * dry["plug_w_err"] <= 0.0).all() and (dry["plug_w"] < 1.0).all(), \
-        dry[["paper_omega", "plug_w", "plug_w_err"]].to_string()

@@ -27,7 +27,7 @@ mobile grains, the thermo column ``ke`` or the same sum over a dump frame:
 The central thresholds (``regime_central``, the rule before the margins): stick-slip if
 rest_fraction > ``STICK_SLIP_REST``, otherwise intermittent if swing > ``SWING_MAX``, otherwise
 continuous. They were placed after the fact in the gap between the beds of the paper-R24
-campaign (runs/results/paper_trends.csv, 36 runs, 40 tau of production sampled every 0.5 tau):
+campaign (runs/results/paper_runs/, 36 runs, 40 tau of production sampled every 0.5 tau):
 the 32 continuous beds swing by 1.07-2.89 and none rests in a single sample, the intermittent
 ones swing by 5.2-9.8, the stick-slip beds rest 49-54 % of the time. A bed near a threshold
 is therefore **uncertain**, not a class (the verdict, in this order):

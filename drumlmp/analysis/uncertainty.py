@@ -15,7 +15,7 @@ the larger of the two over the 10-block error (at least 1) would scale the jackk
 the field observable.
 
 Which errors are right was checked against the scatter between independent packings
-(benchmarks/paper_trends.py, docs/paper.md: reduced chi^2 of the seeds about their state
+(drumlmp.analysis.paper, docs/paper.md: reduced chi^2 of the seeds about their state
 point's mean): the block jackknife alone gives 0.3-1.4 +- 0.5 for the angles and delta/R,
 the scaled errors 0.1-0.4, too large. The analysis therefore quotes the jackknife and records
 the scaled errors as a diagnostic (summary.json ``errors_correlation_scaled``). Neither holds
