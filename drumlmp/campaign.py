@@ -27,7 +27,6 @@ import re
 import socket
 import subprocess
 import sys
-import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -46,6 +45,7 @@ from drumlmp.scene import (
     Field,
     Scene,
     load_scene,
+    parse_toml,
 )
 
 INDEX = rundir.CAMPAIGN_INDEX
@@ -211,11 +211,10 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
     if not path.is_file():
         raise CampaignError(f"campaign {path}: no such file")
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
         raise CampaignError(f"campaign {path}: not valid TOML ({exc})") from None
-    except ValueError as exc:  # an integer of more digits than Python converts
-        raise CampaignError(f"campaign {path}: not readable ({exc})") from None
+    raw = parse_toml(text, f"campaign {path}", CampaignError)
     where = f"campaign {path}"
     unknown = set(raw) - set(TOP_KEYS)
     if unknown:

@@ -43,17 +43,9 @@ class ArgumentParser(argparse.ArgumentParser):
 
 
 def _overrides(pairs: list[str] | None) -> dict:
-    from drumlmp.errors import SceneError
     from drumlmp.scene import parse_override
 
-    out = {}
-    for pair in pairs or []:
-        try:
-            key, value = parse_override(pair)
-        except ValueError as exc:  # an integer of more digits than Python converts
-            raise SceneError(f"--set {one_line(pair[:60])}...: {exc}") from None
-        out[key] = value
-    return out
+    return dict(parse_override(pair) for pair in pairs or [])
 
 
 def _load(args: argparse.Namespace):

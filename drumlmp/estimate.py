@@ -162,8 +162,8 @@ def is_campaign_file(path: Path) -> bool:
         return False
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError):
-        return False
+    except (ValueError, RecursionError):  # not TOML, not UTF-8, too deep, too many digits:
+        return False  # not a campaign (loading it as a scene names the problem)
     return "base" in data or "sweep" in data
 
 

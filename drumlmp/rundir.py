@@ -100,6 +100,12 @@ def one_line(message: str) -> str:
     return CONTROL.sub(lambda m: repr(m.group())[1:-1], str(message))
 
 
+def number_too_long(exc: ValueError) -> str:
+    """What a parser's ValueError for an integer of more digits than Python converts (4300)
+    says, without Python's advice to raise the limit (not the user's to change)."""
+    return str(exc).split("; use sys.set_int_max_str_digits", 1)[0]
+
+
 # --- JSON state files ------------------------------------------------------------------------
 
 def read_json(path: Path) -> Any:
@@ -120,6 +126,9 @@ def read_json(path: Path) -> Any:
     except RecursionError:  # json's parser recurses once per nested level
         raise StateFileError(f"{path}: nested too deeply to be a drumlmp state file (a "
                              "damaged state file? remove it, or render the run again)") from None
+    except ValueError as exc:  # an integer of more digits than Python converts (4300)
+        raise StateFileError(f"{path}: not readable ({number_too_long(exc)}; a damaged state "
+                             "file? remove it, or render the run again)") from None
 
 
 def _type_ok(value: Any, hint: Any) -> bool:

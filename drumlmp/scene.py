@@ -27,7 +27,8 @@ from types import SimpleNamespace
 from typing import Any
 
 from drumlmp import physics
-from drumlmp.errors import SceneError
+from drumlmp.errors import DrumlmpError, SceneError
+from drumlmp.rundir import number_too_long
 
 # A name (scene.name, a campaign's name) becomes part of paths, deck comments and job names:
 # always matched whole (fullmatch; "$" would let a trailing newline through).
@@ -419,6 +420,21 @@ def _check_consistency(scene: Scene) -> None:
                          f"(allowed: >= {4 * d.wall_particle_diameter:g} d)")
 
 
+def parse_toml(text: str, where: str, error: type[DrumlmpError] = SceneError
+               ) -> dict[str, Any]:
+    """The TOML document ``text``, or ``error`` naming ``where`` (one line) when it is not
+    valid TOML, is nested deeper than the parser recurses, or holds an integer of more digits
+    than Python converts (4300)."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{where}: not valid TOML ({exc})") from None
+    except RecursionError:  # tomllib recurses once per nested array or table
+        raise error(f"{where}: nested too deeply to be a drumlmp file") from None
+    except ValueError as exc:
+        raise error(f"{where}: not readable ({number_too_long(exc)})") from None
+
+
 def parse_override(text: str) -> tuple[str, Any]:
     """``section.field=value`` -> (``section.field``, value); value parsed as TOML if it can be."""
     if "=" not in text:
@@ -428,6 +444,10 @@ def parse_override(text: str) -> tuple[str, Any]:
         value = tomllib.loads(f"v = {raw_value}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw_value  # a bare word such as endwalls
+    except RecursionError:
+        raise SceneError(f"--set {text[:60]}...: nested too deeply") from None
+    except ValueError as exc:  # an integer of more digits than Python converts
+        raise SceneError(f"--set {text[:60]}...: {number_too_long(exc)}") from None
     return key, value
 
 
@@ -488,10 +508,11 @@ def load_scene(scene: str | Path | dict | Scene, overrides: dict[str, Any] | Non
             path = path / "scene.toml"  # a run directory holds its resolved scene
         _check_scene_file(path, text_name)
         try:
-            raw = tomllib.loads(path.read_text(encoding="utf-8"))
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as exc:
             raise SceneError(f"scene {path}: not valid TOML ({exc})") from None
         except OSError as exc:
             raise SceneError(f"scene {path}: cannot read it ({exc.strerror})") from None
+        raw = parse_toml(text, f"scene {path}")
     apply_overrides(raw, overrides or {})
     return resolve(raw, source)

@@ -3,17 +3,24 @@ frame, so the frame transform is exercised) and real fix ave/chunk files."""
 
 from __future__ import annotations
 
+import json
 import math
+import re
+import shutil
 
 import numpy as np
+import pandas as pd
 import pytest
 
+from drumlmp import rundir
 from drumlmp.analysis import flow, surface
 from drumlmp.analysis.geometry import Grid, drum_to_lab, lab_to_drum
 from drumlmp.analysis.pipeline import analyze_dataset, load_dataset
 from drumlmp.analysis.readers import load_run_info
 from drumlmp.analysis.surface import classify_shape, surface_angles
 from drumlmp.analysis.synthetic import kinked_surface, make_run, tilted_surface
+from drumlmp.errors import DrumlmpError
+from drumlmp.jsonfiles import json_safe
 from tests.conftest import read_dump
 
 pytestmark = pytest.mark.unit
@@ -327,3 +334,110 @@ def test_slope_regions_in_the_summary(tmp_path):
     assert np.isfinite(s["delta_theta_paper_err"])
     assert s["frame_forces"]["rotation"] == "gravity"
     assert s["frame_forces"]["centrifugal_at_wall_over_g"] == pytest.approx(RP * OMEGA**2)
+
+
+# --------------------------------------------------------------------------- time window
+
+def _keep_dump_frames(src, dst, first):
+    """A copy of run directory ``src`` whose dump holds only frames ``first``, ... and whose
+    production stage starts at the first of them: the run a window on ``src`` stands for."""
+    shutil.copytree(src, dst)
+    info = json.loads((src / rundir.INFO).read_text())
+    lines = (src / rundir.DUMP).read_text().splitlines(keepends=True)
+    per_frame = info["n_grains"] + 9
+    (dst / rundir.DUMP).write_text("".join(lines[first * per_frame:]))
+    info["production_start_step"] += first * info["dump_interval_steps"]
+    (dst / rundir.INFO).write_text(json.dumps(info, indent=2) + "\n")
+    return dst
+
+
+def _same_analysis(a, b):
+    assert json_safe(a.summary) == json_safe(b.summary)
+    assert set(a.tables) == set(b.tables)
+    for name in a.tables:
+        pd.testing.assert_frame_equal(a.tables[name], b.tables[name], check_exact=True)
+    assert (a.snapshot is None) == (b.snapshot is None)
+    for key in ("x", "y", "z", "d") if a.snapshot is not None else ():
+        np.testing.assert_array_equal(a.snapshot[key], b.snapshot[key])
+
+
+def test_a_window_on_the_dumps_is_the_run_of_those_frames_alone(tmp_path):
+    """A window over the second half of a run's frames gives, to the last bit, the analysis of
+    a run whose dump holds only those frames: fields, jackknife blocks, per-frame series (the
+    regime, the error inflation), time span, mass rate and the last frame."""
+    run = make_run(tmp_path / "full", tilted_surface(25.0), stream_flow()[1], omega=OMEGA,
+                   n_frames=12, frames_per_block=4, averages=False, velocity_noise=0.05)
+    half = _keep_dump_frames(run, tmp_path / "half", 6)
+    info = load_run_info(run)
+    t_mid = (info.production_start_step + 6 * 5000) * info.dt
+    t_end = info.production_end_step * info.dt
+    windowed = analyze_dataset(load_dataset(info, "dumps", window=(t_mid, t_end)))
+    alone = analyse(half)
+    _same_analysis(windowed, alone)
+    s = windowed.summary
+    assert s["frames_used"] == 6 and s["blocks_used"] == 6
+    assert s["time_span"] == pytest.approx([t_mid, t_end], abs=1e-12)
+    assert len(windowed.data.series["time"]) == 6
+    # a window reaching half a frame past the frames it holds keeps the same frames
+    loose = load_dataset(info, "dumps", window=(t_mid - 0.2, t_end))
+    assert loose.t_span == windowed.data.t_span and loose.frames_used == 6
+    # the whole production stage is the run without a window
+    whole = analyze_dataset(load_dataset(info, "dumps", window=(
+        info.production_start_step * info.dt, t_end)))
+    _same_analysis(whole, analyse(run))
+    # blocks: nblocks of consecutive frames within the window
+    assert load_dataset(info, "dumps", window=(t_mid, t_end), nblocks=3).blocks_used == 3
+
+
+def test_a_window_on_the_averages_keeps_the_intervals_inside_it(tmp_path):
+    """The in-situ averages: a window keeps the averaging intervals lying wholly within it;
+    the result is that of a chunk file holding only those."""
+    run = make_run(tmp_path / "full", tilted_surface(25.0), stream_flow()[1], omega=OMEGA,
+                   n_frames=15, frames_per_block=5, dump=False)
+    info = load_run_info(run)
+    interval = info.averages_grid["interval_steps"]
+    t1 = info.production_end_step * info.dt
+    t0 = t1 - 2 * interval * info.dt  # the last two of the three intervals
+    windowed = load_dataset(info, "averages", window=(t0, t1))
+    assert windowed.blocks_used == 2 and windowed.t_span == pytest.approx((t0, t1))
+    # the same chunk file without its first interval
+    short = shutil.copytree(run, tmp_path / "short")
+    lines = (run / rundir.AVERAGES).read_text().splitlines(keepends=True)
+    per_block = 1 + info.averages_grid["nx"] * info.averages_grid["ny"]
+    (short / rundir.AVERAGES).write_text("".join(lines[:3] + lines[3 + per_block:]))
+    _same_analysis(analyze_dataset(windowed), analyse(short, "averages"))
+    # an interval cut by the window's start is left out
+    assert load_dataset(info, "averages", window=(t0 - 0.1, t1)).blocks_used == 2
+    assert load_dataset(info, "averages", window=(t0 + 0.1, t1)).blocks_used == 1
+
+
+@pytest.mark.parametrize("window, words", [
+    ((104.0, 103.0), "start must come before its end"),
+    ((103.0, 103.0), "start must come before its end"),
+    ((90.0, 103.0), "not within the production stage 100..104.5 tau"),
+    ((101.0, 1e9), "not within the production stage"),
+    ((math.nan, 103.0), "nan is not a finite time"),
+    ((101.0, math.inf), "inf is not a finite time"),
+    (("101", 103.0), "is not a finite time"),
+    ((101.0,), "give two times"),
+    (None, None),
+])
+def test_a_window_outside_production_or_out_of_order_is_refused(tmp_path, window, words):
+    run = make_run(tmp_path / "r", tilted_surface(25.0), None, velocity_frame="drum",
+                   omega=OMEGA, n_frames=10, frames_per_block=5, averages=False)
+    info = load_run_info(run)
+    if window is None:  # the window must hold a frame
+        window, words = (101.1, 101.3), "no frame within steps 1011000..1013000"
+    with pytest.raises(DrumlmpError, match=re.escape(words)) as err:
+        load_dataset(info, "dumps", window=window)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("nblocks", [0, -2, 2.5, True])
+def test_nblocks_must_be_a_whole_number(tmp_path, nblocks):
+    run = make_run(tmp_path / "r", tilted_surface(25.0), None, velocity_frame="drum",
+                   omega=OMEGA, n_frames=4, frames_per_block=2)
+    with pytest.raises(DrumlmpError, match="nblocks"):
+        load_dataset(load_run_info(run), "dumps", nblocks=nblocks)
+    with pytest.raises(DrumlmpError, match="one jackknife block per averaging interval"):
+        load_dataset(load_run_info(run), "averages", nblocks=3)

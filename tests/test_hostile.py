@@ -760,3 +760,32 @@ def test_after_a_resume_the_rate_is_the_segments(tmp_path, capsys, tiny_run):
                    extra={"segment_steps": 600, "segment_wall_time": 2.0}).save(tiny_run)
     assert main(["run", str(tiny_run), "--resume", "-q"]) == 0
     assert capsys.readouterr().out.strip().endswith(": 600 steps in 2.0 s (300 steps/s)")
+
+
+def test_nesting_and_digits_past_what_the_parsers_take_are_one_line(tmp_path, capsys,
+                                                                      monkeypatch, tiny_run,
+                                                                      syn_run):
+    """100 000 nested levels (the parsers recurse once per level) and 20 000 digits (Python
+    converts at most 4300) in a scene, a campaign, a --set value and the state files."""
+    monkeypatch.setenv("DRUMLMP_CACHE_DIR", str(tmp_path / "cache"))
+    deep, digits = "[" * 100_000 + "]" * 100_000, "9" * 20_000
+    scene = tmp_path / "deep.toml"
+    scene.write_text(f"[drum]\nradius = {deep}\n")
+    for args in (["render", scene, "-o", tmp_path / "out"], ["info", scene],
+                 ["estimate", scene, "--rate", "1e6"],
+                 ["render", "mini", "--set", f"drum.radius={deep}", "-o", tmp_path / "out"],
+                 ["estimate", "mini", "--rate", "1e6", "--set", f"drum.radius={deep}"]):
+        refused_cleanly(capsys, tmp_path, *args, words="nested too deeply")
+    campaign = write_campaign(tmp_path, f'"drum.omega" = {deep}', name="deep")
+    refused_cleanly(capsys, tmp_path, "sweep", campaign, words="nested too deeply")
+    scene.write_text(f"[drum]\nradius = {digits}\n")
+    for args in (["render", scene, "-o", tmp_path / "out"],
+                 ["estimate", "mini", "--rate", "1e6", "--set", f"fill.seed={digits}"]):
+        line = refused_cleanly(capsys, tmp_path, *args, words="value has 20000 digits")
+        assert "set_int_max_str_digits" not in line  # not the user's to change
+    (tiny_run / rundir.INFO).write_text(f'{{"n_grains": {digits}}}')
+    refused_cleanly(capsys, tmp_path, "run", tiny_run, "-q", words="drum.json: not readable")
+    assert not (tiny_run / rundir.LOCK).exists()
+    (syn_run / rundir.META).write_text(f'{{"status": "done", "total_steps": {digits}}}')
+    for args in (["analyze", syn_run], ["export", syn_run, "--vtk"]):
+        refused_cleanly(capsys, tmp_path, *args, words="run.json: not readable")

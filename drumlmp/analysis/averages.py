@@ -32,12 +32,14 @@ def averages_grid(info: RunInfo, path: Path) -> Grid:
         raise DrumlmpError(f"{info.run_dir / rundir.INFO}: averages_grid incomplete") from None
 
 
-def read_averages(info: RunInfo) -> DataSet:
+def read_averages(info: RunInfo, step_range: tuple[int, int] | None = None) -> DataSet:
     """Fields from ``averages.chunks.txt`` (LAMMPS fix ave/chunk output, lab-frame values).
 
     Each block of the file is the average over one interval: it becomes one block of the
     fields (weight 1). Ncount is the mean number of grains per sample in the cell, so
-    phi = Ncount (pi/6) <d^3> / (bin^2 width).
+    phi = Ncount (pi/6) <d^3> / (bin^2 width). ``step_range`` (lo, hi): only the intervals
+    that lie wholly within steps lo..hi are used (the time window of
+    :func:`drumlmp.analysis.pipeline.load_dataset`, which checks it); none there is refused.
     """
     import time
 
@@ -95,6 +97,14 @@ def read_averages(info: RunInfo) -> DataSet:
     if not used:
         raise DrumlmpError(f"{path}: no blocks within production steps "
                            f"{info.production_start_step}..{info.production_end_step}")
+    if step_range is not None:
+        lo, hi = step_range
+        used = [(s, r) for s, r in used if s - interval >= lo and s <= hi]
+        if not used:
+            raise DrumlmpError(f"{path}: no averaging interval lies wholly within steps "
+                               f"{lo}..{hi} (t = {lo * info.dt:g}..{hi * info.dt:g} tau; "
+                               + (f"intervals of {interval * info.dt:g} tau)" if interval
+                                  else "the interval's length is not recorded)"))
     X, Y = grid.centers()
     X, Y = X.ravel(), Y.ravel()
     fb = FieldBlocks(grid, len(used))

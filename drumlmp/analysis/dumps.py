@@ -37,12 +37,14 @@ SERIES_KEYS = ("time", "kinetic_energy", *FRAME_KEYS)
 
 @dataclass
 class DumpHeader:
-    """What :func:`check_dump` found: atoms per frame, column names, box [d] and frames."""
+    """What :func:`check_dump` found: atoms per frame, column names, box [d], frames and the
+    step of each frame."""
 
     n_atoms: int
     columns: list[str]
     box: list[tuple[float, float]]
     n_frames: int
+    steps: tuple[int, ...] = ()
 
 
 def check_dump(path: Path, info: RunInfo) -> DumpHeader:
@@ -90,8 +92,8 @@ def check_dump(path: Path, info: RunInfo) -> DumpHeader:
     if items != 4 * frames:
         raise DrumlmpError(f"{path}: {items} 'ITEM:' lines for {frames} frames, expected "
                            f"{4 * frames} (a damaged or hand-edited dump)")
-    _check_frame_headers(path, heads, head, n_atoms, len(columns), info)
-    return DumpHeader(n_atoms, columns, box, frames)
+    steps = _check_frame_headers(path, heads, head, n_atoms, len(columns), info)
+    return DumpHeader(n_atoms, columns, box, frames, tuple(steps))
 
 
 FRAME_MARK = b"ITEM: TIMESTEP"
@@ -127,13 +129,15 @@ def _scan_dump(path: Path) -> tuple[int, list[tuple[int, int]], int]:
 
 
 def _check_frame_headers(path: Path, heads: list[tuple[int, int]], first: list[str],
-                         n_atoms: int, n_columns: int, info: RunInfo) -> None:
+                         n_atoms: int, n_columns: int, info: RunInfo) -> list[int]:
     """Every frame's header must say what the first one says: its place (every N + 9 lines),
     the atom count, the box of drum.json, the same columns, and a first atom line with as
     many values as there are columns. MDAnalysis reads the later headers only in part and
-    would silently shift positions by a later frame's different box."""
+    would silently shift positions by a later frame's different box. Returns the frames'
+    steps."""
     per_frame = n_atoms + 9
     previous: int | None = None
+    steps: list[int] = []
     outside: list[str] = []  # frames before or after the production stage
     with path.open("rb") as f:
         for k, (offset, line) in enumerate(heads):
@@ -178,6 +182,7 @@ def _check_frame_headers(path: Path, heads: list[tuple[int, int]], first: list[s
             if not info.production_start_step <= step <= info.production_end_step:
                 outside.append(where)
             previous = step
+            steps.append(step)
     span = f"steps {info.production_start_step}..{info.production_end_step} of drum.json"
     if outside and len(outside) == len(heads):
         raise DrumlmpError(f"{path}: no production frames ({span})")
@@ -185,6 +190,7 @@ def _check_frame_headers(path: Path, heads: list[tuple[int, int]], first: list[s
         raise DrumlmpError(f"{outside[0]} lies outside the production stage ({span}"
                            + (f"; {len(outside) - 1} more frames too)" if len(outside) > 1
                               else ")"))
+    return steps
 
 
 def _non_finite(**arrays: np.ndarray | None) -> str | None:
@@ -208,13 +214,19 @@ def _dump_analysis_class():
         Memory does not grow with the number of frames: per block, the sums of
         :class:`FieldBlocks` on the velocity grid and (for the surface profile) on the same
         grid refined ``PROFILE_REFINE`` times in y, plus the last frame for Fig. 1.
-        Frames outside [production_start_step, production_end_step] are skipped, and so is
-        a frame whose step is not larger than the previous one (a repeated frame).
+        Frames outside [production_start_step, production_end_step] or outside
+        ``step_range`` (inclusive) are skipped, and so is a frame whose step is not larger
+        than the previous one (a repeated frame). ``n_used``: how many frames will be used,
+        so that they fill the blocks in equal runs of consecutive frames.
         """
 
-        def __init__(self, universe, info: RunInfo, grid: Grid, nblocks: int, **kwargs):
+        def __init__(self, universe, info: RunInfo, grid: Grid, nblocks: int, n_used: int,
+                     step_range: tuple[int, int] | None = None, **kwargs):
             super().__init__(universe.trajectory, **kwargs)
             self.info, self.grid, self.nblocks = info, grid, nblocks
+            self.n_used = n_used
+            self.step_range = step_range or (info.production_start_step,
+                                             info.production_end_step)
             self.origin = (float(info.box[0][0]), float(info.box[1][0]),
                            float(info.box[2][0]))
 
@@ -232,9 +244,10 @@ def _dump_analysis_class():
             ts = self._ts
             step = int(ts.data["step"])
             info = self.info
+            lo, hi = self.step_range
             if (step < info.production_start_step or step > info.production_end_step
-                    or (self.steps and step <= self.steps[-1])):
-                self.skipped += 1  # outside production, or a repeated frame
+                    or not lo <= step <= hi or (self.steps and step <= self.steps[-1])):
+                self.skipped += 1  # outside production or the window, or a repeated frame
                 return
             pos = ts.positions
             x = pos[:, 0].astype(np.float64) + self.origin[0]
@@ -263,7 +276,7 @@ def _dump_analysis_class():
             if info.frame == "drum":
                 x, y, vx, vy = drum_to_lab(x, y, vx, vy, step * info.dt, info.omega)
             self._record_instant(step, x, y, vx, vy, d, ke)
-            block = min(self._frame_index * self.nblocks // max(self.n_frames, 1),
+            block = min(len(self.steps) * self.nblocks // max(self.n_used, 1),
                         self.nblocks - 1)
             self.fields.add_frame(block, x, y, vx, vy, d3)
             self.profile.add_frame(block, x, y, None, None, d3)
@@ -315,9 +328,14 @@ def open_dump(path: Path, info: RunInfo):
                            f"{' '.join(str(exc).split())})") from None
 
 
-def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = None
-               ) -> DataSet:
-    """Fields from the run's dump file through MDAnalysis (see module docstring)."""
+def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = None,
+               step_range: tuple[int, int] | None = None) -> DataSet:
+    """Fields from the run's dump file through MDAnalysis (see module docstring).
+
+    ``nblocks``: jackknife blocks of consecutive frames (default: up to ``MAX_BLOCKS``).
+    ``step_range``: only the frames of steps lo..hi (inclusive) are used, exactly as if the
+    dump held no others (the time window of :func:`drumlmp.analysis.pipeline.load_dataset`,
+    which checks it); a range holding no frame is refused."""
     import time
 
     path = info.dump_path
@@ -336,8 +354,17 @@ def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = No
     n_frames = universe.trajectory.n_frames
     if n_frames != header.n_frames:
         raise DrumlmpError(f"{path}: MDAnalysis reads {n_frames} of {header.n_frames} frames")
-    nb = nblocks or min(MAX_BLOCKS, max(n_frames, 1))
-    analysis = _dump_analysis_class()(universe, info, grid, nb)
+    n_used = n_frames
+    if step_range is not None:
+        lo, hi = step_range
+        n_used = sum(1 for s in header.steps if lo <= s <= hi)
+        if n_used == 0:
+            universe.trajectory.close()
+            raise DrumlmpError(f"{path}: no frame within steps {lo}..{hi} (t = "
+                               f"{lo * info.dt:g}..{hi * info.dt:g} tau; "
+                               f"{_frame_spacing(header.steps, info.dt)})")
+    nb = nblocks or min(MAX_BLOCKS, max(n_used, 1))
+    analysis = _dump_analysis_class()(universe, info, grid, nb, n_used, step_range)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -355,6 +382,14 @@ def read_dumps(info: RunInfo, grid: Grid | None = None, nblocks: int | None = No
                    (float(steps[0] * info.dt), float(steps[-1] * info.dt)), int(steps.size),
                    len(res.fields.used_blocks()), res.last, time.perf_counter() - t0,
                    res.angle_first, res.angle_last, res.series)
+
+
+def _frame_spacing(steps: tuple[int, ...], dt: float) -> str:
+    """Where the dump's frames are, for messages."""
+    if len(steps) < 2:
+        return f"its one frame is at t = {steps[0] * dt:g} tau" if steps else "no frames"
+    return (f"frames every {(steps[1] - steps[0]) * dt:g} tau from {steps[0] * dt:g} to "
+            f"{steps[-1] * dt:g} tau")
 
 
 def angle_histogram(x: np.ndarray, y: np.ndarray, d3: np.ndarray | float) -> np.ndarray:

@@ -73,13 +73,27 @@ DEFINITIONS = {
             "of weak shear); Eq. 8 w = A (e-1) / (e sigma sin theta_local)",
 }
 TABLES = ("surface_profile.csv", "velocity_field.csv", "vtheta_profile.csv")
+WINDOW_TOLERANCE = 1e-6  # [steps]: a window's ends are times, rounded here to whole steps
 
 
-def load_dataset(info: RunInfo, source: str = "auto") -> DataSet:
+def load_dataset(info: RunInfo, source: str = "auto", *,
+                 window: tuple[float, float] | None = None,
+                 nblocks: int | None = None) -> DataSet:
     """The coarse-grained fields of a run from ``source`` ("dumps", "averages" or "auto":
-    dumps when the run has a dump file, else the in-situ averages)."""
+    dumps when the run has a dump file, else the in-situ averages).
+
+    ``window`` = (t0, t1) [tau, the run's clock: step x dt, as ``time_span``]: only the dump
+    frames with t0 <= t <= t1, or the averaging intervals lying wholly within it, are used:
+    the data set (fields, jackknife blocks, per-frame series, time span, last frame) is the
+    one of a run that holds only those. The window must lie within the production stage
+    (:func:`production_window`). ``nblocks``: jackknife blocks of consecutive dump frames
+    (default up to 10; the in-situ averages have one block per interval)."""
     if source not in SOURCES:
         raise DrumlmpError(f"--source {source!r}: choose one of {', '.join(SOURCES)}")
+    if nblocks is not None and (not isinstance(nblocks, (int, np.integer))
+                                or isinstance(nblocks, bool) or nblocks < 1):
+        raise DrumlmpError(f"nblocks = {nblocks!r}: give a whole number >= 1")
+    steps = production_window(info, window) if window is not None else None
     if source == "auto":
         if info.dump_path is not None and info.dump_path.exists():
             source = "dumps"
@@ -89,7 +103,41 @@ def load_dataset(info: RunInfo, source: str = "auto") -> DataSet:
             status = info.run_status()
             raise DrumlmpError(f"run directory {info.run_dir}: no production data (neither a "
                                f"dump nor in-situ averages; run status: {status or 'unknown'})")
-    return read_dumps(info) if source == "dumps" else read_averages(info)
+    if source == "dumps":
+        return read_dumps(info, nblocks=int(nblocks) if nblocks else None, step_range=steps)
+    if nblocks is not None:
+        raise DrumlmpError(f"nblocks = {nblocks}: the in-situ averages of {info.run_dir} have "
+                           "one jackknife block per averaging interval; nblocks is for dumps")
+    return read_averages(info, step_range=steps)
+
+
+def production_window(info: RunInfo, window) -> tuple[int, int]:
+    """The steps lo..hi (inclusive) of the time window (t0, t1) [tau, step x dt]: two finite
+    numbers, t0 < t1, both within the production stage (to 1e-6 of a step). Anything else is
+    refused with one line."""
+    try:
+        t0, t1 = window
+    except (TypeError, ValueError):
+        raise DrumlmpError(f"window {rundir.one_line(repr(window))[:80]}: give two times "
+                           "(t0, t1) in tau") from None
+    for t in (t0, t1):
+        if not isinstance(t, (int, float, np.integer, np.floating)) or isinstance(t, bool) \
+                or not math.isfinite(t):
+            raise DrumlmpError(f"window {rundir.one_line(repr(window))[:80]}: "
+                               f"{rundir.one_line(repr(t))[:40]} is not a finite time in tau")
+    t0, t1 = float(t0), float(t1)
+    if not t0 < t1:
+        raise DrumlmpError(f"window {t0:g}..{t1:g} tau: its start must come before its end")
+    dt, first, last = info.dt, info.production_start_step, info.production_end_step
+    lo, hi = t0 / dt, t1 / dt  # in steps
+    if lo < first - WINDOW_TOLERANCE or hi > last + WINDOW_TOLERANCE:
+        raise DrumlmpError(f"window {t0:g}..{t1:g} tau: not within the production stage "
+                           f"{first * dt:g}..{last * dt:g} tau of {info.run_dir}")
+    steps = (max(first, math.ceil(lo - WINDOW_TOLERANCE)),
+             min(last, math.floor(hi + WINDOW_TOLERANCE)))
+    if steps[0] > steps[1]:
+        raise DrumlmpError(f"window {t0:g}..{t1:g} tau: holds no whole step (dt = {dt:g} tau)")
+    return steps
 
 
 def _mass_rate(ds: DataSet, line_angle: float) -> float:
