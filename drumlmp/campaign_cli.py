@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 from drumlmp.arguments import count, path_text
 from drumlmp.campaign import (
@@ -19,6 +20,7 @@ from drumlmp.campaign import (
     sweep,
 )
 from drumlmp.jsonfiles import json_safe
+from drumlmp.physics import campaign_frame_warning
 
 
 def _campaign(args: argparse.Namespace) -> Campaign:
@@ -31,6 +33,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         campaign_status(campaign)  # every run.json read before campaign.json is written
     points, created = sweep(campaign)
     print(f"{campaign.dir}: {len(points)} state points, {len(created)} new run directories")
+    warning = campaign_frame_warning([p.scene for p in points])
+    if warning:
+        print(f"warning: {warning}", file=sys.stderr)
     if args.run:
         results = run_pending(campaign, args.jobs, args.np, retry=args.retry)
         failed = sum(1 for _, rc, _ in results if rc)

@@ -14,6 +14,7 @@ import json
 import math
 import os
 import socket
+import sys
 import tempfile
 import tomllib
 from pathlib import Path
@@ -193,7 +194,8 @@ def estimate(target: str, overrides: dict | None = None, *, np: int = 1,
         rows.append({"label": label or scene.scene.name, **cost})
     total = {key: sum(r[key] for r in rows) for key in ("core_hours", "wall_hours",
                                                         "disk_bytes", "atom_steps")}
-    return {"runs": rows, "total": total, "np": np}
+    return {"runs": rows, "total": total, "np": np,
+            "frame_warning": physics.campaign_frame_warning([s for _, s in scenes])}
 
 
 def _human_bytes(n: float) -> str:
@@ -221,6 +223,8 @@ def cmd_estimate(args) -> int:
     total = result["total"]
     print(f"{'total':>28}: {total['core_hours']:.3g} core-hours ({total['wall_hours']:.3g} h on "
           f"{result['np']} rank(s) each), {_human_bytes(total['disk_bytes'])} on disk")
+    if result["frame_warning"]:
+        print(f"warning: {result['frame_warning']}", file=sys.stderr)
     return 0
 
 

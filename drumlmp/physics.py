@@ -245,3 +245,26 @@ def frame_warnings(scene: SceneLike, numbers: SceneNumbers) -> list[str]:
                    "Coriolis forces neglected by the rotating-gravity frame may matter; consider "
                    "drum.rotation = \"wall\"")
     return out
+
+
+def campaign_frame_warning(scenes: list[SceneLike]) -> str | None:
+    """One line for a set of state points (a campaign) when any of them lies past the
+    rotating-gravity frame's validity (:func:`frame_warnings`), with how many and how far;
+    None when none does. Said before core-hours are spent (``estimate``, ``sweep``)."""
+    past = []
+    for scene in scenes:
+        d = scene.drum
+        if d.rotation != "gravity":
+            continue
+        froude, coriolis = d.radius * d.omega**2, 2.0 * d.omega * math.sqrt(d.radius)
+        if froude > FROUDE_WARNING or coriolis > CORIOLIS_WARNING:
+            past.append((froude, coriolis))
+    if not past:
+        return None
+    fr = max(p[0] for p in past)
+    co = max(p[1] for p in past)
+    return (f"{len(past)} of {len(scenes)} state point(s) run in the rotating-gravity frame "
+            f"past its validity (Fr up to {fr:.3g}, limit {FROUDE_WARNING:g}; Coriolis scale "
+            f"2*Omega*sqrt(gR)/g up to {co:.3g}, limit {CORIOLIS_WARNING:g}): the neglected "
+            "forces change the surface there; consider drum.rotation = \"wall\" "
+            "(docs/paper.md, the frame study)")

@@ -112,3 +112,19 @@ def test_local_sweep_status_collect(tmp_path, capsys):
     # unknown for too few frames) and the avalanching flag that goes with it
     assert set(table["regime"]) <= {"continuous", "intermittent", "stick-slip", "unknown"}
     assert "avalanching" in table.columns
+
+
+def test_sweep_warns_when_points_lie_past_the_gravity_frame(tmp_path, capsys):
+    """sweep renders the points and says on stderr how many run in the rotating-gravity frame
+    past its validity; a wall-frame campaign of the same rates gets no such line."""
+    fast = '"drum.omega" = [0.001, 0.05]'  # TINY's R = 8 d: Fr = 8e-6 and 2e-2
+    grav = write_campaign(tmp_path, fast, name="grav")
+    assert main(["sweep", str(grav)]) == 0
+    err = capsys.readouterr().err
+    assert "warning: 1 of 2 state point(s) run in the rotating-gravity frame" in err
+    assert "Fr up to 0.02" in err
+    wall = tmp_path / "wall.toml"
+    wall.write_text(grav.read_text().replace('name = "grav"', 'name = "wall"').replace(
+        "[set]\n", '[set]\n"drum.rotation" = "wall"\n'), encoding="utf-8")
+    assert main(["sweep", str(wall)]) == 0
+    assert "rotating-gravity" not in capsys.readouterr().err

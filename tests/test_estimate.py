@@ -124,3 +124,29 @@ def test_calibration_cache_falls_back_from_a_read_only_home(tmp_path, monkeypatc
     (home / "drumlmp" / "calibration.json").write_text("{}")
     monkeypatch.setenv("XDG_CACHE_HOME", str(home))
     assert est.cache_file() == home / "drumlmp" / "calibration.json"
+
+
+def test_campaign_past_the_gravity_frame_is_told_before_it_runs(tmp_path, capsys):
+    """Fr = R Omega^2 / g above 1e-2 or 2 Omega sqrt(gR) / g above 0.1 in the rotating-gravity
+    frame: estimate says how many points and how far, on stderr and in its JSON; the same
+    sweep in the wall frame, or at low rates, says nothing."""
+    from drumlmp.cli import main
+
+    R = load_scene("mini").drum.radius
+    slow, fast = 0.01 / (2.0 * R**0.5), 0.2 / R**0.5  # Coriolis scale 0.01; Fr = 0.04 / R
+    fast_fr = R * fast**2
+    for rotation, omegas, expect in (("gravity", [slow, fast], "1 of 2"),
+                                     ("gravity", [slow], None), ("wall", [slow, fast], None)):
+        campaign = tmp_path / f"{rotation}{len(omegas)}.toml"
+        campaign.write_text(f'name = "c{rotation}{len(omegas)}"\nbase = "mini"\n'
+                            f'[set]\n"drum.rotation" = "{rotation}"\n'
+                            f'[sweep]\n"drum.omega" = {omegas}\n')
+        warning = est.estimate(str(campaign), rate=4e6)["frame_warning"]
+        assert main(["estimate", str(campaign), "--rate", "4e6"]) == 0
+        err = capsys.readouterr().err
+        if expect is None:
+            assert warning is None and "rotating-gravity" not in err
+        else:
+            assert warning.startswith(expect) and "Coriolis scale" in warning
+            assert f"{max(fast_fr, R * slow**2):.3g}" in warning  # the largest Fr named
+            assert "warning: " + warning in err
