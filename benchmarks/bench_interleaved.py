@@ -31,8 +31,7 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import bench_cohesion_cost as bench  # noqa: E402
+import bench_cohesion_cost as bench  # a sibling: the script's folder is on sys.path
 
 from drumlmp import lammps_log  # noqa: E402
 from drumlmp.benchstats import summarise  # noqa: E402

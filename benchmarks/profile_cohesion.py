@@ -19,12 +19,10 @@ import json
 import re
 import shutil
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import bench_cohesion_cost as cost  # noqa: E402
+import bench_cohesion_cost as cost  # a sibling: the script's folder is on sys.path
 
 from drumlmp.lammps_env import child_env, lmp_path  # noqa: E402
 from drumlmp.lammps_log import breakdown  # noqa: E402

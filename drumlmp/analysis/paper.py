@@ -51,6 +51,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from drumlmp import rundir
 from drumlmp.analysis import surface
 from drumlmp.analysis import uncertainty as unc
 
@@ -60,7 +61,7 @@ PROFILE_DRAWS = 400
 FIRST_CAMPAIGN = "paper-R24"  # its runs are the folders directly in paper_runs/
 COPY = ("summary.json", "surface_profile.csv", "vtheta_profile.csv", "frame_series.csv",
         "velocity_field.csv")
-RUN_FILES = ("scene.toml", "equilibrate.steady.json", "equilibrate.steady.csv", "run.json")
+RUN_FILES = (rundir.SCENE, rundir.STEADY_STOP, rundir.STEADY_SERIES, rundir.META)
 ANGLES_PAPER = ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper")
 OBSERVABLES = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", *ANGLES_PAPER,
                "theta_local", "delta_over_R", "plug_w", "plug_w_shear", "plug_w_eq8",
@@ -191,7 +192,7 @@ def row_of(campaign: str, folder: Path) -> dict | None:
     s = _read_json(folder / "summary.json")
     if "regime" not in s:
         return None
-    scene = tomllib.loads((folder / "scene.toml").read_text())
+    scene = tomllib.loads((folder / rundir.SCENE).read_text())
     row: dict = {"run": folder.name, "campaign": campaign, "folder": str(folder)}
     for section, key in SCENE_FIELDS:
         name = f"{section}.{key}"
@@ -219,7 +220,7 @@ def row_of(campaign: str, folder: Path) -> dict | None:
     row["shape"] = s.get("shape")
     row["shape_paper"] = (s.get("shape_paper")
                           or surface.classify_shape(row["delta_theta_paper"]))
-    stop = _read_json(folder / "equilibrate.steady.json")
+    stop = _read_json(folder / rundir.STEADY_STOP)
     row["steady_time"] = stop.get("t_steady")
     row["equilibration_time"] = s.get("equilibration_time")
     row["equilibration_stopped_by"] = s.get("equilibration_stopped_by")
@@ -235,7 +236,7 @@ def row_of(campaign: str, folder: Path) -> dict | None:
         row["coriolis_flow_over_g"] = coriolis_from_profile(folder / "vtheta_profile.csv",
                                                             omega)
     row["t0"], row["t1"] = (s.get("time_span") or [None, None])[:2]
-    meta = _read_json(folder / "run.json")
+    meta = _read_json(folder / rundir.META)
     row["wall_time_s"] = meta.get("wall_time")
     row["plugin_version"] = meta.get("plugin_version")
     row["cpu_s"] = _read_json(folder / "cpu_time.json").get("cpu_s")
