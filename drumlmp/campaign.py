@@ -514,6 +514,21 @@ def collect(campaign: Campaign, out: Path | None = None):
 
 # --- batch submission ----------------------------------------------------------------------
 
+def job_script(campaign: Campaign) -> Path:
+    """Where ``submit`` writes the job script (runs/<name>/slurm/job.sh); refused when it or
+    its folder is a symbolic link."""
+    folder = rundir.refuse_symlink(campaign.dir / "slurm")
+    return rundir.refuse_symlink(folder / "job.sh")
+
+
+def check_submit(campaign: Campaign, scheduler: Scheduler, np: int | None = None) -> None:
+    """Everything ``submit`` could refuse, checked before ``sweep`` writes a run directory or
+    campaign.json: the job script's place and the script of every state point."""
+    script = job_script(campaign)
+    scheduler.render_job(campaign.name, [p.run_dir.absolute() for p in state_points(campaign)],
+                         campaign.slurm, script.parent, np)
+
+
 def submit(campaign: Campaign, points: list[StatePoint], scheduler: Scheduler, *,
            dry_run: bool = False, np: int | None = None) -> str:
     """Submit every run not done yet as one job array of ``scheduler``; record each task in
@@ -522,13 +537,13 @@ def submit(campaign: Campaign, points: list[StatePoint], scheduler: Scheduler, *
     todo = [p for p in points if run_status(p.run_dir)["status"] not in ("done",)]
     if not todo:
         return f"{campaign.dir}: every run is done, nothing to submit"
-    folder = rundir.refuse_symlink(campaign.dir / "slurm")
-    script = rundir.refuse_symlink(folder / "job.sh")
+    script = job_script(campaign)
+    folder = script.parent
     text = scheduler.render_job(campaign.name, [p.run_dir.absolute() for p in todo],
                                 campaign.slurm, folder, np)
     folder.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(script, text)  # a new file in its place: never through a link
-    script.chmod(0o755)
+    # a new file in its place, executable before it is renamed there: never through a link
+    write_text_atomic(script, text, mode=0o755)
     if dry_run:
         return str(script)
     job_id = scheduler.sbatch(script, campaign.dir)

@@ -13,6 +13,7 @@ from drumlmp.campaign import (
     MAX_POINTS,
     Campaign,
     campaign_status,
+    check_submit,
     collect,
     load_campaign,
     run_pending,
@@ -80,6 +81,7 @@ def cmd_submit(args: argparse.Namespace) -> int:
     from drumlmp import slurm
 
     campaign = _campaign(args)
+    check_submit(campaign, slurm, args.np)  # a refusal writes no run directory
     points, _ = sweep(campaign)
     print(submit(campaign, points, slurm, dry_run=args.dry_run, np=args.np))
     return 0

@@ -40,16 +40,19 @@ def refuse_symlink(path: Path | str) -> Path:
     return path
 
 
-def write_text_atomic(path: Path | str, text: str, encoding: str = "utf-8") -> None:
+def write_text_atomic(path: Path | str, text: str, encoding: str = "utf-8",
+                      mode: int | None = None) -> None:
     """Write ``text`` to ``path`` through a new temporary sibling and a rename, so a reader
     (or a kill) never sees half a file. The temporary file is created exclusively (never an
-    existing file or link), and a ``path`` that is a symbolic link is refused."""
+    existing file or link), and a ``path`` that is a symbolic link is refused. ``mode`` (e.g.
+    0o755 for a script) is set on the new file before the rename, never through ``path``."""
     path = refuse_symlink(path)
     fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "w", encoding=encoding) as out:
             out.write(text)
-        os.chmod(name, 0o666 & ~_umask())  # mkstemp's 0600 would make the file private
+        # mkstemp's 0600 would make the file private
+        os.chmod(name, mode if mode is not None else 0o666 & ~_umask())
         os.replace(name, path)
     except BaseException:
         with contextlib.suppress(OSError):

@@ -599,8 +599,21 @@ def test_nothing_is_written_through_a_symbolic_link(tmp_path, capsys, tiny_run):
     path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="ln")
     (tmp_path / "runs" / "ln" / "slurm").mkdir(parents=True)
     (tmp_path / "runs" / "ln" / "slurm" / "job.sh").symlink_to(target)
-    refused(capsys, "submit", path, "--dry-run", words="job.sh: is a symbolic link")
+    # refused before the sweep: no run directory, no campaign.json, no write or chmod
+    refused_cleanly(capsys, tmp_path, "submit", path, "--dry-run",
+                    words="job.sh: is a symbolic link")
     assert target.read_text() == "precious" and target.stat().st_mode & 0o777 == 0o600
+    (tmp_path / "runs" / "ln" / "slurm" / "job.sh").unlink()
+    (tmp_path / "runs" / "ln" / "slurm").rmdir()
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "runs" / "ln" / "slurm").symlink_to(tmp_path / "elsewhere")
+    refused_cleanly(capsys, tmp_path, "submit", path, "--dry-run",
+                    words="slurm: is a symbolic link")
+    assert not any((tmp_path / "elsewhere").iterdir())
+    (tmp_path / "runs" / "ln" / "slurm").unlink()
+    assert main(["submit", str(path), "--dry-run"]) == 0
+    script = Path(capsys.readouterr().out.strip())
+    assert script.stat().st_mode & 0o777 == 0o755 and not script.is_symlink()
 
 
 # --- damaged state is never used -------------------------------------------------------------
