@@ -1,0 +1,116 @@
+"""drumlmp.analysis.paper on tables and folders whose answers are known by hand: the frame rule,
+the state points' errors, the two frames' difference in sigma, where the frames part, the
+paper's angles re-measured from a committed profile, and harvest."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from drumlmp.analysis import paper
+
+pytestmark = pytest.mark.unit
+
+
+def test_right_frame_is_the_papers_inside_its_range():
+    # the paper's top rate Fr = 3.6e-3; the reduced grid's own 3.55e-3 (Omega' = 0.012162)
+    assert paper.right_frame(24 * 0.012162**2) == "gravity"
+    assert paper.right_frame(3.6e-3) == "gravity"
+    assert paper.right_frame(3.7e-3) == "wall"
+    assert paper.right_frame(1e-2) == "wall"
+
+
+def _runs(values, errors, rotation="gravity", omega=0.02, seeds=None) -> pd.DataFrame:
+    n = len(values)
+    rows = []
+    for i in range(n):
+        row = {k: v for k, v in zip(paper.POINT_KEYS, (24.0, 5.0, 2e5, 2.5e-4, 0.0, omega,
+                                                        rotation))}
+        row.update({"fill.seed": (seeds or list(range(1, n + 1)))[i], "froude": 24 * omega**2,
+                    "R_over_lc": math.inf, "paper_A": 0.0, "paper_omega": omega,
+                    "regime": "continuous", "equilibration_regime": "continuous",
+                    "continuous_throughout": True, "steady_time": 20.0, "cpu_s": 100.0,
+                    "coriolis_flow_over_g": 0.05, "shape": "convex", "shape_paper": "convex"})
+        for k in paper.OBSERVABLES:
+            row[k], row[k + "_err"], row[k + "_err_scaled"] = values[i], errors[i], errors[i]
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def test_state_point_error_is_the_larger_of_the_seeds_and_the_quoted_errors():
+    table = _runs([1.0, 3.0], [0.5, 0.5])
+    p = paper.state_points(table).iloc[0]
+    assert p["theta_top"] == pytest.approx(2.0)
+    assert p["theta_top_err_seeds"] == pytest.approx(math.sqrt(2.0) / math.sqrt(2.0))  # 1.0
+    assert p["theta_top_err_quoted"] == pytest.approx(math.sqrt(0.5) / 2.0)
+    assert p["theta_top_err"] == pytest.approx(1.0)
+    # a packing scatter of 2 on top of each run's 0.5: sqrt(2 (0.25 + 4)) / 2 = 1.458
+    with_p = paper.state_points(table, {"theta_top": 2.0}).iloc[0]
+    assert with_p["theta_top_err"] == pytest.approx(math.sqrt(2 * 4.25) / 2.0)
+
+
+def test_error_check_pools_both_frames_for_the_packing_scatter():
+    # per frame one point of two seeds: values 1, 3 (gravity) and 0, 2 (wall), errors 0.5;
+    # both pooled: chi^2(s) = 2 points * 2 * 1^2 / (0.25 + s^2) = dof 2 at s^2 = 1.75 (the
+    # gravity frame's point alone, dof 1, has no finite upper end: test_uncertainty)
+    table = pd.concat([_runs([1.0, 3.0], [0.5, 0.5]),
+                       _runs([0.0, 2.0], [0.5, 0.5], rotation="wall")], ignore_index=True)
+    check = paper.error_check(table)
+    assert set(check["frames"]) == {"gravity", "wall", "both"}
+    assert check["frames"]["gravity"]["theta_top"]["quoted"]["reduced_chi2"] == \
+        pytest.approx(8.0)  # (1 / 0.5)^2 * 2 / 1 dof
+    assert paper.packing_sds(check)["theta_top"] == pytest.approx(math.sqrt(1.75), rel=1e-6)
+
+
+def test_frame_comparison_and_where_the_frames_part():
+    rows = []
+    for omega, shift in ((0.012, 0.1), (0.02, 3.0), (0.04, 6.0)):
+        rows += [_runs([10.0, 10.0], [0.3, 0.3], "gravity", omega),
+                 _runs([10.0 + shift] * 2, [0.4, 0.4], "wall", omega)]
+    points = paper.state_points(pd.concat(rows, ignore_index=True))
+    comp = paper.frame_comparison(points)
+    assert len(comp) == 3
+    # each frame's error: max(seed scatter 0, sqrt(2 e^2) / 2) = e / sqrt(2)
+    err = math.hypot(0.3, 0.4) / math.sqrt(2.0)
+    assert comp["theta_top_diff"].tolist() == pytest.approx([0.1, 3.0, 6.0])
+    assert comp["theta_top_z"].tolist() == pytest.approx([0.1 / err, 3.0 / err, 6.0 / err])
+    parted = paper.parting_froude(comp)["theta_top"]
+    assert parted["parted_from_froude"] == pytest.approx(round(24 * 0.02**2, 6))
+    # a point above it inside 2 sigma: no Fr from which every point parts
+    comp.loc[2, "theta_top_z"] = 1.0
+    assert paper.parting_froude(comp)["theta_top"]["parted_from_froude"] is None
+
+
+def test_papers_angles_remeasured_from_a_straight_profile():
+    """A straight surface at 30 deg across the drum: both regions read 30 deg, delta 0; with
+    per-column errors the resampled error is positive and of the size a line fit gives."""
+    R = 24.0
+    x = np.arange(-20.5, 20.6, 1.0)
+    h = -math.tan(math.radians(30.0)) * x - 2.0
+    inside = np.hypot(x, h) < R - 0.5
+    prof = pd.DataFrame({"x": x[inside], "h": h[inside], "h_err": 0.0})
+    exact = paper.remeasure_paper_angles(prof, R, draws=20)
+    assert exact["theta_top_paper"] == pytest.approx(30.0, abs=1e-9)
+    assert exact["theta_bottom_paper"] == pytest.approx(30.0, abs=1e-9)
+    assert exact["delta_theta_paper_err"] == pytest.approx(0.0, abs=1e-9)
+    noisy = paper.remeasure_paper_angles(prof.assign(h_err=0.05), R, draws=200)
+    assert 0.0 < noisy["theta_top_paper_err"] < 1.0
+
+
+def test_harvest_copies_the_small_tables_of_analysed_runs_only(tmp_path):
+    run = tmp_path / "runs" / "A0-omega0.02-abc"
+    (run / "analysis").mkdir(parents=True)
+    (run / "analysis" / "summary.json").write_text(json.dumps({"regime": "continuous"}))
+    (run / "analysis" / "surface_profile.csv").write_text("x,h,h_err\n0,0,0\n")
+    (run / "scene.toml").write_text("[drum]\nradius = 24.0\n")
+    (run / "dump.grains.lammpstrj").write_text("big")
+    raw = tmp_path / "runs" / "not-analysed"
+    raw.mkdir()
+    kept = paper.harvest([run, raw], tmp_path / "kept")
+    assert [p.name for p in kept] == [run.name]
+    assert sorted(p.name for p in kept[0].iterdir()) == ["scene.toml", "summary.json",
+                                                          "surface_profile.csv"]
