@@ -31,6 +31,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import study_common as sc  # noqa: E402
 
+from drumlmp.jsonfiles import json_safe  # noqa: E402
+
 ADAPTIVE = {"stages.stop_when_steady": True, "stages.equilibrate": 200.0,
             "stages.production": 40.0, "output.dump_interval": 0.5,
             "output.average_interval": 0.0}
@@ -54,14 +56,13 @@ def replay_online(run_dir: Path, check: float = 0.5) -> dict:
     """The decision drumlmp run takes, replayed on a finished run's per-frame series."""
     from drumlmp.equilibration import steady_decision
 
-    fr = sc.load_frames(run_dir)
-    per = sc.frame_series(fr, ("overall_angle", "flowing_layer_thickness"))
+    ds = sc.production(run_dir)
     tk, ke = sc.thermo_series(run_dir)
-    t = fr.times
-    series = {"overall_angle": (t, per["overall_angle"]),
-              "flowing_layer_thickness": (t, per["flowing_layer_thickness"]),
+    t = ds.series["time"]
+    series = {"overall_angle": (t, ds.series["overall_angle"]),
+              "flowing_layer_thickness": (t, ds.series["flowing_layer_thickness"]),
               "kinetic_energy": (t, np.interp(t, tk, ke))}
-    posthoc = sc.steady_of_run(run_dir, fr)["t_steady"]
+    posthoc = sc.steady_of_run(run_dir, ds)["t_steady"]
     for n in range(1, t.size + 1):
         v = steady_decision({k: (a[:n], b[:n]) for k, (a, b) in series.items()})
         if v:
@@ -83,8 +84,7 @@ def main() -> None:
     for name in CASES:
         run_dir = sc.RUNS / name
         stop = json.loads((run_dir / "equilibrate.steady.json").read_text())
-        fr = sc.load_frames(run_dir)
-        w = sc.window_summary(fr, fr.times[0], fr.times[-1])
+        w = sc.window_summary(run_dir)  # the whole production stage
         cost = json.loads((run_dir / "cost.json").read_text())
         row = {"case": name, "t_stop": stop["time"], "t_steady": stop.get("t_steady"),
                "cpu_s_per_tau": cost["cpu_s_per_tau"],
@@ -102,7 +102,7 @@ def main() -> None:
             replay[name] = replay_online(sc.RUNS / name)
     out = {"study": "stop equilibration when steady", "reference": ref, "rows": rows,
            "replay": replay, "paper_equilibrate_tau": PAPER_EQUILIBRATE}
-    (sc.RESULTS / "study_adaptive.json").write_text(json.dumps(sc.jsonable(out), indent=1)
+    (sc.RESULTS / "study_adaptive.json").write_text(json.dumps(json_safe(out), indent=1)
                                                     + "\n")
     with open(sc.RESULTS / "study_adaptive.csv", "w", newline="") as fh:
         wr = csv.DictWriter(fh, list(rows[0]))

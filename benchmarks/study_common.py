@@ -1,17 +1,19 @@
-"""Shared machinery of the accuracy-versus-cost studies (benchmarks/study_*.py).
+"""The cases of the accuracy-versus-cost studies (benchmarks/study_*.py) and running them.
 
 * :func:`run_case` renders a scene into ``runs/studies/<name>`` and runs it in a child process
   (``python -m drumlmp.cli run DIR -q``), one at a time, and records its cost as CPU time:
   the child's user + system time (``resource.getrusage(RUSAGE_CHILDREN)``) and, per LAMMPS
   run stage, the loop time x "% CPU use" / 100 from log.lammps. A finished case with the same
   resolved scene is reused, not rerun.
-* :func:`load_frames` reads a run's dumps once, one FieldBlocks block per frame, so that any
-  window of frames can be analysed afterwards (:func:`window_summary`) with the package's own
-  observables and jackknife errors (``drumlmp.analysis.observables.measure_blocks``), and
-  per-frame series (surface angles) can be taken (:func:`frame_series`).
-* :func:`thermo_series` parses the rotation-stage thermo rows (time, ke) of log.lammps.
+* The analysis is drumlmp's own: :func:`window_summary` is
+  ``drumlmp.analysis.pipeline.load_dataset(..., window=(t0, t1), nblocks=...)`` followed by
+  ``analyze_dataset`` (observables and their block-jackknife errors over the frames of a time
+  window); the per-frame surface angle and flowing-layer thickness are the data set's
+  ``series``; the thermo rows come from ``drumlmp.lammps_log``; :func:`steady_of_run` hands
+  them to ``drumlmp.analysis.steady.detect_steady``.
 
-Units: d, tau = sqrt(d/g), sqrt(gd), degrees; CPU in seconds.
+Units: d, tau = sqrt(d/g), sqrt(gd), degrees; CPU in seconds. Times are the run's clock (step x
+dt, zero where the rotation starts).
 """
 
 from __future__ import annotations
@@ -23,12 +25,11 @@ import resource
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from drumlmp.jsonfiles import json_safe as jsonable  # noqa: F401  (the study scripts: sc.jsonable)
+from drumlmp import lammps_log, rundir
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "runs" / "studies"
@@ -50,32 +51,40 @@ def soft_contact(kn: float, steps_per_tau_out: float = 0.5) -> dict:
     return {"contact.kn": kn, "contact.gamma_n": GAMMA0 / scale, "numerics.dt": dt}
 
 
+CPU_USE = re.compile(r"^([0-9.]+)% CPU use", re.M)
+
+
 def _log_stages(log: Path) -> list[dict]:
-    """Per LAMMPS run: steps, loop time [s], %CPU, CPU = loop x %CPU/100 [s]."""
+    """Per LAMMPS run: steps, loop time [s], %CPU, CPU = loop x %CPU/100 [s] (the loop lines
+    through drumlmp.lammps_log; the "% CPU use" line below each one, which it does not read)."""
     text = log.read_text(errors="replace")
+    parts = text.split(lammps_log.LOOP_PREFIX + " ")[1:]
     stages = []
-    for m in re.finditer(r"^Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps[^\n]*\n"
-                         r"(?:[^\n]*\n){0,4}?([0-9.]+)% CPU use", text, re.M):
-        loop, nsteps, pct = float(m.group(1)), int(m.group(2)), float(m.group(3))
-        stages.append({"steps": nsteps, "loop_s": loop, "cpu_pct": pct,
-                       "cpu_s": loop * pct / 100.0})
+    for part in parts:
+        loop = lammps_log.loops(lammps_log.LOOP_PREFIX + " " + part)
+        pct = CPU_USE.search(part)
+        if not loop or pct is None:
+            continue
+        seconds, _, nsteps, _ = loop[0]
+        cpu = float(pct.group(1))
+        stages.append({"steps": nsteps, "loop_s": seconds, "cpu_pct": cpu,
+                       "cpu_s": seconds * cpu / 100.0})
     return stages
 
 
 def _log_cost(run_dir: Path, dt: float) -> dict:
     """CPU per tau of the rotating stages (loop x %CPU), from log.lammps."""
-    stages = _log_stages(run_dir / "log.lammps")
+    log = run_dir / rundir.LOG
+    stages = _log_stages(log)
     rot = stages[1:]  # stage 0 is the settling
     rot_steps = sum(s["steps"] for s in rot)
     rot_cpu = sum(s["cpu_s"] for s in rot)
-    out = {"stages": stages, "dt": dt, "rotation_tau": rot_steps * dt,
-           "cpu_s_per_tau": rot_cpu / (rot_steps * dt) if rot_steps else math.nan,
-           "settle_cpu_s": stages[0]["cpu_s"] if stages else math.nan,
-           "lammps_cpu_s": sum(s["cpu_s"] for s in stages), "n_atoms": None}
-    m = re.search(r"for \d+ steps with (\d+) atoms", (run_dir / "log.lammps").read_text())
-    if m:
-        out["n_atoms"] = int(m.group(1))
-    return out
+    loops = lammps_log.read_loops(log)
+    return {"stages": stages, "dt": dt, "rotation_tau": rot_steps * dt,
+            "cpu_s_per_tau": rot_cpu / (rot_steps * dt) if rot_steps else math.nan,
+            "settle_cpu_s": stages[0]["cpu_s"] if stages else math.nan,
+            "lammps_cpu_s": sum(s["cpu_s"] for s in stages),
+            "n_atoms": loops[0].atoms if loops else None}
 
 
 def same_scene(stored: dict, new: dict) -> bool:
@@ -103,7 +112,7 @@ def run_case(name: str, overrides: dict, base: str = "mini", force: bool = False
             return cost
     RUNS.mkdir(parents=True, exist_ok=True)
     render(scene, run_dir, overwrite=True)
-    pair = next(ln for ln in (run_dir / "in.drum").read_text().splitlines()
+    pair = next(ln for ln in (run_dir / rundir.DECK).read_text().splitlines()
                 if ln.startswith("pair_style"))
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
@@ -123,103 +132,42 @@ def run_case(name: str, overrides: dict, base: str = "mini", force: bool = False
 # ----------------------------------------------------------------------------- analysis
 
 
-@dataclass
-class Frames:
-    """A run's dump frames, one FieldBlocks block per frame (fields and surface profile)."""
+def production(run_dir: Path, window: tuple[float, float] | None = None,
+               nblocks: int | None = None):
+    """The run's dump frames as drumlmp's data set (``window``: only those with
+    t0 <= t <= t1; ``nblocks``: jackknife blocks, default up to 10)."""
+    from drumlmp.analysis.pipeline import load_dataset
+    from drumlmp.analysis.readers import load_run_info
 
-    info: object
-    fields: object
-    profile: object
-    window: int
-    times: np.ndarray  # [tau] since the start of rotation
-
-
-def load_frames(run_dir: Path) -> Frames:
-    from drumlmp.analysis.readers import check_dump, load_run_info, read_dumps
-
-    info = load_run_info(Path(run_dir))
-    n = check_dump(info.dump_path, info).n_frames
-    ds = read_dumps(info, nblocks=n)
-    used = ds.fields.used_blocks()
-    if len(used) != n:
-        raise RuntimeError(f"{run_dir}: {len(used)} of {n} frames used")
-    t = np.linspace(ds.t_span[0], ds.t_span[1], n)
-    return Frames(info, ds.fields, ds.profile, ds.profile_window, t)
+    return load_dataset(load_run_info(Path(run_dir)), "dumps", window=window, nblocks=nblocks)
 
 
-def _regroup(fb, i0: int, i1: int, nblocks: int):
-    """FieldBlocks of frames [i0, i1) summed into ``nblocks`` consecutive blocks."""
-    from drumlmp.analysis.geometry import FieldBlocks
+def window_summary(run_dir: Path, window: tuple[float, float] | None = None,
+                   nblocks: int | None = None) -> dict:
+    """Observables of :data:`KEYS` and their jackknife errors (``<key>_err``) from the frames
+    of ``window`` (the whole production stage when None), with the time of the first and last
+    frame used (t0, t1) and their number (frames)."""
+    from drumlmp.analysis.pipeline import analyze_dataset
 
-    n = i1 - i0
-    nb = max(1, min(nblocks, n))
-    out = FieldBlocks(fb.grid, nb)
-    which = (np.arange(n) * nb) // n
-    for name in ("samples", "count", "volume", "px", "py"):
-        src = getattr(fb, name)[i0:i1]
-        dst = getattr(out, name)
-        np.add.at(dst, which, src)
-    return out
-
-
-def window_summary(fr: Frames, t0: float, t1: float, nblocks: int = 10) -> dict:
-    """Observables and jackknife errors from the frames with t0 <= t <= t1 (+ 1e-9)."""
-    from drumlmp.analysis.observables import measure_blocks
-
-    sel = np.flatnonzero((fr.times >= t0 - 1e-9) & (fr.times <= t1 + 1e-9))
-    i0, i1 = int(sel[0]), int(sel[-1]) + 1
-    f = _regroup(fr.fields, i0, i1, nblocks)
-    p = _regroup(fr.profile, i0, i1, nblocks)
-    info = fr.info
-    bm = measure_blocks(f, info.radius, info.omega, info.cohesion_A, info.cohesion_sigma,
-                        p, fr.window)
-    out = {"t0": float(fr.times[i0]), "t1": float(fr.times[i1 - 1]), "frames": i1 - i0}
+    s = analyze_dataset(production(run_dir, window, nblocks)).summary
+    out = {"t0": s["time_span"][0], "t1": s["time_span"][1], "frames": s["frames_used"]}
     for k in KEYS:
-        out[k] = bm.full.values[k]
-        out[k + "_err"] = bm.errors[k]
-    return out
-
-
-def frame_series(fr: Frames, keys=("overall_angle", "theta_top")) -> dict[str, np.ndarray]:
-    """Per-frame values of ``keys`` (each frame measured alone: noisy but unbiased in time)."""
-    from drumlmp.analysis.observables import measure
-
-    info = fr.info
-    out = {k: np.full(fr.times.size, np.nan) for k in keys}
-    for i in range(fr.times.size):
-        m = measure(fr.fields.mean(only=i), info.radius, info.omega, info.cohesion_A,
-                    info.cohesion_sigma, fr.profile.mean(only=i), fr.window)
-        for k in keys:
-            out[k][i] = m.values[k]
+        out[k] = s[k]
+        out[k + "_err"] = s[k + "_err"]
     return out
 
 
 def thermo_series(run_dir: Path) -> tuple[np.ndarray, np.ndarray]:
-    """(time [tau] since the start of rotation, kinetic energy [mgd]) of the rotation stages."""
-    lines = (Path(run_dir) / "log.lammps").read_text(errors="replace").splitlines()
-    blocks, cur, cols = [], None, None
-    for ln in lines:
-        parts = ln.split()
-        if parts[:2] == ["Step", "Time"]:
-            cols, cur = parts, []
-            continue
-        if cur is not None:
-            if ln.startswith("Loop time"):
-                blocks.append((cols, cur))
-                cur = None
-                continue
-            try:
-                cur.append([float(p) for p in parts])
-            except ValueError:
-                pass
+    """(time [tau] since the start of rotation, kinetic energy [mgd]) of the rotation stages,
+    each time once (a stage's first row repeats the previous stage's last)."""
+    runs = lammps_log.thermo_runs(Path(run_dir) / rundir.LOG)
     t, ke, seen = [], [], set()
-    for cols, rows in blocks[1:]:  # the first block is the settling
-        it, ik = cols.index("Time"), cols.index("KinEng")
-        for r in rows:
-            if len(r) == len(cols) and r[it] not in seen:
-                seen.add(r[it])
-                t.append(r[it])
-                ke.append(r[ik])
+    for run in runs[1:]:  # the first run is the settling
+        for when, k in zip(run["Time"], run["KinEng"], strict=False):
+            if when not in seen:
+                seen.add(when)
+                t.append(when)
+                ke.append(k)
     return np.array(t), np.array(ke)
 
 
@@ -276,20 +224,20 @@ def width_cases(kn: float) -> dict[str, dict]:
 # ----------------------------------------------------------------------------- per run
 
 
-def steady_of_run(run_dir: Path, fr: Frames | None = None) -> dict:
-    """The steady-state detector on a run: per-frame overall surface angle and flowing-layer
-    thickness (dumps) and the kinetic energy (thermo). Returns detect_steady's dict plus the
-    series themselves."""
+def steady_of_run(run_dir: Path, ds=None) -> dict:
+    """The steady-state detector on a run: the per-frame overall surface angle and
+    flowing-layer thickness of the data set (``ds``, default the whole production stage) and
+    the kinetic energy of the thermo rows. Returns detect_steady's dict plus the series."""
     from drumlmp.analysis import steady
 
-    fr = fr or load_frames(run_dir)
-    per = frame_series(fr, ("overall_angle", "flowing_layer_thickness"))
-    ang, layer = per["overall_angle"], per["flowing_layer_thickness"]
+    ds = ds if ds is not None else production(run_dir)
+    t = ds.series["time"]
+    ang, layer = ds.series["overall_angle"], ds.series["flowing_layer_thickness"]
     tk, ke = thermo_series(run_dir)
-    res = steady.detect_steady({"overall_angle": (fr.times, ang),
-                                "flowing_layer_thickness": (fr.times, layer),
+    res = steady.detect_steady({"overall_angle": (t, ang),
+                                "flowing_layer_thickness": (t, layer),
                                 "kinetic_energy": (tk, ke)})
-    res["series_data"] = {"t_frames": fr.times.tolist(), "overall_angle": ang.tolist(),
+    res["series_data"] = {"t_frames": t.tolist(), "overall_angle": ang.tolist(),
                           "flowing_layer_thickness": layer.tolist(),
                           "t_thermo": tk.tolist(), "kinetic_energy": ke.tolist()}
     return res

@@ -28,6 +28,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import study_common as sc  # noqa: E402
 
+from drumlmp.jsonfiles import json_safe  # noqa: E402
+
 
 def load(name: str) -> dict | None:
     path = sc.RESULTS / name
@@ -107,7 +109,7 @@ def main() -> None:
            "atom_steps_per_cpu_second": statistics.median(rates) if rates else None,
            "steady_time_tau": sa["t_steady"] if sa else None,
            "entries": entries, "contact_resolution": contact}
-    (sc.RESULTS / "accuracy_menu.json").write_text(json.dumps(sc.jsonable(out), indent=1) + "\n")
+    (sc.RESULTS / "accuracy_menu.json").write_text(json.dumps(json_safe(out), indent=1) + "\n")
     plot(entries, contact)
     for e in sorted(entries, key=lambda e: e["cpu_s"]):
         d = e["max_dev_sigma"]

@@ -30,6 +30,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import study_common as sc  # noqa: E402
 
+from drumlmp.jsonfiles import json_safe  # noqa: E402
+
 CASE = "kn2e5"
 CHECKS = ("kn2e4", "kn2e3")
 SPANS = (2.5, 5.0, 10.0, 20.0, 30.0, 40.0)
@@ -43,8 +45,9 @@ def nblocks_for(span: float) -> int:
 def main() -> None:
     cases = sc.stiffness_cases()
     cost = sc.run_case(CASE, cases[CASE])
-    fr = sc.load_frames(sc.RUNS / CASE)
-    st = sc.steady_of_run(sc.RUNS / CASE, fr)
+    run_dir = sc.RUNS / CASE
+    ds = sc.production(run_dir)
+    st = sc.steady_of_run(run_dir, ds)
     checks = {}
     for name in CHECKS:
         sc.run_case(name, cases[name])
@@ -54,16 +57,16 @@ def main() -> None:
                         "ke": s["series"]["kinetic_energy"]["t_steady"],
                         "mser_angle": s["series"]["overall_angle"]["mser_t"],
                         "mser_ke": s["series"]["kinetic_energy"]["mser_t"]}
-    t_end = float(fr.times[-1])
+    t_end = ds.t_span[1]
     t_s = st["t_steady"] if math.isfinite(st["t_steady"]) else t_end / 2
-    ref = sc.window_summary(fr, t_s, t_end, nblocks_for(t_end - t_s))
+    ref = sc.window_summary(run_dir, (t_s, t_end), nblocks_for(t_end - t_s))
     rows = []
     for label, start in (("no equilibration", 0.0), ("mini 10 tau", 10.0),
                          ("detector t_s", t_s)):
         for span in SPANS:
             if start + span > t_end + 1e-9:
                 continue
-            w = sc.window_summary(fr, start, start + span, nblocks_for(span))
+            w = sc.window_summary(run_dir, (start, start + span), nblocks_for(span))
             row = {"start": label, "t_start": start, "span": span}
             for k in sc.KEYS:
                 row[k], row[k + "_err"] = w[k], w[k + "_err"]
@@ -84,13 +87,13 @@ def main() -> None:
            "steady": sc.strip_scan(st), "checks": checks, "reference": ref, "rows": rows,
            "err_sqrt_T": scaling,
            "savings": savings(t_s, cost["cpu_s_per_tau"], ref, steady_rows)}
-    text = json.dumps(sc.jsonable(out), indent=1) + "\n"
+    text = json.dumps(json_safe(out), indent=1) + "\n"
     (sc.RESULTS / "study_sampling.json").write_text(text)
     with open(sc.RESULTS / "study_sampling.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    plot(fr, st, rows, ref, t_s, t_end)
+    plot(st, rows, ref, t_s, t_end)
     conclude(out, rows, checks)
 
 
@@ -110,7 +113,7 @@ def savings(t_s: float, cpu_per_tau: float, ref: dict, steady_rows: list[dict]) 
                     "2000 tau applied to this drum would spend (2000 - t_s) tau for nothing"}
 
 
-def plot(fr, st, rows, ref, t_s, t_end) -> None:
+def plot(st, rows, ref, t_s, t_end) -> None:
     import matplotlib
 
     matplotlib.use("Agg")

@@ -26,6 +26,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import study_common as sc  # noqa: E402
 
+from drumlmp.jsonfiles import json_safe  # noqa: E402
+
 OBS = ("theta_top", "delta_theta", "overall_angle", "delta_over_R", "flowing_layer_over_R")
 
 
@@ -33,13 +35,14 @@ def analyse(name: str, over: dict, cost: dict) -> dict:
     from drumlmp.scene import load_scene
 
     scene = load_scene("mini", over)
-    fr = sc.load_frames(sc.RUNS / name)
-    st = sc.steady_of_run(sc.RUNS / name, fr)
-    t_end = float(fr.times[-1])
+    run_dir = sc.RUNS / name
+    ds = sc.production(run_dir)
+    st = sc.steady_of_run(run_dir, ds)
+    t_end = ds.t_span[1]
     t_s = st["t_steady"]
     start = t_s if math.isfinite(t_s) and t_s <= t_end - 15.0 else t_end / 2
     span = t_end - start
-    w = sc.window_summary(fr, start, t_end, int(max(2, min(10, span // 3))))
+    w = sc.window_summary(run_dir, (start, t_end), int(max(2, min(10, span // 3))))
     R = scene.drum.radius
     row = {"case": name, "radius": R, "width": scene.drum.width, "omega": scene.drum.omega,
            "froude": R * scene.drum.omega**2, "kn": scene.contact.kn, "dt": scene.numerics.dt,
@@ -114,7 +117,7 @@ def main() -> None:
     out = {"study": "drum size", "kn": args.kn, "observables": list(OBS),
            "reference": "R = 24 d (W = 5 d) at the same Omega or the same Froude number",
            "rows": rows, "trends": tr}
-    (sc.RESULTS / "study_size.json").write_text(json.dumps(sc.jsonable(out), indent=1) + "\n")
+    (sc.RESULTS / "study_size.json").write_text(json.dumps(json_safe(out), indent=1) + "\n")
     flat = [{k: (v if not isinstance(v, list) else f"{v[0]:g}-{v[1]:g}") for k, v in r.items()}
             for r in rows]
     keys = sorted({k for r in flat for k in r}, key=lambda k: list(flat[0]).index(k)

@@ -28,6 +28,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import study_common as sc  # noqa: E402
 
+from drumlmp.jsonfiles import json_safe  # noqa: E402
+
 REF = "kn2e5"
 NBLOCKS = 8  # jackknife blocks of the common window (>= one correlation time each)
 
@@ -38,18 +40,21 @@ def main() -> None:
 
     cases = {**sc.stiffness_cases(), **sc.replica_cases()}
     costs = {name: sc.run_case(name, over) for name, over in cases.items()}
-    frames = {name: sc.load_frames(sc.RUNS / name) for name in cases}
-    steady = {name: sc.steady_of_run(sc.RUNS / name, frames[name]) for name in cases}
+    steady, ends = {}, {}
+    for name in cases:
+        ds = sc.production(sc.RUNS / name)
+        steady[name] = sc.steady_of_run(sc.RUNS / name, ds)
+        ends[name] = ds.t_span[1]
     t_w = max(s["t_steady"] for s in steady.values())
-    t_end = min(float(f.times[-1]) for f in frames.values())
+    t_end = min(ends.values())
     if not math.isfinite(t_w) or t_w > t_end - 20:
         t_w = t_end / 2  # not steady everywhere: fall back to the second half
     rows = []
     for name, over in cases.items():
         scene = load_scene("mini", over)
         nums = physics.scene_numbers(scene)
-        win = sc.window_summary(frames[name], t_w, t_end, NBLOCKS)
-        mini = sc.window_summary(frames[name], 10.0, 20.0, 5)
+        win = sc.window_summary(sc.RUNS / name, (t_w, t_end), NBLOCKS)
+        mini = sc.window_summary(sc.RUNS / name, (10.0, 20.0), 5)
         rows.append({"case": name, "kn": scene.contact.kn, "gamma_n": scene.contact.gamma_n,
                      "dt": scene.numerics.dt, "steps_per_collision": nums.steps_per_collision,
                      "e_n": nums.restitution, "cpu_s_per_tau": costs[name]["cpu_s_per_tau"],
@@ -111,7 +116,7 @@ def write(rows, steady, t_w, t_end, seeds) -> None:
            "rows": rows, "seed_check": seeds,
            "steady": {k: sc.strip_scan(v) for k, v in steady.items()}}
     sc.RESULTS.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(sc.jsonable(out), indent=1) + "\n"
+    text = json.dumps(json_safe(out), indent=1) + "\n"
     (sc.RESULTS / "study_stiffness.json").write_text(text)
     flat = [{k: (v if not isinstance(v, list) else f"{v[0]:g}-{v[1]:g}") for k, v in r.items()}
             for r in rows]
