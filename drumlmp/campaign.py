@@ -523,9 +523,13 @@ def job_script(campaign: Campaign) -> Path:
 
 def check_submit(campaign: Campaign, scheduler: Scheduler, np: int | None = None) -> None:
     """Everything ``submit`` could refuse, checked before ``sweep`` writes a run directory or
-    campaign.json: the job script's place and the script of every state point."""
+    campaign.json: the job script's place, every run's state files (run.json, slurm.json)
+    and the script of every state point."""
     script = job_script(campaign)
-    scheduler.render_job(campaign.name, [p.run_dir.absolute() for p in state_points(campaign)],
+    points = state_points(campaign)
+    for p in points:
+        run_status(p.run_dir)
+    scheduler.render_job(campaign.name, [p.run_dir.absolute() for p in points],
                          campaign.slurm, script.parent, np)
 
 

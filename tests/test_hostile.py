@@ -766,6 +766,7 @@ def test_status_json_is_json_and_retry_reads_before_it_writes(tmp_path, capsys):
     assert rows[0]["wall_time"] is None
     (run / "run.json").write_text("[]")
     refused_cleanly(capsys, tmp_path, "sweep", path, "--run", "--retry", words="run.json")
+    refused_cleanly(capsys, tmp_path, "submit", path, "--dry-run", words="run.json")
 
 
 def test_after_a_resume_the_rate_is_the_segments(tmp_path, capsys, tiny_run):
