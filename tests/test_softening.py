@@ -3,44 +3,55 @@ a grain and of a column of 60 grains on a frozen wall grain, in LAMMPS, at each 
 of the softening study (runs/campaigns/soft-R24-kn*.toml) and both of its well depths, against
 the static force balance k_n delta = n m g + a(delta) and the well's law (docs/model.md).
 
-The measurements are benchmarks/softening_microphysics.py's (its table:
-runs/results/softening_microphysics.csv, checked here against a fresh run); about 10 s.
+The measurements are drumlmp.analysis.softening's (the table of
+benchmarks/softening_microphysics.py, runs/results/softening_microphysics.csv, is checked here
+against a fresh run of the same cases); about 10 s.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
 import tomllib
 from pathlib import Path
 
 import pytest
 
+from drumlmp import physics
+from drumlmp.analysis import softening as sm
+from drumlmp.lammps_env import open_lammps
 from drumlmp.plugin import ensure_plugin
+from drumlmp.render import render_fragment
+from drumlmp.scene import load_scene
 
 pytestmark = pytest.mark.validation
 
 ROOT = Path(__file__).resolve().parents[1]
-SCRIPT = ROOT / "benchmarks" / "softening_microphysics.py"
+CAMPAIGNS = [ROOT / "runs" / "campaigns" / f"soft-R24-kn{k}.toml"
+             for k in ("2e5", "6e4", "2e4", "6e3")]
+TABLE = ROOT / "runs" / "results" / "softening_microphysics.csv"
 SIGMA = 0.01
 
 
-def _load_script():
-    spec = importlib.util.spec_from_file_location("softening_microphysics", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up by name
-    spec.loader.exec_module(module)
-    return module
-
-
-sm = _load_script()
+def study_cases() -> list[sm.ContactCase]:
+    """Each campaign's scene at each of its well depths, with its rendered contact fragment
+    (the cases of the committed table, in its order)."""
+    cases = []
+    for path in CAMPAIGNS:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        for A in sorted(raw["sweep"]["cohesion.A"]):
+            scene = load_scene(path.parent / raw["base"], {**raw["set"], "cohesion.A": A})
+            kn, gamma = scene.contact.kn, scene.contact.gamma_n
+            cases.append(sm.ContactCase.from_scene(
+                raw["name"], scene, render_fragment("contact", scene),
+                e_n=physics.restitution(kn, gamma),
+                steps_per_collision=physics.collision_time(kn, gamma) / scene.numerics.dt))
+    return cases
 
 
 @pytest.fixture(scope="module")
 def rows() -> list:
     ensure_plugin()
-    return sm.measure_all()
+    return sm.measure_all(study_cases(), open_lammps)
 
 
 def contact_pull_off(A: float) -> float:
@@ -56,7 +67,7 @@ def test_the_study_keeps_restitution_and_steps_per_collision() -> None:
     and 20 steps per grain-grain collision within 1 % (t_c = pi/sqrt(2 k_n - gamma_n^2/4),
     m_eff = m/2)."""
     kns = []
-    for path in sm.CAMPAIGNS:
+    for path in CAMPAIGNS:
         raw = tomllib.loads(path.read_text(encoding="utf-8"))
         kn, dt, gamma = (raw["set"][k] for k in ("contact.kn", "numerics.dt", "contact.gamma_n"))
         tc = math.pi / math.sqrt(2.0 * kn - gamma**2 / 4.0)
@@ -159,7 +170,7 @@ def test_the_weight_at_release_is_the_pull_off(rows) -> None:
 
 @pytest.mark.lammps
 def test_the_committed_table_is_what_the_script_measures(rows) -> None:
-    committed = sm.read_csv()
+    committed = sm.read_csv(TABLE)
     assert list(committed[0]) == sm.FIELDS
     assert len(committed) == len(rows)
     for saved, r in zip(committed, rows):
