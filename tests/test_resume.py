@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import random
+import re
 import secrets
 import signal
 import subprocess
@@ -104,6 +105,12 @@ def test_kill_and_resume(tmp_path, window):
     assert meta["total_steps"] == 5000 + end
     assert meta["segment_steps"] == end - meta["resumed"]["step"]
     assert meta["wall_time"] > meta["segment_wall_time"] > 0
+    # the summary line is the resumed segment's: its steps over its own wall time
+    steps, seconds, rate = re.fullmatch(r".*: (\d+) steps in ([0-9.]+) s \((\d+) steps/s\)",
+                                        done.stdout.strip()).groups()
+    assert int(steps) == meta["segment_steps"] and float(seconds) == pytest.approx(
+        meta["segment_wall_time"], abs=0.05)
+    assert int(rate) == pytest.approx(meta["segment_steps"] / meta["segment_wall_time"], rel=0.01)
     assert dump_steps(run_dir / "dump.grains.lammpstrj") == list(range(start, end + 1, 2500))
     assert average_steps(run_dir / "averages.chunks.txt") == list(range(start + 5000, end + 1,
                                                                         5000))
