@@ -569,13 +569,31 @@ def test_a_killed_analysis_leaves_a_folder_the_next_one_removes(tmp_path, capsys
     assert not list(syn_run.glob(".analysis.*"))
 
 
+def test_a_killed_export_leaves_a_folder_the_next_one_removes(tmp_path, capsys, syn_run):
+    script = ("import os, signal, sys\nfrom drumlmp.analysis import export\n"
+              "export._write_manifest = lambda *a: os.kill(os.getpid(), signal.SIGKILL)\n"
+              "export.export_run(sys.argv[1], out_dir=sys.argv[2] if sys.argv[2:] else None, "
+              "progress=False)\n")
+    for out, args in ((syn_run / "export", []), (tmp_path / "exp", ["-o", tmp_path / "exp"])):
+        proc = subprocess.run([sys.executable, "-c", script, str(syn_run), *map(str, args[1:])])
+        assert proc.returncode == -9
+        left = list(out.parent.glob(f".{out.name}.*"))
+        assert left and not out.exists()
+        assert main(["export", str(syn_run), "--vtk", "-q", *map(str, args)]) == 0
+        assert not list(out.parent.glob(f".{out.name}.*")) and (out / "grains.pvd").exists()
+
+
 def test_collect_never_overwrites_a_file_it_did_not_write(tmp_path, capsys):
     path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="co")
-    scene = tmp_path / "base.toml"
-    scene.write_text('[scene]\nname = "b"\n')
+    scene = tmp_path / "base.toml"  # the campaign's own base scene
+    scene.write_text('[scene]\nname = "b"\n[drum]\nradius = 6.0\nwidth = 2.0\n')
+    path.write_text(path.read_text().replace('base = "mini"', 'base = "base.toml"'))
+    assert main(["sweep", str(path)]) == 0
+    capsys.readouterr()
+    index = tmp_path / "runs" / "co" / rundir.CAMPAIGN_INDEX
     theirs = tmp_path / "theirs.csv"
     theirs.write_text("a,b\n1,2\n")
-    for out in (path, theirs):
+    for out in (path, scene, index, theirs):
         refused_cleanly(capsys, tmp_path, "collect", path, "-o", out,
                         words="is not a table drumlmp collect wrote")
     (tmp_path / "link.csv").symlink_to(theirs)
@@ -618,13 +636,15 @@ def test_nothing_is_written_through_a_symbolic_link(tmp_path, capsys, tiny_run):
 
 # --- damaged state is never used -------------------------------------------------------------
 
+@pytest.mark.parametrize("lost", rundir.RUN_FILES)
 def test_a_run_directory_that_lost_its_deck_is_damaged(tmp_path, capsys, tiny_run,
-                                                       monkeypatch):
+                                                       monkeypatch, lost):
     monkeypatch.chdir(tmp_path)
-    (tiny_run / "in.drum").unlink()
-    line = refused_cleanly(capsys, tmp_path, "run", tiny_run, "-q", words="damaged (missing "
-                                                                          "in.drum)")
-    assert not (tmp_path / "runs").exists() and "render it again" in line
+    (tiny_run / lost).unlink()
+    for args in (["run", tiny_run, "-q"], ["run", tiny_run, "-q", "--resume"]):
+        line = refused_cleanly(capsys, tmp_path, *args, words=f"damaged (missing {lost})")
+        assert not (tmp_path / "runs").exists() and "render it again" in line
+        assert not (tiny_run / rundir.LOCK).exists()
 
 
 def test_every_state_file_is_read_through_its_record(tmp_path, capsys, tiny_run, syn_run):
@@ -736,13 +756,18 @@ def test_control_characters_in_the_campaign_base_are_refused(tmp_path, capsys):
     (["estimate", "mini", "--rate", "\u0661\u0660\u0660\u0660\u0660\u0660\u0660\u0660"],
      "is not a number"),
     (["estimate", "mini", "--rate", "1_000_000"], "is not a number"),
+    (["run", "mini", "--np", "\u0662", "-o", "OUT"], "is not a whole number"),
+    (["demo", "-o", "OUT", "--np", "1_0"], "'1_0' is not a whole number"),
+    (["sweep", "CAMPAIGN", "--run", "--jobs", "\uff11"], "is not a whole number"),
+    (["submit", "CAMPAIGN", "--dry-run", "--np", "1_0"], "'1_0' is not a whole number"),
     (["render", "mini", "--set", "drum.radius=" + "9" * 20_000, "-o", "OUT"],
      "Exceeds the limit"),
 ])
 def test_ascii_digits_only_and_no_giant_numbers(tmp_path, capsys, monkeypatch, args, words):
     monkeypatch.setenv("DRUMLMP_CACHE_DIR", str(tmp_path / "cache"))
-    refused_cleanly(capsys, tmp_path, *[tmp_path / "out" if a == "OUT" else a for a in args],
-                    words=words)
+    places = {"OUT": tmp_path / "out",
+              "CAMPAIGN": write_campaign(tmp_path, '"drum.omega" = [0.01]', name="num")}
+    refused_cleanly(capsys, tmp_path, *[places.get(a, a) for a in args], words=words)
 
 
 def test_unicode_digits_in_a_slurm_time_are_refused(tmp_path, capsys):
@@ -803,3 +828,57 @@ def test_nesting_and_digits_past_what_the_parsers_take_are_one_line(tmp_path, ca
     (syn_run / rundir.META).write_text(f'{{"status": "done", "total_steps": {digits}}}')
     for args in (["analyze", syn_run], ["export", syn_run, "--vtk"]):
         refused_cleanly(capsys, tmp_path, *args, words="run.json: not readable")
+
+
+def finished_run(run_dir: Path, capsys) -> Path:
+    """``run_dir`` (rendered by drumlmp) as a finished and analysed run: a synthetic run's
+    drum.json, run.json, dump and averages (names its record lists), a log, then analyze."""
+    import shutil
+
+    syn = synthetic_run(run_dir.parent / "syn-source")
+    for name in (rundir.INFO, rundir.META, rundir.DUMP, rundir.AVERAGES):
+        shutil.copy(syn / name, run_dir / name)
+    shutil.rmtree(syn)
+    (run_dir / rundir.LOG).write_text("LAMMPS\n")
+    assert main(["analyze", str(run_dir), "--source", "averages"]) == 0
+    capsys.readouterr()
+    assert rundir.is_ours(run_dir) and rundir.Ownership.load(run_dir / "analysis").files
+    return run_dir
+
+
+@pytest.mark.parametrize("theirs", ["thesis.tex", "sub/", "notes.txt", "analysis/notes.txt",
+                                    "analysis/sub/"])
+def test_a_finished_run_with_the_users_files_inside_is_never_replaced(tmp_path, capsys,
+                                                                      tiny_run, theirs):
+    run = finished_run(tiny_run, capsys)
+    path = run / theirs.rstrip("/")
+    path.mkdir() if theirs.endswith("/") else path.write_text("the user's")
+    words = f"holds '{theirs.rstrip('/')}', which drumlmp did not write"
+    for args in (["render", "mini", "-o", run, "--force"],
+                 ["run", "mini", "-o", run, "--force", "-q"],
+                 ["demo", "-o", run], ["analyze", run, "-o", run]):
+        refused_cleanly(capsys, tmp_path, *args, words=words)
+    if theirs.startswith("analysis/"):  # its own analysis is not replaced either
+        for args in (["analyze", run, "--source", "averages"],
+                     ["analyze", run, "-o", run / "analysis"]):
+            refused_cleanly(capsys, tmp_path, *args,
+                            words=f"holds '{theirs.split('/')[1].rstrip('/')}'")
+    else:  # the run's analysis is replaced: the user's file beside it stays
+        assert main(["analyze", str(run), "--source", "averages"]) == 0
+        assert path.exists()
+    path.rmdir() if theirs.endswith("/") else path.unlink()
+    assert main(["render", "mini", "-o", str(run), "--force"]) == 0  # all drumlmp's now
+    assert not (run / "analysis").exists() and not (run / rundir.META).exists()
+
+
+def test_a_users_own_export_folder_is_never_replaced(tmp_path, capsys, syn_run):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "wall.vtu").write_text("the user's own wall")  # a name an export writes
+    for args in (["export", syn_run, "--vtk", "-q", "-o", mine],
+                 ["analyze", syn_run, "-o", mine], ["render", "mini", "-o", mine, "--force"],
+                 ["demo", "-o", mine]):
+        line = refused_cleanly(capsys, tmp_path, *args)
+        assert "wall.vtu" in line or "not a drumlmp run or analysis directory" in line \
+            or "not an analysis directory" in line, line
+    assert (mine / "wall.vtu").read_text() == "the user's own wall"
