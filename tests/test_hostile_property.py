@@ -5,13 +5,19 @@ folders, symbolic links, missing files, reordered or repeated dump frames).
 
 Whatever is drawn, ``drumlmp render`` / ``drumlmp submit --dry-run`` either exit 0 and write a
 deck / a job script in which no drawn string is a command, or exit 2 with one line and write
-nothing; and whatever a directory holds, ``render --force``, ``run``, ``demo``, ``analyze``
-and ``export`` on it exit 0 or 2 (one line) and leave every file drumlmp did not write as it
-was (hashed before and after).
+nothing; and whatever a directory holds, ``render --force``, ``run``, ``run --resume``,
+``demo``, ``analyze`` and ``export`` on it (each on a fresh copy of the same contents) exit 0
+or 2 (one line), are refused where what the test planted says they must be (a foreign entry,
+a missing rendered file, a link where the run writes: the test's own record, not drumlmp's
+checks), write nothing when they refuse, and leave every file and folder drumlmp did not write
+as it was (hashed before and after). A last test checks that both refusals and successes were
+reached.
 """
 
 from __future__ import annotations
 
+import collections
+import dataclasses
 import functools
 import hashlib
 import json
@@ -24,7 +30,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
 from drumlmp import rundir
@@ -200,6 +206,9 @@ FOREIGN_FILES = ["notes.txt", "thesis.tex", ".hidden", "sub/data.csv", "analysis
                  "export/my_wall.vtu", ".analysis.old/keep.txt", "analysis/sub/x.dat"]
 LINK_NAMES = [rundir.LOCK, rundir.META, rundir.LOG, rundir.DUMP, rundir.DECK, rundir.OWNED,
               rundir.RESUME_INFO, "analysis/summary.json", "export"]
+# the names a run reads or writes: a link there must stop `drumlmp run` before it starts
+RUN_WRITES = {rundir.LOCK, rundir.META, rundir.LOG, rundir.DUMP, rundir.DECK, rundir.OWNED,
+              rundir.RESUME_INFO}
 mutation = st.one_of(
     st.tuples(st.just("file"), st.sampled_from(FOREIGN_FILES)),
     st.tuples(st.just("link"), st.sampled_from(LINK_NAMES)),
@@ -234,28 +243,57 @@ def digest(path: Path) -> tuple:
     return ("file", hashlib.sha256(path.read_bytes()).hexdigest())
 
 
-def plant(d: Path, kind: str, name: str, outside: Path) -> list[Path]:
-    """Apply one mutation to run directory ``d``; returns the user's entries it made."""
+@dataclasses.dataclass
+class Planted:
+    """What the test itself did to a directory (its oracle: nothing here asks drumlmp)."""
+
+    base: str
+    theirs: set[str] = dataclasses.field(default_factory=set)  # the user's entries, relative
+    removed: set[str] = dataclasses.field(default_factory=set)
+    links: set[str] = dataclasses.field(default_factory=set)
+
+    def foreign(self) -> bool:
+        """Something in the directory is not drumlmp's: no record at the top (a synthetic
+        run, or its record removed) or an entry of the user's."""
+        return self.base == "synthetic" or rundir.OWNED in self.removed or bool(self.theirs)
+
+    def run_refused(self) -> bool:
+        """`drumlmp run DIR` must refuse: no deck of drumlmp's (a synthetic run), a rendered
+        file missing (damaged) or a link where the run reads or writes."""
+        return (self.base == "synthetic" or bool(self.removed & set(rundir.RUN_FILES))
+                or bool(self.links & RUN_WRITES))
+
+
+def plant(d: Path, kind: str, name: str, outside: Path, planted: Planted) -> None:
+    """Apply one mutation to run directory ``d``, recording it in ``planted``."""
     path = d / name
     if kind == "file":
+        if path.parent.is_symlink() or (path.parent.exists() and not path.parent.is_dir()):
+            return
+        for parent in reversed(Path(name).parents[:-1]):  # folders made here are the user's
+            if not (d / parent).exists():
+                planted.theirs.add(str(parent))
         path.parent.mkdir(parents=True, exist_ok=True)
-        if path.parent.is_symlink() or not path.parent.is_dir():
-            return []
         path.write_text(f"the user's {name}")
-        return [path]
+        planted.theirs.add(name)
+        return
     if kind == "link":
         if not path.parent.is_dir() or path.parent.is_symlink():
-            return []
+            return
         if path.is_dir() and not path.is_symlink():
-            shutil.rmtree(path)
+            shutil.rmtree(path)  # what the user had planted inside is gone with it
+            planted.theirs = {t for t in planted.theirs if not t.startswith(f"{name}/")}
         elif path.exists() or path.is_symlink():
             path.unlink()
         path.symlink_to(outside)
-        return [path]
+        planted.theirs.add(name)
+        planted.links.add(name)
+        return
     if kind == "remove":
         if path.is_file() and not path.is_symlink():
             path.unlink()
-        return []
+            planted.removed.add(name)
+        return
     dump = d / rundir.DUMP
     if dump.is_file() and not dump.is_symlink():  # frames: reorder or repeat, keep the size
         lines = dump.read_text().splitlines(keepends=True)
@@ -263,55 +301,86 @@ def plant(d: Path, kind: str, name: str, outside: Path) -> list[Path]:
         frames = [lines[i:i + per] for i in range(0, len(lines), per)]
         frames = frames[1:] + frames[:1] if name == "reorder" else [frames[0], *frames[:-1]]
         dump.write_text("".join(sum(frames, [])))
-    return []
 
 
-def drawn_commands(d: Path) -> list[list]:
-    """The commands drawn on ``d``; one that would start a simulation only where it must be
-    refused (no real run in this test)."""
-    out = [["render", "mini", "--set", "drum.radius=8", "--set", "drum.width=3", "-o", d,
-            "--force"],
-           ["analyze", d, "--source", "averages"], ["analyze", d, "-o", d],
-           ["export", d, "--vtk", "-q"], ["export", d, "--vtk", "-q", "-o", d / rundir.ANALYSIS]]
-    try:
-        rundir.refuse_links(d)
-        linked = False
-    except rundir.DrumlmpError:
-        linked = True
-    if linked or rundir.damaged_run_dir(d) is not None or not rundir.is_run_dir(d):
-        out.append(["run", d, "-q"])  # damaged, linked or no deck: refused
-    if not rundir.is_ours(d):  # somebody else's files inside: never replaced
-        out += [["demo", "-o", d], ["run", "mini", "-o", d, "--force", "-q"]]
+def drawn_commands(d: Path, planted: Planted) -> list[tuple[list, bool | None]]:
+    """The commands run on ``d``, each with whether it must be refused (True), must succeed
+    (False) or may do either (None). A command that would start a simulation is run only
+    where it must be refused (no real run in this test)."""
+    out: list[tuple[list, bool | None]] = [
+        (["render", "mini", "--set", "drum.radius=8", "--set", "drum.width=3", "-o", d,
+          "--force"], planted.foreign()),
+        (["analyze", d, "--source", "averages"], None),
+        (["analyze", d, "-o", d], True),  # an analysis never replaces a run directory
+        (["export", d, "--vtk", "-q"], None),
+        (["export", d, "--vtk", "-q", "-o", d / rundir.ANALYSIS], True)]
+    if planted.run_refused():
+        out += [(["run", d, "-q"], True), (["run", d, "-q", "--resume"], True)]
+    if planted.foreign():  # somebody else's files inside: never replaced
+        out += [(["demo", "-o", d], True), (["run", "mini", "-o", d, "--force", "-q"], True)]
     return out
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+DIR_OUTCOMES: collections.Counter = collections.Counter()  # (command, exit code) reached
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(base=st.sampled_from(["rendered", "synthetic"]),
-       mutations=st.lists(mutation, min_size=1, max_size=4),
-       pick=st.integers(0, 7))
-def test_no_file_drumlmp_did_not_write_ever_changes(base, mutations, pick, monkeypatch_figures):
+       mutations=st.lists(mutation, min_size=1, max_size=4))
+# the refusals every run of the test reaches, whatever is drawn
+@example(base="rendered", mutations=[("file", "notes.txt")])
+@example(base="rendered", mutations=[("remove", rundir.DECK)])
+@example(base="rendered", mutations=[("remove", rundir.OWNED)])
+@example(base="rendered", mutations=[("link", rundir.LOCK)])
+@example(base="synthetic", mutations=[("file", "analysis/notes.txt")])
+@example(base="synthetic", mutations=[("frames", "reorder")])
+@example(base="synthetic", mutations=[("link", "export"), ("file", "export/my_wall.vtu")])
+def test_no_file_drumlmp_did_not_write_ever_changes(base, mutations, monkeypatch_figures):
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         outside = root / OUTSIDE
         outside.write_text("the user's file outside")
-        d = root / "d"
-        shutil.copytree(templates() / base, d, symlinks=True)
-        theirs = [outside]
+        made = root / "made"
+        shutil.copytree(templates() / base, made, symlinks=True)
+        planted = Planted(base)
         for kind, name in mutations:
-            theirs += plant(d, kind, name, outside)
-        before = {p: digest(p) for p in theirs}
-        todo = drawn_commands(d)
-        args = todo[pick % len(todo)]
-        rc, err = run_cli(*args)
-        event(f"{args[0]} exit {rc}")  # --hypothesis-show-statistics: what was drawn
-        assert rc in (0, 2), err
-        assert "Traceback" not in err, err
-        if rc == 2:
-            lines = [ln for ln in err.splitlines() if ln.startswith("drumlmp: ")]
-            assert len(lines) == 1, err
-        for path, was in before.items():
-            assert (path.exists() or path.is_symlink()) and digest(path) == was, \
-                f"{args}: {path} changed"
+            plant(made, kind, name, outside, planted)
+        d = root / "d"
+        for args, must_refuse in drawn_commands(d, planted):
+            shutil.copytree(made, d, symlinks=True)  # every command on the same contents
+            theirs = [outside, *(d / t for t in sorted(planted.theirs))]
+            before = {p: digest(p) for p in theirs if p.is_symlink() or p.is_file()}
+            listing = tree(root)
+            rc, err = run_cli(*args)
+            DIR_OUTCOMES[(args[0], rc)] += 1
+            event(f"{args[0]} exit {rc}")  # --hypothesis-show-statistics: what was drawn
+            assert rc in (0, 2), err
+            assert "Traceback" not in err, err
+            if must_refuse is not None:
+                assert (rc == 2) == must_refuse, f"{args}: exit {rc} {err}"
+            if rc == 2:
+                lines = [ln for ln in err.splitlines() if ln.startswith("drumlmp: ")]
+                assert len(lines) == 1, err
+                assert tree(root) == listing, f"{args}: refused, but wrote something"
+            for path, was in before.items():
+                assert (path.exists() or path.is_symlink()) and digest(path) == was, \
+                    f"{args}: {path} changed"
+            for t in planted.theirs:  # the user's folders stay too
+                assert (d / t).exists() or (d / t).is_symlink(), f"{args}: {t} is gone"
+            shutil.rmtree(d)
+
+
+def test_the_directory_property_reached_refusals_and_successes():
+    """Run after the property (file order): every command was refused somewhere, and the
+    ones that may succeed did somewhere (a property that never reaches a refusal, or never
+    gets past one, holds vacuously)."""
+    print(f"directory property: {dict(DIR_OUTCOMES)}")
+    if not DIR_OUTCOMES:
+        pytest.skip("the property did not run (deselected)")
+    for command in ("render", "analyze", "export", "run", "demo"):
+        assert DIR_OUTCOMES[(command, 2)] > 0, (command, DIR_OUTCOMES)
+    for command in ("render", "analyze", "export"):
+        assert DIR_OUTCOMES[(command, 0)] > 0, (command, DIR_OUTCOMES)
 
 
 @pytest.fixture(scope="module")
