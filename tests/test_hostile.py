@@ -653,6 +653,17 @@ def test_every_state_file_is_read_through_its_record(tmp_path, capsys, tiny_run,
     assert not (tiny_run / rundir.LOCK).exists()  # a refusal writes nothing, not even a lock
     (tiny_run / "drum.json").write_text("[" * 100_000)
     refused_cleanly(capsys, tmp_path, "run", tiny_run, "-q", words="nested too deeply")
+    good = (syn_run / rundir.INFO).read_text()  # any drum.json that loads
+    (tiny_run / "drum.json").write_text(good)
+    for name, text, words in ((rundir.META, "[]", "run.json: expected a JSON object"),
+                              (rundir.SCENE, "{nope", "scene.toml: not valid TOML"),
+                              (rundir.SCENE, "[drum]\nradius = 'x'\n", "drum.radius")):
+        saved = (tiny_run / name).read_text() if (tiny_run / name).exists() else None
+        (tiny_run / name).write_text(text)
+        for args in (["run", tiny_run, "-q"], ["run", tiny_run, "-q", "--resume"]):
+            refused_cleanly(capsys, tmp_path, *args, words=words)
+            assert not (tiny_run / rundir.LOCK).exists()
+        (tiny_run / name).unlink() if saved is None else (tiny_run / name).write_text(saved)
     (syn_run / "run.json").write_text("[]")
     refused_cleanly(capsys, tmp_path, "analyze", syn_run, words="run.json: expected a JSON "
                                                                 "object")
