@@ -538,13 +538,19 @@ def foreign_entry(path: Path | str) -> str | None:
         if entry.is_symlink():
             return name  # drumlmp never writes a link
         if entry.is_dir():
-            if ownership(entry.path) is not None:  # a folder drumlmp made here (analysis/)
-                inner = foreign_entry(entry.path)
-                if inner is not None:
-                    return f"{name}/{inner}"
-            elif name not in listed:
+            # a folder is drumlmp's only by a record of its own: an analysis or an export made
+            # here (analysis/), or a killed writer's partial folder. drumlmp writes no folder
+            # under a listed name (a run.json/ folder is somebody's), and a run directory
+            # inside this one is a run of its own, not part of this one
+            inner_record = ownership(entry.path)
+            if inner_record is None or inner_record.kind == "run":
                 return name
+            inner = foreign_entry(entry.path)
+            if inner is not None:
+                return f"{name}/{inner}"
             continue
+        if not entry.is_file(follow_symlinks=False):  # a FIFO, a socket: not drumlmp's
+            return name
         temp = _TEMPORARY.fullmatch(name)
         if name in listed or (temp and (temp["a"] or temp["b"]) in listed):
             continue

@@ -508,6 +508,13 @@ def test_force_replaces_only_drumlmps_own_files(tmp_path, capsys, tiny_run):
         refused_cleanly(capsys, tmp_path, *args, words="holds 'notes.txt', which drumlmp did "
                                                        "not write")
     notes.unlink()
+    (tiny_run / rundir.META).mkdir()  # a folder of the user's under a name drumlmp writes
+    (tiny_run / rundir.META / "thesis.tex").write_text("years of work")
+    refused_cleanly(capsys, tmp_path, "render", "mini", "-o", tiny_run, "--force",
+                    words="holds 'run.json', which drumlmp did not write")
+    import shutil
+
+    shutil.rmtree(tiny_run / rundir.META)
     (tiny_run / "analysis").mkdir()
     (tiny_run / "analysis" / "thesis.tex").write_text("years of work")
     refused_cleanly(capsys, tmp_path, "render", "mini", "-o", tiny_run, "--force",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -209,8 +210,24 @@ def test_only_the_ownership_record_makes_a_directory_drumlmps(tmp_path):
     (ana / rundir.OWNED).unlink()
     with pytest.raises(DrumlmpError, match="holds 'analysis'"):
         rundir.check_replaceable(run)
-    # a symbolic link is never drumlmp's, even under a name it lists
     shutil.rmtree(ana)
+    # a folder under a name it lists (drumlmp writes files there), a FIFO, or a run
+    # directory of its own inside are not drumlmp's part of this directory
+    (run / "drum.json").unlink()
+    (run / "drum.json").mkdir()
+    (run / "drum.json" / "thesis.tex").write_text("mine")
+    with pytest.raises(DrumlmpError, match="holds 'drum.json', which drumlmp did not write"):
+        rundir.check_replaceable(run)
+    shutil.rmtree(run / "drum.json")
+    os.mkfifo(run / "drum.json")
+    assert rundir.foreign_entry(run) == "drum.json"
+    (run / "drum.json").unlink()
+    (run / "drum.json").write_text("{}")
+    _owned(run / "inner", ("in.drum",))
+    assert rundir.foreign_entry(run) == "inner"
+    shutil.rmtree(run / "inner")
+    assert rundir.is_ours(run)
+    # a symbolic link is never drumlmp's, even under a name it lists
     (run / "in.drum").unlink()
     (run / "in.drum").symlink_to(tmp_path / "elsewhere")
     assert rundir.foreign_entry(run) == "in.drum"
