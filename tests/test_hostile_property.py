@@ -203,7 +203,8 @@ def test_both_outcomes_were_drawn():
 
 OUTSIDE = "outside.txt"  # a user's file next to the directory: what planted links point to
 FOREIGN_FILES = ["notes.txt", "thesis.tex", ".hidden", "sub/data.csv", "analysis/notes.txt",
-                 "export/my_wall.vtu", ".analysis.old/keep.txt", "analysis/sub/x.dat"]
+                 "export/my_wall.vtu", ".analysis.old/keep.txt", "analysis/sub/x.dat",
+                 f"{rundir.META}/mine.txt", f"{rundir.LOG}/mine.txt"]  # folders, listed names
 LINK_NAMES = [rundir.LOCK, rundir.META, rundir.LOG, rundir.DUMP, rundir.DECK, rundir.OWNED,
               rundir.RESUME_INFO, "analysis/summary.json", "export"]
 # the names a run reads or writes: a link there must stop `drumlmp run` before it starts
@@ -214,7 +215,8 @@ mutation = st.one_of(
     st.tuples(st.just("link"), st.sampled_from(LINK_NAMES)),
     st.tuples(st.just("remove"), st.sampled_from([*rundir.RUN_FILES, rundir.OWNED, rundir.DUMP,
                                                   rundir.INFO, "analysis/.drumlmp-owned.json"])),
-    st.tuples(st.just("frames"), st.sampled_from(["reorder", "repeat"])))
+    st.tuples(st.just("frames"), st.sampled_from(["reorder", "repeat"])),
+    st.tuples(st.just("nest"), st.sampled_from(["inner", "analysis/inner"])))
 
 
 @functools.cache
@@ -289,6 +291,13 @@ def plant(d: Path, kind: str, name: str, outside: Path, planted: Planted) -> Non
         planted.theirs.add(name)
         planted.links.add(name)
         return
+    if kind == "nest":  # a run directory of drumlmp's that the user put inside this one
+        if path.exists() or path.is_symlink() or not path.parent.is_dir() \
+                or path.parent.is_symlink():
+            return
+        shutil.copytree(templates() / "rendered", path)
+        planted.theirs |= {name, *(f"{name}/{n}" for n in os.listdir(path))}
+        return
     if kind == "remove":
         if path.is_file() and not path.is_symlink():
             path.unlink()
@@ -332,6 +341,8 @@ DIR_OUTCOMES: collections.Counter = collections.Counter()  # (command, exit code
 @example(base="rendered", mutations=[("remove", rundir.DECK)])
 @example(base="rendered", mutations=[("remove", rundir.OWNED)])
 @example(base="rendered", mutations=[("link", rundir.LOCK)])
+@example(base="rendered", mutations=[("file", f"{rundir.META}/mine.txt")])
+@example(base="rendered", mutations=[("nest", "inner")])
 @example(base="synthetic", mutations=[("file", "analysis/notes.txt")])
 @example(base="synthetic", mutations=[("frames", "reorder")])
 @example(base="synthetic", mutations=[("link", "export"), ("file", "export/my_wall.vtu")])
