@@ -22,14 +22,11 @@ import argparse
 import csv
 import json
 import math
-import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import study_common as sc  # noqa: E402
+import study_common as sc  # a sibling: the script's folder is on sys.path
 
 from drumlmp.jsonfiles import json_safe  # noqa: E402
 

@@ -10,11 +10,8 @@ Finished cases (same resolved scene) are reused. The study_*.py scripts analyse 
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import study_common as sc  # noqa: E402
+import study_common as sc  # a sibling: the script's folder is on sys.path
 
 
 def main() -> None:

@@ -20,11 +20,8 @@ import argparse
 import csv
 import json
 import math
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import study_common as sc  # noqa: E402
+import study_common as sc  # a sibling: the script's folder is on sys.path
 
 from drumlmp.jsonfiles import json_safe  # noqa: E402
 
