@@ -16,6 +16,9 @@ simulation):
   deviation of the observables from the most expensive setting in units of its error.
 * ``study_adaptive.json`` (benchmarks/study_adaptive.py): where stop_when_steady ended the
   mini drum's equilibration.
+* ``accuracy_cohesive.json`` (``python -m drumlmp.analysis.paper report``): softened cohesive
+  contacts against k_n = 2e5 at R = 24 d (the worst deviation in sigma, the CPU ratio,
+  whether the row is validated); :func:`cohesive_softening` reads it.
 
 Units: tau = sqrt(d/g), CPU seconds. Every function degrades gracefully (NaN / None) when the
 result files are missing (e.g. a ``results`` directory without them).
@@ -38,7 +41,8 @@ RESULTS = Path(__file__).resolve().parent / "data"
 CONTACT_CSV = "contact_resolution.csv"
 MENU_JSON = "accuracy_menu.json"
 STEADY_JSON = "study_adaptive.json"
-TABLES = (CONTACT_CSV, MENU_JSON, STEADY_JSON)
+COHESIVE_JSON = "accuracy_cohesive.json"
+TABLES = (CONTACT_CSV, MENU_JSON, STEADY_JSON, COHESIVE_JSON)
 
 
 @lru_cache(maxsize=4)
@@ -179,6 +183,47 @@ def scene_accuracy(scene: Scene, results: Path = RESULTS) -> dict:
             for k, v in out.items()}
 
 
+def cohesive_rows(results: Path = RESULTS) -> list[dict]:
+    """The softened cohesive rows of accuracy_cohesive.json ([] when missing/unreadable)."""
+    try:
+        data = json.loads((Path(results) / COHESIVE_JSON).read_text(encoding="utf-8"))
+        rows = [r for r in data.get("rows", []) if isinstance(r, dict)
+                and isinstance(r.get("kn"), (int, float)) and r["kn"] > 0]
+    except (OSError, ValueError, AttributeError):
+        return []
+    return rows
+
+
+def cohesive_softening(scene: Scene, results: Path = RESULTS) -> tuple[str | None, str | None]:
+    """(info text, warning) for a cohesive scene's k_n: the nearest softened row (in log k_n)
+    with its measured deviation and cost; a warning when k_n is softer than every validated
+    row (or below the paper's 2e5 with no validated row at all). (None, None) for a
+    cohesionless scene or the paper's stiffness."""
+    kn = scene.contact.kn
+    if scene.cohesion.A <= 0:
+        return None, None
+    rows = cohesive_rows(Path(results))
+    validated = [r for r in rows if r.get("validated")]
+    text = None
+    if rows:
+        near = min(rows, key=lambda r: abs(math.log(kn / r["kn"])))
+        state = "validated" if near.get("validated") else "not validated"
+        text = (f"nearest softened cohesive row k_n = {near['kn']:g} ({state}: largest "
+                f"|z| {near.get('max_abs_z', float('nan')):.2f} over "
+                f"{near.get('comparisons', 0)} comparisons, CPU x "
+                f"{near.get('cpu_ratio', float('nan')):.2f} of k_n = 2e5; "
+                "runs/results/accuracy_cohesive.json)")
+    softest = min((r["kn"] for r in validated), default=None)
+    warning = None
+    if kn < 2e5 * 0.99 and (softest is None or kn < softest * 0.99):
+        where = (f"the softest validated one is k_n = {softest:g}" if softest is not None
+                 else "no softened row is validated yet")
+        warning = (f"contact.kn = {kn:g} with cohesion is softer than any validated cohesive "
+                   f"setting ({where}; runs/results/accuracy_cohesive.json): the overlap "
+                   "under load approaches the well's width sigma")
+    return text, warning
+
+
 def _fmt_err(a: dict) -> str:
     """The e_n error range over impact phases, with its median."""
     lo, mid, hi = a["e_n_rel_error_min"], a["e_n_rel_error_expected"], a["e_n_rel_error_max"]
@@ -210,6 +255,9 @@ def info_rows(scene: Scene, results: Path = RESULTS) -> list[tuple[str, str]]:
             text += "; but this scene's kn, steps per collision or R differ from it by > 30 %"
         rows.append(("nearest tested", f"{near['label']} ({near['study']} study): {text} "
                                        "(runs/results/accuracy_menu.json)"))
+    softening, _ = cohesive_softening(scene, Path(results))
+    if softening:
+        rows.append(("cohesive k_n", softening))
     if scene.stages.stop_when_steady:
         rows.append(("equilibration", _steady_stop_text(scene, Path(results))))
     return rows
@@ -233,4 +281,5 @@ def _steady_stop_text(scene: Scene, results: Path) -> str:
 
 __all__ = ["contact_rows", "contact_table", "expected_en_error", "expected_en_error_range", "menu",
            "atom_steps_per_cpu_second",
-           "cpu_per_tau", "nearest_menu_entry", "scene_accuracy", "info_rows"]
+           "cpu_per_tau", "nearest_menu_entry", "scene_accuracy", "info_rows",
+           "cohesive_rows", "cohesive_softening"]

@@ -141,7 +141,9 @@ def cmd_info(args: argparse.Namespace) -> int:
     width = max(len(k) for k, _ in rows)
     for key, value in rows:
         print(f"{key:>{width}}  {value}")
-    for warning in physics.frame_warnings(scene, nums):
+    warnings = physics.frame_warnings(scene, nums)
+    warnings += [w for w in (accuracy.cohesive_softening(scene)[1],) if w]
+    for warning in warnings:
         print(f"warning: {warning}")
     return 0
 

@@ -209,3 +209,37 @@ def test_the_packaged_tables_are_the_committed_results():
     for name in accuracy.TABLES:
         assert (accuracy.RESULTS / name).read_bytes() == (results / name).read_bytes(), (
             f"drumlmp/data/{name} differs from runs/results/{name}: copy it again")
+
+
+def test_cohesive_softening_names_the_nearest_row_and_warns_past_the_softest_validated(
+        tmp_path, capsys):
+    import json
+
+    from drumlmp.cli import main
+
+    rows = [{"kn": 6e4, "validated": True, "max_abs_z": 1.5, "comparisons": 22,
+             "cpu_ratio": 0.5},
+            {"kn": 2e4, "validated": False, "max_abs_z": 3.9, "comparisons": 22,
+             "cpu_ratio": 0.27}]
+    (tmp_path / accuracy.COHESIVE_JSON).write_text(json.dumps({"rows": rows}))
+
+    def scene(kn, A=0.02):
+        return load_scene("mini", {"contact.kn": kn, "cohesion.A": A})
+
+    text, warning = accuracy.cohesive_softening(scene(6e4), tmp_path)
+    assert "k_n = 60000 (validated" in text and warning is None
+    text, warning = accuracy.cohesive_softening(scene(2.2e4), tmp_path)
+    assert "k_n = 20000 (not validated" in text
+    assert "softest validated one is k_n = 60000" in warning
+    assert accuracy.cohesive_softening(scene(2e5), tmp_path)[1] is None  # the paper's own
+    assert accuracy.cohesive_softening(scene(2e4, A=0.0), tmp_path) == (None, None)
+    # no table at all: a softened cohesive scene is warned about, the paper's is not
+    empty = tmp_path / "none"
+    empty.mkdir()
+    assert "no softened row is validated yet" in accuracy.cohesive_softening(scene(6e4),
+                                                                              empty)[1]
+    # through drumlmp info with the packaged table: 1e3 is softer than any row studied
+    assert main(["info", "mini", "--set", "cohesion.A=0.02", "--set", "contact.kn=1e3",
+                 "--set", "numerics.dt=0.002"]) == 0
+    out = capsys.readouterr().out
+    assert "warning: contact.kn = 1000 with cohesion is softer than any validated" in out

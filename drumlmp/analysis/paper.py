@@ -47,6 +47,7 @@ import shutil
 import sys
 import tomllib
 from pathlib import Path
+from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
@@ -416,6 +417,99 @@ def parting_froude(comparison: pd.DataFrame, z: float = 2.0) -> dict:
         out[k] = {"parted_from_froude": parted,
                   "min_abs_z_by_froude": {f"{fr:.3g}": round(v, 2) for fr, v in by_fr.items()}}
     return out
+
+
+# --------------------------------------------------------------------------- softening
+
+SOFTENING_OBSERVABLES = ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper",
+                         "theta_top", "theta_bottom", "delta_theta", "overall_angle",
+                         "delta_over_R", "flowing_layer_thickness", "plug_w", "plug_w_shear")
+REFERENCE_KN = 2e5  # the paper's contact
+
+
+def softening_comparison(points: pd.DataFrame) -> pd.DataFrame:
+    """Each softened state point (R = 24 d, W = 5 d, k_n < 2e5) against the same (A, Omega,
+    frame) at k_n = 2e5: every observable in both, the difference in combined sigma, the
+    largest |z|, the regimes, the CPU time per run and its ratio to the reference's."""
+    drum = points[np.isclose(points["drum.radius"], 24.0) & np.isclose(points["drum.width"], 5.0)]
+    keys = ["cohesion.A", "drum.omega", "drum.rotation"]
+    ref = drum[np.isclose(drum["contact.kn"], REFERENCE_KN)
+               & np.isclose(drum["numerics.dt"], GRID["numerics.dt"])].set_index(keys)
+    soft = drum[drum["contact.kn"] < REFERENCE_KN * 0.99]
+    rows = []
+    for _, sp in soft.iterrows():
+        key = tuple(sp[k] for k in keys)
+        if key not in ref.index:
+            continue
+        r = ref.loc[key]
+        row = {"contact.kn": sp["contact.kn"], "numerics.dt": sp["numerics.dt"],
+               "cohesion.A": key[0], "drum.omega": key[1], "drum.rotation": key[2],
+               "paper_A": sp["paper_A"], "froude": sp["froude"], "seeds": int(sp["seeds"]),
+               "seeds_reference": int(r["seeds"]), "regimes": sp["regimes"],
+               "regimes_reference": r["regimes"],
+               "continuous_both": bool(sp["all_continuous"] and r["all_continuous"]),
+               "cpu_s": sp["cpu_s_mean"], "cpu_s_reference": r["cpu_s_mean"],
+               "cpu_ratio": sp["cpu_s_mean"] / r["cpu_s_mean"]
+               if r["cpu_s_mean"] and np.isfinite(r["cpu_s_mean"]) else math.nan}
+        zs = []
+        for k in SOFTENING_OBSERVABLES:
+            diff = sp[k] - r[k]
+            err = math.hypot(sp[k + "_err"], r[k + "_err"])
+            z = diff / err if err > 0 else (0.0 if diff == 0 else math.nan)
+            row.update({k: sp[k], f"{k}_err": sp[k + "_err"], f"{k}_reference": r[k],
+                        f"{k}_reference_err": r[k + "_err"], f"{k}_diff": diff,
+                        f"{k}_z": z})
+            if math.isfinite(z):
+                zs.append(abs(z))
+        row["max_abs_z"] = max(zs) if zs else math.nan
+        row["worst"] = (SOFTENING_OBSERVABLES[int(np.nanargmax(
+            [abs(row[f"{k}_z"]) if math.isfinite(row[f"{k}_z"]) else -1
+             for k in SOFTENING_OBSERVABLES]))] if zs else None)
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    return out.sort_values(["cohesion.A", "contact.kn"], ascending=[True, False]) \
+        .reset_index(drop=True) if len(out) else out
+
+
+def softening_menu(comparison: pd.DataFrame) -> dict:
+    """The cohesive rows of the accuracy menu: per softened k_n, the worst |z| over the
+    observables and cohesions where both the softened and the reference points have >= 2
+    packings, the CPU ratio, and whether every bed kept its regime; ``drumlmp info`` reads
+    it (drumlmp/data/accuracy_cohesive.json)."""
+    rows = []
+    if len(comparison):
+        for kn, g in comparison.groupby("contact.kn"):
+            zs = np.array([g[f"{k}_z"].to_numpy(float) for k in SOFTENING_OBSERVABLES]).ravel()
+            zs = zs[np.isfinite(zs)]
+            n = int(zs.size)
+            # n comparisons: the largest |z| of n standard normals stays below this in 95 %
+            bound = NormalDist().inv_cdf(1.0 - 0.025 / n) if n else math.nan
+            chi2 = float(np.mean(zs**2)) if n else math.nan
+            rows.append({
+                "comparisons": n, "mean_z2": chi2, "max_abs_z_bound": bound,
+                "within_1_sigma": float(np.mean(np.abs(zs) <= 1.0)) if n else math.nan,
+                "kn": float(kn), "dt": float(g["numerics.dt"].iloc[0]),
+                "cohesion_A": [float(a) for a in g["cohesion.A"]],
+                "seeds": [int(n) for n in g["seeds"]],
+                "seeds_reference": [int(n) for n in g["seeds_reference"]],
+                "max_abs_z": float(g["max_abs_z"].max()),
+                "worst": g.loc[g["max_abs_z"].idxmax(), "worst"],
+                "cpu_ratio": float(g["cpu_ratio"].mean()),
+                "regime_kept": bool((g["regimes"] == g["regimes_reference"]).all()),
+                "validated": bool((g["seeds"] >= 2).all() and (g["seeds_reference"] >= 2).all()
+                                  and n > 0 and float(np.max(np.abs(zs))) <= bound
+                                  and chi2 <= 1.0 + 2.0 * math.sqrt(2.0 / n)
+                                  and (g["regimes"] == g["regimes_reference"]).all()),
+            })
+    return {"what": "softened cohesive contacts (k_n, dt ~ 1/sqrt(k_n), gamma_n ~ "
+            "sqrt(k_n)) against k_n = 2e5 at R = 24 d, W = 5 d, Fr = 1e-2: the largest "
+            "|difference| / combined error over the observables and cohesions (z); "
+            "validated: >= 2 packings on both sides, the regime kept, mean z^2 within "
+            "1 + 2 sqrt(2/n) and the largest |z| within the 95 % bound of the largest of n "
+            "standard normals (n comparisons; the observables are correlated, so this is "
+            "lenient); within_1_sigma: the fraction of |z| <= 1 "
+            "(python -m drumlmp.analysis.paper report)", "reference_kn": REFERENCE_KN,
+            "rows": sorted(rows, key=lambda r: -r["kn"])}
 
 
 # --------------------------------------------------------------------------- figures
@@ -806,6 +900,15 @@ def report(results: Path) -> dict[str, Path]:
     comparison.to_csv(files["frames"], index=False, float_format="%.6g")
     files["parting"].write_text(json.dumps(parting_froude(comparison), indent=1) + "\n")
     files["summary"].write_text(markdown(points, comparison, check))
+    soft = softening_comparison(points)
+    files["softening"] = results / "softening_cohesive.csv"
+    soft.to_csv(files["softening"], index=False, float_format="%.6g")
+    files["softening_menu"] = results / "accuracy_cohesive.json"
+    files["softening_menu"].write_text(json.dumps(softening_menu(soft), indent=1) + "\n")
+    package = Path(__file__).resolve().parents[1] / "data"
+    if results.resolve() == default_results().resolve() and package.is_dir():
+        # drumlmp info reads the package's copy (an installed wheel has no runs/)
+        shutil.copy2(files["softening_menu"], package / files["softening_menu"].name)
     for p in (frame_figures(points, comparison, results)
               + paper_figures(table, points, results) + profile_figures(table, results)):
         files[p.stem] = p
