@@ -32,7 +32,7 @@ writes the files.
 from __future__ import annotations
 
 import csv
-import os
+import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -140,14 +140,14 @@ class SteadyWatch:
         return steady_decision(self.series(), flow_of(self.info))
 
     def _write_all(self) -> None:
-        path = self.run_dir / SERIES_FILE
-        tmp = path.with_name(path.name + ".tmp")
-        with open(tmp, "w", newline="") as fh:
-            out = csv.DictWriter(fh, COLUMNS)
-            out.writeheader()
-            for r in self.rows:
-                out.writerow(_csv_row(r))
-        os.replace(tmp, path)
+        text = io.StringIO(newline="")
+        out = csv.DictWriter(text, COLUMNS)
+        out.writeheader()
+        for r in self.rows:
+            out.writerow(_csv_row(r))
+        # a new temporary file of its own, renamed into place: never through a link (a fixed
+        # NAME.tmp opened for writing would follow one put there)
+        write_text_atomic(self.run_dir / SERIES_FILE, text.getvalue())
 
     def _append(self, row: dict) -> None:
         with open(self.run_dir / SERIES_FILE, "a", newline="") as fh:

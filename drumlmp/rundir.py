@@ -615,8 +615,12 @@ def check_replaceable(path: Path | str, what: str = "directory", kind: str | Non
 
 def refuse_links(run_dir: Path | str, names: typing.Iterable[str] = ()) -> None:
     """Refuse a run directory where a file drumlmp or its run writes is a symbolic link: the
-    write would land in the link's target, anybody's file."""
-    for name in (*RUN_FILES, *RUN_OUTPUTS, LOCK, OWNED, *names):
+    write would land in the link's target, anybody's file. The names are the LAMMPS run's,
+    ``names`` and every name the directory's ownership record lists (what its engine writes,
+    LIGGGHTS's log and screen file)."""
+    record = ownership(run_dir)
+    listed = record.files if record is not None else []
+    for name in dict.fromkeys((*RUN_FILES, *RUN_OUTPUTS, LOCK, OWNED, *names, *listed)):
         path = Path(run_dir) / name
         if path.is_symlink():
             raise DrumlmpError(f"run directory {run_dir}: {name} is a symbolic link; drumlmp "

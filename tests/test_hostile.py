@@ -900,3 +900,28 @@ def test_a_users_own_export_folder_is_never_replaced(tmp_path, capsys, syn_run):
         assert "wall.vtu" in line or "not a drumlmp run or analysis directory" in line \
             or "not an analysis directory" in line, line
     assert (mine / "wall.vtu").read_text() == "the user's own wall"
+
+
+def test_liggghts_logs_and_the_steady_series_are_never_written_through_a_link(
+        tmp_path, capsys, monkeypatch):
+    """LIGGGHTS's own log and screen file (not names of the LAMMPS run), and the temporary
+    file of the steady-state series, put there as links: refused, or not used."""
+    from drumlmp.engines import liggghts
+    from drumlmp.equilibration import SERIES_FILE, SteadyWatch
+
+    target = tmp_path / "target.txt"
+    target.write_text("precious")
+    run = liggghts.render(load_scene(small_drum()), tmp_path / "lig")
+    monkeypatch.setattr(liggghts, "liggghts_path", lambda: Path("/bin/true"))
+    monkeypatch.setattr(liggghts, "execute", lambda *a, **k: pytest.fail("it ran"))
+    for name in (liggghts.LOG, liggghts.SCREEN):
+        (run / name).symlink_to(target)
+        refused_cleanly(capsys, tmp_path, "run", run, "-q", words=f"{name} is a symbolic link")
+        (run / name).unlink()
+    assert target.read_text() == "precious"
+    (tmp_path / f"{SERIES_FILE}.tmp").symlink_to(target)
+    (tmp_path / SERIES_FILE).write_text("step,time\n0,0.0\n")
+    SteadyWatch.open(tmp_path, {}, writer=True, step=0)
+    assert target.read_text() == "precious"
+    series = tmp_path / SERIES_FILE
+    assert not series.is_symlink() and series.read_text().startswith("step,time,")

@@ -496,6 +496,7 @@ def run(scene: Scene | str | Path, out_dir: Path | str | None = None, *, np: int
     else:
         resolved = scene if isinstance(scene, Scene) else load_scene(scene)
         run_dir = render(resolved, out_dir, overwrite=overwrite)
+    rundir.refuse_links(run_dir, OUTPUTS)  # its log and screen file, written by LIGGGHTS
     # one process per run directory, as drumlmp.runner.run: another holder is refused (one
     # line, nothing changed); a caller of this process that holds it already keeps its hold
     held = contextlib.nullcontext() if _held_by_this_process(run_dir) else rundir.hold(run_dir)
