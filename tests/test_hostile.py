@@ -788,9 +788,11 @@ def test_ascii_digits_only_and_no_giant_numbers(tmp_path, capsys, monkeypatch, a
     refused_cleanly(capsys, tmp_path, *[places.get(a, a) for a in args], words=words)
 
 
-def test_unicode_digits_in_a_slurm_time_are_refused(tmp_path, capsys):
+@pytest.mark.parametrize("time", ["\u0661\u0662:\u0660\u0660:\u0660\u0660", "1_0:00:00",
+                                  "\uff11\uff10:00:00", "10:00:00 "])
+def test_unicode_digits_in_a_slurm_time_are_refused(tmp_path, capsys, time):
     path = write_campaign(tmp_path, '"drum.omega" = [0.01]', name="t")
-    path.write_text(path.read_text() + '[slurm]\ntime = "\u0661\u0662:\u0660\u0660:\u0660\u0660"\n')
+    path.write_text(path.read_text() + f'[slurm]\ntime = "{time}"\n')
     refused_cleanly(capsys, tmp_path, "submit", path, "--dry-run", words="[D-]HH:MM:SS")
 
 
