@@ -35,7 +35,8 @@ KEPT = ROOT / "runs" / "results" / "campaign_runs"
 DRUMLMP = Path(sys.executable).with_name("drumlmp")
 ANALYSIS_FILES = ("summary.json", "surface_profile.csv", "vtheta_profile.csv",
                   "frame_series.csv", "velocity_field.csv")
-RUN_FILES = ("scene.toml", "equilibrate.steady.json", "equilibrate.steady.csv", "run.json")
+RUN_FILES = ("scene.toml", "equilibrate.steady.json", "equilibrate.steady.csv", "run.json",
+             "warm_start.json")
 
 
 def children_cpu() -> float:

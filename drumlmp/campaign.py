@@ -65,6 +65,10 @@ TOP: dict[str, Field] = {
     "set": Field({}, dict, "fixed overrides of the base scene"),
     "sweep": Field({}, dict, "axes: a list of values or {start, stop, num}"),
     "slurm": Field({}, dict, "resources of drumlmp submit"),
+    "warm_start": Field(None, str, "a finished run directory of the same drum (relative to the "
+                        "campaign file) whose last frame every state point starts from "
+                        "(drumlmp.warmstart)", pattern=re.compile(r".+", re.DOTALL),
+                        optional=True),
 }
 COLLECT = "collect.csv"  # collect's table in runs/<name>/ (other -o files: campaign.json)
 TOP_KEYS = tuple(TOP)
@@ -117,6 +121,7 @@ class Campaign:
     axes: list[tuple[str, list[Any]]]
     slurm: dict[str, Any] = field(default_factory=dict)
     root: Path = Path("runs")
+    warm_start: Path | None = None  # the run every state point starts from (drumlmp.warmstart)
 
     @property
     def dir(self) -> Path:
@@ -260,7 +265,15 @@ def load_campaign(path: str | Path, root: str | Path | None = None) -> Campaign:
     # the campaign's paths reach its job script and its runs' decks' directories
     check_text(path.absolute(), "campaign file")
     check_text(root.absolute(), "--root")
-    return Campaign(name, path.absolute(), base, dict(fixed), axes, dict(slurm), root)
+    warm = raw.get("warm_start")
+    if warm is not None:
+        if not TOP["warm_start"].accepts(warm):
+            raise CampaignError(f"{where}: warm_start must be the path of a run directory")
+        check_text(warm, f"{where}: warm_start")
+        warm = (path.parent / warm).absolute()
+        if not (warm / rundir.DECK).is_file():
+            raise CampaignError(f"{where}: warm_start = {str(warm)!r} is not a run directory")
+    return Campaign(name, path.absolute(), base, dict(fixed), axes, dict(slurm), root, warm)
 
 
 # --- state points ----------------------------------------------------------------------------
@@ -349,7 +362,7 @@ def sweep(campaign: Campaign) -> tuple[list[StatePoint], list[StatePoint]]:
     for p in points:
         if not (p.run_dir / rundir.SCENE).exists():
             # a leftover without scene.toml is replaced only when drumlmp made it
-            render(p.scene, p.run_dir, overwrite=True)
+            render(p.scene, p.run_dir, overwrite=True, warm_start=campaign.warm_start)
             created.append(p)
     write_index(campaign, points)
     return points, created

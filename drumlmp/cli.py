@@ -59,6 +59,14 @@ def cmd_render(args: argparse.Namespace) -> int:
 
     engine = REGISTRY[args.engine]
     scene = _load(args)
+    if args.warm_start is not None:
+        if args.engine != "lammps":
+            raise DrumlmpError(f"--warm-start: the {args.engine} engine starts from a poured "
+                               "bed only (a warm start writes a LAMMPS data file)")
+        from drumlmp.render import render
+
+        print(render(scene, args.output, overwrite=args.force, warm_start=args.warm_start))
+        return 0
     print(engine.render(scene, args.output, overwrite=args.force))
     for note in engine.after_render(scene):
         print(f"warning: {note}", file=sys.stderr)
@@ -192,6 +200,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run directory (default runs/<name>-<hash>)")
     p.add_argument("--force", action="store_true",
                    help="replace an existing run directory (only one drumlmp made, not running)")
+    p.add_argument("--warm-start", type=path_text, metavar="RUN_DIR",
+                   help="start from the last production frame of this finished run of the "
+                        "same drum (no settling; see drumlmp.warmstart)")
     _engine_argument(p)
     p.set_defaults(func=cmd_render)
 

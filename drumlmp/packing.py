@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from drumlmp import physics
-from drumlmp.errors import SceneError
+from drumlmp.errors import DrumlmpError, SceneError
 from drumlmp.scene import Scene
 
 GRAIN_TYPE = 1
@@ -151,8 +151,36 @@ def write_data_file(config: Configuration, path: Path, title: str) -> None:
     path.write_text(data_file_text(config, title), encoding="ascii")
 
 
-def data_file_text(config: Configuration, title: str) -> str:
-    """A LAMMPS data file for ``atom_style sphere`` (id type diameter density x y z)."""
+def read_data_file(path: Path) -> Configuration:
+    """The atoms of a data file :func:`data_file_text` wrote (types, diameters, positions,
+    box); one line naming the file when it is not such a file."""
+    try:
+        lines = Path(path).read_text(encoding="ascii").splitlines()
+        box = {}
+        for line in lines[:12]:
+            parts = line.split()
+            if len(parts) == 4 and parts[2] in ("xlo", "ylo", "zlo"):
+                box[parts[2][0]] = (float(parts[0]), float(parts[1]))
+        start = lines.index("Atoms # sphere") + 2
+        rows = []
+        for line in lines[start:]:
+            if not line.strip():
+                break
+            rows.append([float(v) for v in line.split()[:7]])
+        table = np.asarray(rows, float)
+        if table.ndim != 2 or table.shape[1] != 7 or set(box) != {"x", "y", "z"}:
+            raise ValueError("no atoms or no box")
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise DrumlmpError(f"{path}: not a data file drumlmp wrote ({exc})") from None
+    table = table[np.argsort(table[:, 0])]
+    return Configuration(positions=table[:, 4:7], diameters=table[:, 2],
+                         types=table[:, 1].astype(int), box=(box["x"], box["y"], box["z"]))
+
+
+def data_file_text(config: Configuration, title: str,
+                   velocities: np.ndarray | None = None) -> str:
+    """A LAMMPS data file for ``atom_style sphere`` (id type diameter density x y z), with a
+    Velocities section (id vx vy vz wx wy wz, spins 0) when ``velocities`` (n, 3) is given."""
     (xlo, xhi), (ylo, yhi), (zlo, zhi) = config.box
     lines = [
         f"LAMMPS data file: {title}",
@@ -173,4 +201,9 @@ def data_file_text(config: Configuration, title: str) -> str:
         for i, (t, dia, (x, y, z)) in enumerate(zip(config.types, config.diameters,
                                                     config.positions, strict=True))
     )
-    return "\n".join(lines) + "\n" + body + "\n"
+    text = "\n".join(lines) + "\n" + body + "\n"
+    if velocities is not None:
+        vel = "\n".join(f"{i + 1} {vx:.8g} {vy:.8g} {vz:.8g} 0 0 0"
+                        for i, (vx, vy, vz) in enumerate(np.asarray(velocities, float)))
+        text += "\nVelocities\n\n" + vel + "\n"
+    return text

@@ -336,22 +336,34 @@ def write_run_directory(out: Path, files: dict[str, str], overwrite: bool = True
     return rundir.write_owned(out, "run", fill, what="run directory", outputs=outputs)
 
 
-def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool = False
-           ) -> Path:
+def render(scene: Scene, out_dir: Path | str | None = None, *, overwrite: bool = False,
+           warm_start: Path | str | None = None) -> Path:
     """Write the run directory of ``scene`` (default ``runs/<name>-<hash>``) and return it.
 
+    ``warm_start``: a finished run directory of the same drum whose last production frame
+    is the new run's bed (:mod:`drumlmp.warmstart`; the settling stage is dropped).
     Everything is written to a temporary sibling first and moved into place at the end, so a
     failure leaves nothing half-written.
     """
+    velocities, record = None, None
+    if warm_start is not None:
+        from drumlmp.warmstart import warm_configuration
+
+        scene = scene.with_overrides({"fill.settle_time": 0.0})
     out = Path(out_dir) if out_dir is not None else default_run_dir(scene)
     check_run_dir(out, overwrite)
     ctx = deck_context(scene)
     config = build_configuration(scene)
+    if warm_start is not None:
+        config, velocities, record = warm_configuration(Path(warm_start), scene, config)
     info = drum_info(scene, ctx, config)
     DrumInfo.from_dict(info, f"{out / INFO}")  # the shape the analysis will read
-    return write_run_directory(out, {
+    files = {
         SCENE: scene.to_toml(),
         DECK: deck_text(ctx),
-        DATA: data_file_text(config, f"drumlmp {scene.scene.name}"),
+        DATA: data_file_text(config, f"drumlmp {scene.scene.name}", velocities),
         INFO: json.dumps(info, indent=2) + "\n",
-    }, overwrite)
+    }
+    if record is not None:
+        files[rundir.WARM_START] = json.dumps(record, indent=1) + "\n"
+    return write_run_directory(out, files, overwrite)

@@ -60,6 +60,7 @@ RESUME_DECK = "in.resume"
 RESUME_INFO = "resume.json"  # what the last --resume did (ResumeInfo)
 STEADY_SERIES = "equilibrate.steady.csv"
 STEADY_STOP = "equilibrate.steady.json"
+WARM_START = "warm_start.json"  # where a warm-started run took its bed (drumlmp.warmstart)
 ANALYSIS = "analysis"  # folder of drumlmp analyze
 SUMMARY_FILE = "summary.json"  # in an analysis folder
 SUMMARY = f"{ANALYSIS}/{SUMMARY_FILE}"

@@ -32,7 +32,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("drumlmp.physics",),
     ("drumlmp.scene", "drumlmp.presets"),
     ("drumlmp.packing", "drumlmp.plugin", "drumlmp.accuracy", "drumlmp.deck",
-     "drumlmp.deck_rules"),
+     "drumlmp.deck_rules", "drumlmp.warmstart"),
     ("drumlmp.render",),
     ("drumlmp.runner", "drumlmp.equilibration", "drumlmp.resume", "drumlmp.engines",
      "drumlmp.engines.liggghts"),

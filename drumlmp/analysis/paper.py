@@ -62,7 +62,8 @@ PROFILE_DRAWS = 400
 FIRST_CAMPAIGN = "paper-R24"  # its runs are the folders directly in paper_runs/
 COPY = ("summary.json", "surface_profile.csv", "vtheta_profile.csv", "frame_series.csv",
         "velocity_field.csv")
-RUN_FILES = (rundir.SCENE, rundir.STEADY_STOP, rundir.STEADY_SERIES, rundir.META)
+RUN_FILES = (rundir.SCENE, rundir.STEADY_STOP, rundir.STEADY_SERIES, rundir.META,
+             rundir.WARM_START)
 ANGLES_PAPER = ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper")
 OBSERVABLES = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", *ANGLES_PAPER,
                "theta_local", "delta_over_R", "plug_w", "plug_w_shear", "plug_w_eq8",
