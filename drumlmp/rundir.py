@@ -462,7 +462,7 @@ def is_run_dir(path: Path | str) -> bool:
 # --- is this directory ours? -----------------------------------------------------------------
 
 OWNED = ".drumlmp-owned.json"  # drumlmp's record of what it wrote into a directory (Ownership)
-KINDS = ("run", "analysis", "export", "partial")  # partial: a folder still being written
+KINDS = ("run", "analysis", "export", "compare", "partial")  # partial: still being written
 # what a run of drumlmp's LAMMPS deck writes besides the rendered files (drumlmp itself, LAMMPS
 # through the deck drumlmp wrote, the resume and the Slurm task)
 RUN_OUTPUTS = (META, LOG, DUMP, AVERAGES, *CHECKPOINTS, FINAL_RESTART, RESUME_DECK,

@@ -432,6 +432,31 @@ def test_compare_refuses_before_writing_anything(tmp_path, capsys, syn_run):
                     tmp_path / "cmp", words="drum.json: missing")
 
 
+def test_compare_replaces_only_its_own_output(tmp_path, capsys, syn_run):
+    """A folder holding a compare_summary.csv is not proof that drumlmp wrote it: compare -o
+    writes its ownership record, runs again over its own output, and refuses (touching
+    nothing) a folder with a file it did not write, a user's compare_summary.csv included,
+    and a link."""
+    out = tmp_path / "cmp"
+    assert main(["compare", str(syn_run), "-o", str(out)]) == 0, capsys.readouterr().err
+    assert rundir.is_ours(out) and rundir.ownership(out).kind == "compare"
+    assert main(["compare", str(syn_run), "-o", str(out)]) == 0  # its own: replaced
+    capsys.readouterr()
+    (out / "notes.txt").write_text("mine")
+    refused_cleanly(capsys, tmp_path, "compare", syn_run, "-o", out, words="notes.txt")
+    assert (out / "notes.txt").read_text() == "mine"
+    users = tmp_path / "users"
+    users.mkdir()
+    (users / "compare_summary.csv").write_text("my,table\n")
+    refused_cleanly(capsys, tmp_path, "compare", syn_run, "-o", users,
+                    words="is not a compare output drumlmp wrote")
+    assert (users / "compare_summary.csv").read_text() == "my,table\n"
+    link = tmp_path / "link"
+    link.symlink_to(users)
+    refused_cleanly(capsys, tmp_path, "compare", syn_run, "-o", link,
+                    words="symbolic link")
+
+
 def test_compare_of_two_short_runs_draws_missing_error_bars(tmp_path, capsys):
     """One frame each: no block errors (null in summary.json), plotted without bars."""
     runs = [synthetic_run(tmp_path / f"short{k}", n_frames=1, frames_per_block=1,

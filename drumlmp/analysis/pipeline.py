@@ -13,8 +13,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
@@ -334,7 +332,7 @@ def save_figure(fig, path: Path) -> None:
     """Write a figure of drumlmp.analysis.figures as PNG (the only place figures are saved)."""
     from drumlmp.analysis.figures import DPI
 
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=DPI, format="png")  # also to a temporary name (.NAME.tmp)
 
 
 def check_writable_place(out_dir: Path, *, inside: bool = False) -> None:
@@ -500,6 +498,8 @@ def _load_or_analyze(run_dir: Path, out_dir: Path) -> tuple[dict, pd.DataFrame, 
         ana = None
     if ana is None:
         ana = out_dir / run_dir.name
+        out_dir.mkdir(parents=True, exist_ok=True)
+        rundir.own(out_dir, [run_dir.name], kind="compare")  # before writing into it
         analyze_run(run_dir, out_dir=ana)
     result = _read_previous(ana)
     if result is None:
@@ -508,14 +508,12 @@ def _load_or_analyze(run_dir: Path, out_dir: Path) -> tuple[dict, pd.DataFrame, 
 
 
 def check_compare_output(out_dir: Path) -> None:
-    """``compare -o``: missing, an empty directory or an earlier compare output (holds
-    compare_summary.csv), in a writable place; never a file or somebody else's directory."""
+    """``compare -o``: missing, an empty directory or an earlier compare output drumlmp
+    wrote (its ownership record, kind "compare", lists every file in it), in a writable
+    place; never a file, a link or a folder holding anything drumlmp did not write."""
     check_writable_place(out_dir, inside=True)
-    if out_dir.is_symlink() or (out_dir.exists() and not out_dir.is_dir()):
-        raise DrumlmpError(f"-o {out_dir}: exists and is not a directory")
-    if out_dir.is_dir() and any(out_dir.iterdir()) and not (out_dir / COMPARE_TABLE).exists():
-        raise DrumlmpError(f"-o {out_dir}: exists and is not a compare output (no "
-                           f"{COMPARE_TABLE}); choose another -o")
+    rundir.check_replaceable(out_dir, "-o", kind="compare",
+                             not_ours="exists and is not a compare output drumlmp wrote")
 
 
 def compare_runs(run_dirs: list[Path], out_dir: Path) -> pd.DataFrame:
@@ -548,20 +546,22 @@ def compare_runs(run_dirs: list[Path], out_dir: Path) -> pd.DataFrame:
         surfaces.append(surf)
         profiles.append(prof)
     table = pd.DataFrame(rows)
+    from drumlmp.analysis import figures as figs
+
+    figures = figs.compare_figures(table, surfaces, profiles)
+    check_compare_output(out_dir)  # again: nothing foreign appeared while analysing
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=".compare.", dir=out_dir))
+        # the record first, so that every file (and its temporary .NAME.*.tmp) is drumlmp's
+        rundir.own(out_dir, [COMPARE_TABLE, *figures], kind="compare")
+        tmp = out_dir / f".{COMPARE_TABLE}.{os.getpid()}.tmp"
+        table.to_csv(tmp, index=False, float_format="%.6g")
+        os.replace(tmp, out_dir / COMPARE_TABLE)
+        for name, fig in figures.items():
+            tmp = out_dir / f".{name}.{os.getpid()}.tmp"
+            save_figure(fig, tmp)
+            os.replace(tmp, out_dir / name)
     except OSError as exc:
         raise DrumlmpError(f"-o {out_dir}: cannot write the comparison ({exc.strerror})"
                            ) from None
-    try:
-        table.to_csv(tmp / COMPARE_TABLE, index=False, float_format="%.6g")
-        from drumlmp.analysis import figures as figs
-
-        for name, fig in figs.compare_figures(table, surfaces, profiles).items():
-            save_figure(fig, tmp / name)
-        for p in tmp.iterdir():
-            os.replace(p, out_dir / p.name)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     return table
