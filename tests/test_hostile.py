@@ -772,6 +772,9 @@ def test_export_of_a_run_without_an_average_says_what_is_missing(tmp_path, capsy
     out = syn_run / "export"
     assert (out / "grains.pvd").exists() and not (out / "averages.vtk").exists()
     assert json.loads((out / "export.json").read_text())["missing"]
+    # analyze from those averages names the field too, and says what to do instead
+    refused_cleanly(capsys, tmp_path, "analyze", syn_run, "--source", "averages",
+                    words="shorter than output.average_interval")
 
 
 # --- job scripts and campaigns ---------------------------------------------------------------

@@ -90,7 +90,9 @@ def read_averages(info: RunInfo, step_range: tuple[int, int] | None = None) -> D
         pos += per_block
     blocks = sorted(by_step.items())
     if not blocks:
-        raise DrumlmpError(f"{path}: no averaging blocks (no production data)")
+        raise DrumlmpError(f"{path}: no averaging blocks (no production data, or a production "
+                           "stage shorter than output.average_interval: analyse the dump "
+                           "with --source dump)")
     interval = int((info.averages_grid or {}).get("interval_steps") or 0)
     used = [(s, r) for s, r in blocks
             if info.production_start_step < s <= info.production_end_step]

@@ -43,6 +43,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import shutil
 import sys
 import tomllib
@@ -55,6 +56,7 @@ import pandas as pd
 from drumlmp import rundir
 from drumlmp.analysis import surface
 from drumlmp.analysis import uncertainty as unc
+from drumlmp.errors import DrumlmpError
 
 PAPER_R = 142.0
 PAPER_FR_MAX = 3.6e-3  # the paper's fastest rate, Omega = 5e-3 at R = 142 d
@@ -77,6 +79,10 @@ SCENE_DEFAULTS = {"drum.rotation": "gravity", "contact.gamma_n": 50.0}
 POINT_KEYS = ["drum.radius", "drum.width", "contact.kn", "numerics.dt", "cohesion.A",
               "drum.omega", "drum.rotation"]
 GRID = {"drum.radius": 24.0, "drum.width": 5.0, "numerics.dt": 2.5e-4, "contact.kn": 2e5}
+
+
+DOCS = tuple(Path(__file__).resolve().parents[2] / "docs" / name
+             for name in ("paper.md", "accuracy.md"))  # the pages holding result blocks
 
 
 def default_results() -> Path:
@@ -194,7 +200,11 @@ def row_of(campaign: str, folder: Path) -> dict | None:
     s = _read_json(folder / "summary.json")
     if "regime" not in s:
         return None
-    scene = tomllib.loads((folder / rundir.SCENE).read_text())
+    try:
+        scene = tomllib.loads((folder / rundir.SCENE).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise DrumlmpError(f"{folder / rundir.SCENE}: not a scene drumlmp wrote "
+                           f"({type(exc).__name__})") from None
     row: dict = {"run": folder.name, "campaign": campaign, "folder": str(folder)}
     for section, key in SCENE_FIELDS:
         name = f"{section}.{key}"
@@ -287,6 +297,7 @@ def state_points(table: pd.DataFrame, packing: dict[str, float] | None = None
             sp = packing.get(k, 0.0)
             sp = 0.0 if not math.isfinite(sp) else sp
             row[k + "_err_quoted"] = math.sqrt((e**2 + sp**2).sum()) / n if n else math.nan
+            row[k + "_err_quoted_plain"] = math.sqrt((e**2).sum()) / n if n else math.nan
             row[k + "_err"] = np.nanmax([row[k + "_err_seeds"], row[k + "_err_quoted"]])
         for col in ("shape", "shape_paper"):
             shapes = g[col].astype(str)
@@ -885,6 +896,223 @@ def markdown(points: pd.DataFrame, comparison: pd.DataFrame, check: dict) -> str
     return "\n".join(lines) + "\n"
 
 
+# --------------------------------------------------------------------------- the docs' numbers
+
+Z_TREND = 2.0  # a trend is claimed at 2 standard errors (as tests/test_paper_trends.py)
+PLUG_RESOLUTION = 0.25 / math.sqrt(12.0)  # the v_theta profile's 0.25 d grid, rounded
+
+
+def weighted_slope(x, y, e) -> tuple[float, float]:
+    """Weighted least-squares slope and its standard error (NaN with < 2 finite points)."""
+    x, y, e = (np.asarray(a, float) for a in (x, y, e))
+    ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(e) & (e > 0)
+    x, y, e = x[ok], y[ok], e[ok]
+    if x.size < 2:
+        return math.nan, math.nan
+    w = 1.0 / e**2
+    xm = (w * x).sum() / w.sum()
+    sxx = (w * (x - xm) ** 2).sum()
+    slope = (w * (x - xm) * (y - (w * y).sum() / w.sum())).sum() / sxx
+    return float(slope), float(1.0 / math.sqrt(sxx))
+
+
+def statement_points(points: pd.DataFrame, frame: str, errors: str = "point") -> pd.DataFrame:
+    """The grid's continuous state points in ``frame``: "gravity" (the paper's method at
+    every Fr) or "right" (the frame that is right at each Fr). ``errors``: "point" (the
+    state point's error, with the packing scatter) or "seeds" (the seeds' own scatter where
+    a point has two or more, else the quoted errors without the packing scatter)."""
+    p = on_grid(points)
+    p = p[p["all_continuous"].astype(bool)].copy()
+    p["A"] = p["paper_A"].round(4)
+    if errors == "seeds":
+        for k in OBSERVABLES:
+            if k + "_err_seeds" in p:
+                p[k + "_err"] = p[k + "_err_seeds"].where(
+                    p[k + "_err_seeds"].notna() & (p[k + "_err_seeds"] > 0),
+                    p[k + "_err_quoted_plain"] if k + "_err_quoted_plain" in p
+                    else p[k + "_err_quoted"])
+    if frame == "gravity":
+        return p[p["drum.rotation"] == "gravity"]
+    keep = [right_frame(fr) == rot for fr, rot in zip(p["froude"], p["drum.rotation"])]
+    return p[np.asarray(keep, bool)]
+
+
+def _sl(s: float, e: float) -> str:
+    return "n/a" if not np.isfinite(s) else f"{s:.3g} ± {e:.2g} ({s / e:+.1f}σ)"
+
+
+def statements(points: pd.DataFrame, errors: str = "point") -> pd.DataFrame:
+    """The paper's statements with the numbers behind each verdict, in both frames and with
+    both angle definitions (the rule of tests/test_paper_trends.py: 2 standard errors);
+    ``errors`` as :func:`statement_points`."""
+    rows = []
+
+    def add(frame, statement, measure, numbers, verdict):
+        rows.append({"frame": frame, "statement": statement, "measure": measure,
+                     "numbers": numbers, "verdict": verdict})
+
+    for frame in ("gravity", "right"):
+        p = statement_points(points, frame, errors)
+        by_a = [(a, g.sort_values("paper_omega")) for a, g in p.groupby("A")]
+        three = [(a, g) for a, g in by_a if len(g) >= 3]
+        for measure in ("theta_top_paper", "theta_top"):
+            sl = [(a, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
+                  for a, g in three]
+            add(frame, "theta_top rises with Omega at every A", measure,
+                "; ".join(f"A = {a:g}: {_sl(s, e)}" for a, s, e in sl) or "too few rates",
+                ("yes" if all(s > Z_TREND * e for _, s, e in sl) else "no") if sl else
+                "not measured")
+            if len(sl) >= 2:
+                ok = all(s0 - s1 > Z_TREND * math.hypot(e0, e1)
+                         for (_, s0, e0), (_, s1, e1) in zip(sl, sl[1:]))
+                add(frame, "the slope of theta_top(Omega) falls with A", measure,
+                    ", ".join(f"{s:.3g}" for _, s, _ in sl) + " deg tau at A = "
+                    + ", ".join(f"{a:g}" for a, _, _ in sl), "yes" if ok else "no")
+            full = [om for om, g in p.groupby(p["paper_omega"].round(7)) if len(g) >= 3]
+            if full:
+                g = p[p["paper_omega"].round(7) == min(full)].sort_values("A")
+                s, e = weighted_slope(g["A"], g[measure], g[measure + "_err"])
+                add(frame, "theta_top rises with A at the lowest rate", measure,
+                    f"Fr = {g['froude'].iloc[0]:.2g}: " + ", ".join(
+                        f"{v:.1f}" for v in g[measure]) + f" deg; slope {_sl(s, e)}",
+                    "yes" if s > Z_TREND * e else "no")
+        for measure in ("delta_theta_paper", "delta_theta"):
+            sl = [(a, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
+                  for a, g in three]
+            add(frame, "delta_theta rises with Omega (convex toward concave)", measure,
+                "; ".join(f"A = {a:g}: {_sl(s, e)}" for a, s, e in sl) or "too few rates",
+                ("yes" if all(s > Z_TREND * e for _, s, e in sl) else "no") if sl else
+                "not measured")
+            concave = p[p[measure] - Z_TREND * p[measure + "_err"] > surface.SHAPE_THRESHOLD_DEG]
+            add(frame, "a concave (inverted-S) bed appears", measure,
+                (", ".join(f"A = {r['A']:g} at Fr = {r['froude']:.2g}"
+                           for _, r in concave.iterrows()) or
+                 f"none: delta_theta {p[measure].min():.1f} to {p[measure].max():.1f} deg")
+                if len(p) else "no points", "yes" if len(concave) else "no")
+        per_rate = [(om, g.sort_values("A")) for om, g in p.groupby(p["paper_omega"].round(7))
+                    if len(g) >= 3]
+        sl = [(g["froude"].iloc[0], *weighted_slope(g["A"], g["delta_over_R"],
+                                                     g["delta_over_R_err"]))
+              for _, g in per_rate]
+        add(frame, "delta/R rises with A at every Omega", "delta_over_R",
+            "; ".join(f"Fr = {fr:.2g}: {_sl(s, e)}" for fr, s, e in sl) or
+            "no rate with all three A", ("yes" if all(s > Z_TREND * e for _, s, e in sl)
+                                         else "no") if sl else "not measured")
+        sl = [(a, *weighted_slope(g["paper_omega"], g["delta_over_R"],
+                                  g["delta_over_R_err"])) for a, g in three]
+        verdict = "not measured"
+        if len(sl) >= 2 and sl[0][0] == 0.0:
+            (_, s0, e0), (_, s1, e1) = sl[0], sl[-1]
+            verdict = "yes" if (all(s > Z_TREND * e for _, s, e in sl)
+                                and s0 - s1 > Z_TREND * math.hypot(e0, e1)) else "no"
+        add(frame, "delta/R grows with Omega, more slowly as A grows", "delta_over_R",
+            "; ".join(f"A = {a:g}: {_sl(s, e)}" for a, s, e in sl) or "too few rates", verdict)
+        if len(p):
+            a_max = p["A"].max()
+            dry = p[p["A"] == 0].set_index(p["paper_omega"].round(7)[p["A"] == 0])
+            wet = p[p["A"] == a_max]
+            wet = wet.set_index(wet["paper_omega"].round(7))
+            common = dry.index.intersection(wet.index)
+            if a_max > 0 and len(common):
+                diff = wet.loc[common, "plug_w_shear"] - dry.loc[common, "plug_w_shear"]
+                err = np.hypot(np.hypot(wet.loc[common, "plug_w_shear_err"].fillna(0),
+                                        PLUG_RESOLUTION),
+                               np.hypot(dry.loc[common, "plug_w_shear_err"].fillna(0),
+                                        PLUG_RESOLUTION))
+                w = 1.0 / err**2
+                m, me = float((w * diff).sum() / w.sum()), float(1 / math.sqrt(w.sum()))
+                add(frame, "a weakly sheared surface layer with cohesion, none without",
+                    "plug_w_shear", f"w_shear(A = {a_max:g}) - w_shear(0) = {m:.2f} ± "
+                    f"{me:.2f} d over {len(common)} rate(s)", "yes" if m > Z_TREND * me
+                    else "no")
+            coh = p[p["A"] > 0]
+            if len(coh):
+                ratio = coh["plug_w"] / coh["plug_w_eq8"]
+                add(frame, "the plug follows Eq. 8 (within 20 %)", "plug_w",
+                    f"w / w_Eq8 = {ratio.min():.2f} to {ratio.max():.2f} (Eq. 8: "
+                    f"{coh['plug_w_eq8'].min():.1f} to {coh['plug_w_eq8'].max():.1f} d)",
+                    "yes" if ((ratio - 1).abs() <= 0.2).all() else "no")
+    return pd.DataFrame(rows)
+
+
+def _table(header: list[str], rows: list[list[str]]) -> str:
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def doc_blocks(results: Path) -> dict[str, str]:
+    """The tables docs/paper.md and docs/accuracy.md quote, from the committed result files
+    only (paper_points.csv, frame_study.csv, paper_errors.json, accuracy_cohesive.json,
+    softening_cohesive.csv, warm_start_pair.json)."""
+    results = Path(results)
+    points = pd.read_csv(results / "paper_points.csv")
+    blocks = {}
+    st = statements(points)
+    alt = statements(points, "seeds")["verdict"].tolist()
+    blocks["statements"] = _table(
+        ["frame", "the paper says", "measure", "here", "reproduced",
+         "with the seeds' scatter alone"],
+        [[r["frame"], r["statement"], r["measure"], r["numbers"], r["verdict"],
+          a if a != r["verdict"] else "same"] for (_, r), a in zip(st.iterrows(), alt)])
+    comp = pd.read_csv(results / "frame_study.csv") if (results / "frame_study.csv").stat(
+    ).st_size > 1 else pd.DataFrame()
+    rows = []
+    for _, r in comp.iterrows():
+        rows.append([f"{r['paper_A']:.2g}", f"{r['froude']:.2g}",
+                     f"{int(r['seeds_gravity'])}/{int(r['seeds_wall'])}"]
+                    + [f"{r[f'{k}_gravity']:.2f} → {r[f'{k}_wall']:.2f} ({r[f'{k}_z']:+.1f}σ)"
+                       for k in ("delta_theta_paper", "theta_top_paper", "overall_angle",
+                                 "delta_over_R")]
+                    + [f"{r['coriolis_flow_over_g']:.2f} / {r['coriolis_scale_over_g']:.2f}"])
+    blocks["frames"] = _table(
+        ["A (paper)", "Fr", "packings (gravity/wall)", "Δθ (paper's measure)", "θ_top",
+         "overall angle", "δ/R", "Coriolis 2Ωu/g measured / 2√Fr"], rows)
+    check = json.loads((results / "paper_errors.json").read_text())
+    rows = []
+    for rot in ("gravity", "wall", "both"):
+        frame = check["frames"].get(rot, {})
+        for k in ("theta_top_paper", "delta_theta_paper", "theta_top", "delta_theta",
+                  "overall_angle", "delta_over_R", "flowing_layer_thickness"):
+            q = frame.get(k, {}).get("quoted")
+            if not q or not q["dof"]:
+                continue
+            sp = frame[k]["packing_sd"]
+            rows.append([rot, k, f"{q['reduced_chi2']:.2f} ± {q['chi2_sd']:.2f}",
+                         str(q["dof"]), f"{sp['sigma']:.3g} ({sp['low']:.3g}–{sp['high']:.3g})"])
+    blocks["errors"] = _table(["frame", "observable", "reduced χ² of the seeds (quoted errors)",
+                               "dof", "packing scatter σ_p (range)"], rows)
+    menu = json.loads((results / "accuracy_cohesive.json").read_text())
+    rows = [[f"{r['kn']:g}", f"{r['dt']:.3g}", ", ".join(f"{a:g}" for a in r["cohesion_A"]),
+             "/".join(str(n) for n in r["seeds"]) + " vs "
+             + "/".join(str(n) for n in r["seeds_reference"]),
+             f"{r['mean_z2']:.2f}", f"{r['max_abs_z']:.2f} ({r['worst']}; bound "
+             f"{r['max_abs_z_bound']:.2f})", f"{r['within_1_sigma']:.0%}",
+             f"{r['cpu_ratio']:.2f}", "yes" if r["validated"] else "no"]
+            for r in menu["rows"]]
+    blocks["softening"] = _table(["k_n", "dt", "A'", "packings (soft vs 2e5)", "mean z²",
+                                  "largest |z|", "within 1σ", "CPU / CPU(2e5)", "validated"],
+                                 rows)
+    warm = results / "warm_start_pair.json"
+    if warm.exists():
+        w = json.loads(warm.read_text())
+        rows = [[k, f"{w['cold'][k]:.3g}", f"{w['warm'][k]:.3g}",
+                 f"{w['z'][k]:+.1f}σ" if k in w["z"] else ""] for k in w["cold"]]
+        blocks["warm_start"] = _table(["", "cold start", "warm start", "difference"], rows)
+    return blocks
+
+
+BLOCK = re.compile(r"(<!-- drumlmp:(?P<name>[a-z_]+) -->\n)(?P<body>.*?)(\n<!-- /drumlmp:"
+                   r"(?P=name) -->)", re.S)
+
+
+def update_docs(text: str, blocks: dict[str, str]) -> str:
+    """``text`` with each <!-- drumlmp:NAME --> ... <!-- /drumlmp:NAME --> block replaced by
+    ``blocks[NAME]`` (blocks the text does not hold are left out)."""
+    return BLOCK.sub(lambda m: m.group(1) + blocks.get(m.group("name"), m.group("body"))
+                     + m.group(4), text)
+
+
 def report(results: Path) -> dict[str, Path]:
     """Tables, error check, frame comparison and figures from the committed run folders."""
     results = Path(results)
@@ -924,7 +1152,16 @@ def main(argv: list[str] | None = None) -> int:
     h.add_argument("--into", type=Path, required=True, help="the committed campaign folder")
     r = sub.add_parser("report", help="committed folders -> tables, figures")
     r.add_argument("--results", type=Path, default=None)
+    d = sub.add_parser("docs", help="rewrite the docs' result tables from the committed files")
+    d.add_argument("--results", type=Path, default=None)
     args = parser.parse_args(argv)
+    if args.cmd == "docs":
+        blocks = doc_blocks(args.results or default_results())
+        for doc in DOCS:
+            doc.write_text(update_docs(doc.read_text(encoding="utf-8"), blocks),
+                           encoding="utf-8")
+            print(doc)
+        return 0
     if args.cmd == "harvest":
         for p in harvest(args.runs, args.into):
             print(p)
