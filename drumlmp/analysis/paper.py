@@ -1093,6 +1093,39 @@ def doc_blocks(results: Path) -> dict[str, str]:
     blocks["softening"] = _table(["k_n", "dt", "A'", "packings (soft vs 2e5)", "mean z²",
                                   "largest |z|", "within 1σ", "CPU / CPU(2e5)", "validated"],
                                  rows)
+    table = pd.read_csv(results / "paper_trends.csv")
+    rows = []
+    for (rot, kn), g in table.groupby(["drum.rotation", "contact.kn"]):
+        g = g[g["continuous_throughout"].astype(bool) & g["steady_time"].notna()]
+        if not len(g):
+            continue
+        t, om = g["steady_time"].astype(float), g["drum.omega"].astype(float)
+        rows.append([rot, f"{kn:g}", str(len(g)), f"{om.min():.3g}–{om.max():.3g}",
+                     f"{t.min():.1f}–{t.max():.1f} (mean {t.mean():.1f})",
+                     f"{(om * t).min():.2f}–{(om * t).max():.2f}"])
+    blocks["relaxation"] = _table(["frame", "k_n", "runs called steady", "Omega' [1/tau]",
+                                   "t_steady [tau]", "Omega' t_steady [rad]"], rows)
+    grid = points[(points["drum.rotation"] == "gravity") & np.isclose(points["contact.kn"], 2e5)
+                  & np.isclose(points["cohesion.A"], 0.016901)
+                  & np.isclose(points["drum.omega"], 0.020412)]
+    base = grid[np.isclose(grid["drum.width"], 5.0) & np.isclose(grid["numerics.dt"], 2.5e-4)]
+    rows = []
+    for label, sel in (("W = 10 d", np.isclose(grid["drum.width"], 10.0)),
+                       ("dt = 1e-4", np.isclose(grid["numerics.dt"], 1e-4))):
+        other = grid[sel]
+        if not len(other) or not len(base):
+            continue
+        o, b = other.iloc[0], base.iloc[0]
+        cells = []
+        for k in ("theta_top_paper", "delta_theta_paper", "theta_top", "delta_theta",
+                  "overall_angle", "delta_over_R", "flowing_layer_thickness"):
+            err = math.hypot(o[k + "_err"], b[k + "_err"])
+            digits = 3 if k == "delta_over_R" else 1
+            cells.append(f"{o[k]:.{digits}f} vs {b[k]:.{digits}f} ({(o[k] - b[k]) / err:+.1f}σ)")
+        rows.append([label, f"{int(o['seeds'])} vs {int(b['seeds'])}", *cells])
+    blocks["checks"] = _table(["check (A' = 0.0169, Fr = 1e-2, gravity frame)", "packings",
+                               "θ_top (paper's)", "Δθ (paper's)", "θ_top (thirds)",
+                               "Δθ (thirds)", "overall", "δ/R", "flowing layer [d]"], rows)
     warm = results / "warm_start_pair.json"
     if warm.exists():
         w = json.loads(warm.read_text())
@@ -1102,15 +1135,19 @@ def doc_blocks(results: Path) -> dict[str, str]:
     return blocks
 
 
-BLOCK = re.compile(r"(<!-- drumlmp:(?P<name>[a-z_]+) -->\n)(?P<body>.*?)(\n<!-- /drumlmp:"
-                   r"(?P=name) -->)", re.S)
+BLOCK = re.compile(r"<!-- drumlmp:(?P<name>[a-z_]+) -->\n(?P<body>.*?)\n?"
+                   r"<!-- /drumlmp:(?P=name) -->", re.S)
 
 
 def update_docs(text: str, blocks: dict[str, str]) -> str:
     """``text`` with each <!-- drumlmp:NAME --> ... <!-- /drumlmp:NAME --> block replaced by
     ``blocks[NAME]`` (blocks the text does not hold are left out)."""
-    return BLOCK.sub(lambda m: m.group(1) + blocks.get(m.group("name"), m.group("body"))
-                     + m.group(4), text)
+    def fill(m: re.Match) -> str:
+        name = m.group("name")
+        body = blocks.get(name, m.group("body")).strip("\n")
+        return f"<!-- drumlmp:{name} -->\n{body}\n<!-- /drumlmp:{name} -->"
+
+    return BLOCK.sub(fill, text)
 
 
 def report(results: Path) -> dict[str, Path]:

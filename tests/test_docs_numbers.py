@@ -1,0 +1,74 @@
+"""The result tables of docs/paper.md and docs/accuracy.md are what the committed files say.
+
+Each <!-- drumlmp:NAME --> block is regenerated from runs/results/ by
+drumlmp.analysis.paper.doc_blocks and must equal the page's (after a campaign adds runs:
+``python -m drumlmp.analysis.paper report && python -m drumlmp.analysis.paper docs``); the
+full-scale price quoted in docs/paper.md is recomputed with drumlmp estimate at each quoted
+rate. No simulation here.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from drumlmp.analysis import paper
+
+pytestmark = pytest.mark.unit
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "runs" / "results"
+
+
+@pytest.fixture(scope="module")
+def blocks() -> dict[str, str]:
+    return paper.doc_blocks(RESULTS)
+
+
+@pytest.mark.parametrize("doc", paper.DOCS, ids=lambda p: p.name)
+def test_every_result_block_is_the_committed_files(doc, blocks):
+    text = doc.read_text(encoding="utf-8")
+    names = re.findall(r"<!-- drumlmp:([a-z_]+) -->", text)
+    assert names, f"{doc.name} holds no result block"
+    missing = [n for n in names if n not in blocks]
+    assert not missing, f"{doc.name}: blocks nothing generates: {missing}"
+    fresh = paper.update_docs(text, blocks)
+    assert fresh == text, (f"{doc.name} differs from runs/results/: run python -m "
+                           "drumlmp.analysis.paper docs")
+
+
+def test_update_docs_replaces_only_the_named_blocks():
+    text = ("a\n<!-- drumlmp:x -->\nold\n<!-- /drumlmp:x -->\nb\n"
+            "<!-- drumlmp:y -->\n<!-- /drumlmp:y -->\n")
+    out = paper.update_docs(text, {"x": "| new |", "z": "unused"})
+    assert out == ("a\n<!-- drumlmp:x -->\n| new |\n<!-- /drumlmp:x -->\nb\n"
+                   "<!-- drumlmp:y -->\n\n<!-- /drumlmp:y -->\n")
+    assert paper.update_docs(out, {"x": "| new |"}) == out  # a fixed point
+
+
+def _power(x: float) -> str:
+    """2.03e4 as the page writes it, 2.03·10⁴."""
+    mantissa, exponent = f"{x:.3g}".split("e+")
+    sup = str.maketrans("0123456789", "⁰¹²³⁴⁵⁶⁷⁸⁹")
+    return f"{mantissa}·10{str(int(exponent)).translate(sup)}"
+
+
+def test_the_full_scale_price_is_what_estimate_says_at_each_quoted_rate():
+    from drumlmp.estimate import estimate
+
+    text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
+    campaign = ROOT / "runs" / "campaigns" / "paper-periodic-full.toml"
+    per_point = []
+    for rate, label in ((4.48e6, "4.48 M"), (3.86e6, "3.86 M"), (3.58e6, "3.58 M")):
+        result = estimate(str(campaign), np=32, rate=rate)
+        point = result["runs"][0]["core_hours"]
+        per_point.append(point)
+        row = f"| {label} |"
+        line = next(ln for ln in text.splitlines() if ln.startswith(row))
+        assert f"| {point:.0f} | {_power(result['total']['core_hours'])} |" in line, line
+    assert f"**{per_point[0]:.0f}–{per_point[-1]:.0f} core-hours per point**" in text
+    atoms = result["runs"][0]["atoms"]
+    steps = result["runs"][0]["steps"]
+    assert f"{atoms:,}".replace(",", " ") + f" atoms × {steps / 1e7:.2f}·10⁷ steps" in text
