@@ -98,33 +98,29 @@ def campaign_rates(dirs: list[Path]) -> dict:
     return out
 
 
-def full_scale_estimate(rate_per_core: float, table: Path) -> dict:
-    """Core-hours per state point of the paper's grid at ``rate_per_core`` atom-steps/s/core:
-    the paper's protocol (60 tau settle + 2000 + 200 tau), and with stop_when_steady ending
-    equilibration after the rotation angle at which the continuous reduced-drum runs stopped
-    (the largest Omega' t_stop of runs/results/paper_trends.csv, an assumption: the relaxation
-    of the R = 142 d drum is not measured), at most 2000 tau."""
-    import csv
-
-
-    angle = 0.0
-    with open(table, newline="") as fh:
-        for row in csv.DictReader(fh):
-            if row["regime"] == "continuous" and row["equilibration_time"]:
-                angle = max(angle, float(row["equilibration_time"]) * float(row["drum.omega"]))
+def full_scale_estimate(rates: dict[str, float]) -> dict:
+    """Core-hours per state point of the paper's grid at its protocol (60 tau settle + 2000 +
+    200 tau at dt = 1e-4) at each measured per-core rate: a range, not one number (the rate
+    at the 32 ranks the campaign asks for is not measured; the 2-rank efficiency is the
+    nearest). No adaptive estimate: the reduced drums' stops are not set by the rotation
+    (docs/paper.md, "Equilibration and relaxation"), so nothing measured carries their
+    relaxation to R = 142 d."""
     atoms = 579266  # rendered paper-periodic with its rough wall (tests/test_estimate.py)
-    dt = 1e-4
-    rows = []
-    for omega in (6.25e-4, 1.25e-3, 2.0e-3, 2.5e-3, 5.0e-3):
-        equil = min(2000.0, angle / omega)
-        full = (60 + 2000 + 200) / dt * atoms / rate_per_core / 3600
-        adaptive = (60 + equil + 200) / dt * atoms / rate_per_core / 3600
-        rows.append({"omega": omega, "equilibrate_tau": equil, "core_hours_paper": full,
-                     "core_hours_adaptive": adaptive})
-    return {"stop_angle_rad": angle, "atoms": atoms, "rate_per_core": rate_per_core,
-            "per_omega": rows,
-            "grid_core_hours_paper": 5 * sum(r["core_hours_paper"] for r in rows),
-            "grid_core_hours_adaptive": 5 * sum(r["core_hours_adaptive"] for r in rows)}
+    steps = (60 + 2000 + 200) / 1e-4
+    per_point = {name: steps * atoms / rate / 3600 for name, rate in rates.items()}
+    return {"atoms": atoms, "steps": steps, "rates_per_core": rates,
+            "core_hours_per_point": per_point,
+            "grid_core_hours": {name: 25 * v for name, v in per_point.items()},
+            "range_per_point": [min(per_point.values()), max(per_point.values())]}
+
+
+def _rates(result: dict) -> dict[str, float]:
+    alone = {r["ranks"]: r["atom_steps_per_core_second"]
+             for r in result["reduced_R24_flowing_alone"]}
+    out = {"flowing_1_rank": alone.get(1), "flowing_2_ranks_per_core": alone.get(2),
+           "campaign_median": result["reduced_R24_production_in_campaign"]
+           .get("cohesive", {}).get("median")}
+    return {k: v for k, v in out.items() if v}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -135,18 +131,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--campaign-runs", type=Path, nargs="*", default=[])
     p.add_argument("--estimate-only", action="store_true",
                    help="keep the committed rates of paper_rates.json and recompute only the "
-                        "full-scale estimate from the committed campaign table")
+                        "full-scale price from them")
     args = p.parse_args(argv)
     if args.estimate_only:
         result = json.loads(OUT.read_text())
-        flowing = result["reduced_R24_flowing_alone"][0]["atom_steps_per_core_second"]
-        result["full_scale"] = full_scale_estimate(
-            flowing, ROOT / "runs" / "results" / "paper_trends.csv")
+        result["full_scale"] = full_scale_estimate(_rates(result))
         OUT.write_text(json.dumps(result, indent=2) + "\n")
-        f = result["full_scale"]
-        print(f"full grid (25 points) at {flowing:.3g} atom-steps/s/core: paper protocol "
-              f"{f['grid_core_hours_paper']:.3g} core-hours, stop_when_steady after "
-              f"{f['stop_angle_rad']:.2f} rad of rotation {f['grid_core_hours_adaptive']:.3g}")
+        lo, hi = result["full_scale"]["range_per_point"]
+        print(f"a paper point at its protocol: {lo:.0f}-{hi:.0f} core-hours at the measured "
+              f"per-core rates {result['full_scale']['rates_per_core']}")
         return 0
     result = {"what": "atom-steps per second, loop time of LAMMPS (set-up excluded)",
               "paper_periodic": [paper_deck_rate(args.A, args.steps, r) for r in args.ranks],
@@ -156,10 +149,8 @@ def main(argv: list[str] | None = None) -> int:
                                             for r in args.ranks]}
     # the estimate: the flowing cohesive bed measured alone on one rank (the paper deck's
     # first steps, from a lattice with few contacts, run faster than a flowing bed)
-    flowing = result["reduced_R24_flowing_alone"][0]["atom_steps_per_core_second"]
-    if flowing:
-        result["full_scale"] = full_scale_estimate(
-            flowing, ROOT / "runs" / "results" / "paper_trends.csv")
+    if _rates(result):
+        result["full_scale"] = full_scale_estimate(_rates(result))
     OUT.write_text(json.dumps(result, indent=2) + "\n")
     for r in result["paper_periodic"]:
         print(f"paper-periodic A = {args.A}: {r['ranks']} rank(s) "
