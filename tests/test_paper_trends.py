@@ -108,8 +108,29 @@ def test_table_has_the_required_columns():
 
 
 
-@pytest.mark.parametrize("measure", ["theta_top_paper", "theta_top"])
-@pytest.mark.parametrize("frame", FRAMES)
+def _params(xfails: dict, measures: tuple[str, ...]) -> list:
+    """(frame, measure) parameters, each (frame, measure) of ``xfails`` an xfail(strict) with
+    its reason."""
+    out = []
+    for frame in FRAMES:
+        for measure in measures:
+            reason = xfails.get((frame, measure))
+            marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
+            out.append(pytest.param(frame, measure, marks=marks, id=f"{frame}-{measure}"))
+    return out
+
+
+# the gravity frame's A' = 0.0338, Fr = 1e-2 point is out: its seed-2 bed surges (regime
+# "uncertain" by today's rule on its committed series), so A = 0.2 has three continuous rates
+THETA_RISES_XFAIL = {
+    ("gravity", "theta_top"): "gravity frame, thirds: holds at A = 0 and 0.1 (6.6 and 4.9 "
+    "standard errors), not at A = 0.2 (170 +- 140 deg tau, 1.2; it holds with the seeds' "
+    "scatter alone as error)",
+}
+
+
+@pytest.mark.parametrize("frame,measure", _params(THETA_RISES_XFAIL,
+                                                  ("theta_top_paper", "theta_top")))
 def test_theta_top_rises_with_omega_at_every_A(frame, measure):
     points = in_frame(frame)
     slopes = [(A, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
@@ -121,11 +142,11 @@ def test_theta_top_rises_with_omega_at_every_A(frame, measure):
 
 @pytest.mark.parametrize("measure", [
     pytest.param("theta_top_paper", marks=pytest.mark.xfail(strict=True, reason=(
-        "gravity frame: the slopes do not fall with A (182 +- 70, 508 +- 86, 317 +- 108 deg "
+        "gravity frame: the slopes do not fall with A (185 +- 72, 507 +- 88, 353 +- 130 deg "
         "per 1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2)"))),
     pytest.param("theta_top", marks=pytest.mark.xfail(strict=True, reason=(
-        "gravity frame: the slopes fall with A (424 +- 60, 401 +- 73, 196 +- 94) but not by "
-        "2 combined errors (0.2 and 1.7)")))])
+        "gravity frame: the slopes fall with A (424 +- 64, 400 +- 82, 170 +- 140) but not by "
+        "2 combined errors (0.2 and 1.4)")))])
 def test_slope_of_theta_top_falls_with_A_gravity_frame(measure):
     points = in_frame("gravity")
     slopes = [(A, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
@@ -136,8 +157,15 @@ def test_slope_of_theta_top_falls_with_A_gravity_frame(measure):
             f"slope at A = {a0}: {s0:.3g} +- {e0:.2g}, at A = {a1}: {s1:.3g} +- {e1:.2g}"
 
 
-@pytest.mark.parametrize("measure", ["theta_top_paper", "theta_top"])
-@pytest.mark.parametrize("frame", FRAMES)
+THETA_WITH_A_XFAIL = {
+    ("gravity", "theta_top"): "gravity frame, thirds: at Fr = 1.6e-2 (the lowest rate where "
+    "all three A flow continuously) 25.2, 27.0, 27.6 deg, slope 1.2 standard errors (the "
+    "cohesionless pair differs by 3.4 deg); the paper's measure holds there (3.3)",
+}
+
+
+@pytest.mark.parametrize("frame,measure", _params(THETA_WITH_A_XFAIL,
+                                                  ("theta_top_paper", "theta_top")))
 def test_theta_top_rises_with_A_at_the_lowest_rate(frame, measure):
     """At the lowest rate where all three cohesions flow: theta_top rises across A = 0-0.2."""
     points = in_frame(frame)
@@ -150,22 +178,16 @@ def test_theta_top_rises_with_A_at_the_lowest_rate(frame, measure):
 
 SHAPE_XFAIL = {
     ("gravity", "delta_theta_paper"): "gravity frame, paper's measure: delta_theta does not "
-    "rise with Omega at any A (slopes -1.4, +0.7, -0.5 standard errors at A = 0, 0.1, 0.2); "
-    "every bed convex, -3.0 to -5.3 deg",
+    "rise with Omega at any A (slopes -1.4, +0.7, -0.7 standard errors at A = 0, 0.1, 0.2); "
+    "every bed convex, -3.0 to -5.2 deg",
     ("gravity", "delta_theta"): "gravity frame, thirds: delta_theta rises with Omega at A = 0 "
-    "and 0.1 (3.3 and 4.8 standard errors) but not at A = 0.2 (0.7); the thirds take in the "
+    "and 0.1 (3.1 and 4.2 standard errors) but not at A = 0.2 (0.0); the thirds take in the "
     "wall shoulders",
 }
 
 
-def _shape_param(frame, measure):
-    reason = SHAPE_XFAIL.get((frame, measure))
-    marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
-    return pytest.param(frame, measure, marks=marks, id=f"{frame}-{measure}")
-
-
-@pytest.mark.parametrize("frame,measure", [_shape_param(f, m) for f in FRAMES
-                                           for m in ("delta_theta_paper", "delta_theta")])
+@pytest.mark.parametrize("frame,measure", _params(SHAPE_XFAIL,
+                                                  ("delta_theta_paper", "delta_theta")))
 def test_surface_turns_from_convex_toward_concave_as_omega_rises(frame, measure):
     """The shape at low Omega against high Omega: delta_theta (> 0 concave) rises with Omega
     at every A (the paper: convex or flat at low Omega, inverted S at high Omega)."""
@@ -187,11 +209,24 @@ def crossover(g: pd.DataFrame, key: str) -> float:
 
 
 @pytest.mark.xfail(strict=True, reason="gravity frame: every continuous bed is convex "
-                   "(paper's measure -3.0 to -5.3 deg, thirds -3.4 to -9.7): no crossover")
+                   "(paper's measure -3.0 to -5.2 deg, thirds -3.4 to -8.7): no crossover")
 def test_convex_to_concave_crossover_gravity_frame():
     points = in_frame("gravity")
     cross = [(A, crossover(g, "delta_theta_paper")) for A, g in by_A(points, 3)]
     assert any(math.isfinite(c) for _, c in cross), f"no crossover at any A: {cross}"
+
+
+def test_a_concave_bed_appears_in_the_right_frame_and_later_with_cohesion():
+    """The paper's inverted S: in the frame right at each Fr some continuous bed is concave
+    (delta_theta of the paper's measure above the flat band by 2 errors); where two cohesions
+    both turn concave, the stronger one does so at a larger Omega."""
+    points = in_frame("right")
+    concave = points[points["delta_theta_paper"] - Z * points["delta_theta_paper_err"]
+                     > 2.0]
+    assert len(concave), "no concave bed: delta_theta_paper " + ", ".join(
+        f"{v:.1f}" for v in points["delta_theta_paper"])
+    first = concave.groupby("A")["paper_omega"].min().sort_index()
+    assert first.is_monotonic_increasing, f"first concave Omega per A: {first.to_dict()}"
 
 
 @pytest.mark.parametrize("frame", FRAMES)
@@ -252,7 +287,7 @@ def test_a_weakly_sheared_surface_layer_with_cohesion_and_not_without(frame):
 
 
 @pytest.mark.xfail(strict=True, reason="not reproduced at R = 24 d: the strict plug w is 0 "
-                   "where Eq. 8 predicts 1.8-2.1 d (A = 0.1) and 3.5-4.0 d (A = 0.2), 2-4 "
+                   "where Eq. 8 predicts 1.8-2.1 d (A = 0.1) and 3.5-3.9 d (A = 0.2), 2-4 "
                    "grains, about the width of the free surface itself (docs/paper.md)")
 @pytest.mark.parametrize("frame", FRAMES)
 def test_plug_follows_eq8_within_20_percent(frame):

@@ -180,6 +180,24 @@ def plug_shear_from_profile(path: Path, summary: dict) -> float:
     return float(flow.plug_thickness_shear(radial, r_f))
 
 
+def regime_now(folder: Path, summary: dict, radius: float, omega: float
+               ) -> tuple[str, float, float] | None:
+    """(verdict, swing, rest fraction) of today's regime rule on the run's committed
+    production series (frame_series.csv), so that runs analysed by an older rule are judged
+    as new ones are; None without the series or the grain count."""
+    from drumlmp.analysis.regime import classify
+
+    path = folder / "frame_series.csv"
+    if not path.exists() or "n_grains" not in summary:
+        return None
+    series = pd.read_csv(path)
+    if not {"time", "kinetic_energy"} <= set(series.columns):
+        return None
+    reg = classify(series["time"].to_numpy(float), series["kinetic_energy"].to_numpy(float),
+                   n_grains=int(summary["n_grains"]), omega=omega, radius=radius)
+    return reg.regime, float(reg.swing), float(reg.rest_fraction)
+
+
 def _read_json(path: Path) -> dict:
     if not path.exists():
         return {}
@@ -240,6 +258,12 @@ def row_of(campaign: str, folder: Path) -> dict | None:
     for key in ("regime", "avalanching", "regime_swing", "regime_rest_fraction",
                 "regime_ke_mean"):
         row[key] = s.get(key)
+    row["regime_recorded"] = row["regime"]
+    current = regime_now(folder, s, R, omega)
+    if current is not None:  # the rule of today's drumlmp, on the committed K(t) series
+        row["regime"], row["regime_swing"], row["regime_rest_fraction"] = current
+        row["avalanching"] = None if row["regime"] == "uncertain" else \
+            row["regime"] != "continuous"
     row["continuous_throughout"] = row["regime"] == "continuous" and \
         row["equilibration_regime"] in (None, "continuous")
     forces = s.get("frame_forces") or {}
