@@ -82,7 +82,7 @@ GRID = {"drum.radius": 24.0, "drum.width": 5.0, "numerics.dt": 2.5e-4, "contact.
 
 
 DOCS = tuple(Path(__file__).resolve().parents[2] / "docs" / name
-             for name in ("paper.md", "accuracy.md"))  # the pages holding result blocks
+             for name in ("paper.md", "accuracy.md", "campaigns.md"))  # pages with result blocks
 
 
 def default_results() -> Path:
@@ -276,6 +276,11 @@ def row_of(campaign: str, folder: Path) -> dict | None:
     row["wall_time_s"] = meta.get("wall_time")
     row["plugin_version"] = meta.get("plugin_version")
     row["cpu_s"] = _read_json(folder / "cpu_time.json").get("cpu_s")
+    warm = _read_json(folder / rundir.WARM_START)
+    row["warm_start_from"] = Path(warm["source"]).name if warm.get("source") else None
+    row["equilibration_stop_time"] = stop.get("time")
+    row["equilibration_stopped_by_detector"] = str(stop.get("stopped_by", "")).startswith(
+        "steady")
     return row
 
 
@@ -453,6 +458,47 @@ def parting_froude(comparison: pd.DataFrame, z: float = 2.0) -> dict:
         out[k] = {"parted_from_froude": parted,
                   "min_abs_z_by_froude": {f"{fr:.3g}": round(v, 2) for fr, v in by_fr.items()}}
     return out
+
+
+# --------------------------------------------------------------------------- warm starts
+
+WARM_OBSERVABLES = ("theta_top_paper", "delta_theta_paper", "theta_top", "delta_theta",
+                    "overall_angle", "delta_over_R", "flowing_layer_thickness")
+
+
+def warm_start_pairs(table: pd.DataFrame, packing: dict[str, float]) -> dict:
+    """Each warm-started run against the cold run of the same state point and packing seed:
+    where equilibration ended (detector or cap), when the bed was called steady, and every
+    observable in combined sigma (run errors and the packing scatter)."""
+    keys = [f"{s}.{k}" for s, k in SCENE_FIELDS]
+    cold = table[table["warm_start_from"].isna()]
+    pairs = []
+    for _, w in table[table["warm_start_from"].notna()].iterrows():
+        same = np.ones(len(cold), bool)
+        for k in keys:
+            same &= (cold[k].astype(str) == str(w[k])).to_numpy()
+        if not same.any():
+            continue
+        c = cold[same].iloc[0]
+        pair = {"run": w["run"], "cold_run": c["run"], "source": w["warm_start_from"],
+                "cohesion.A": w["cohesion.A"], "drum.omega": w["drum.omega"],
+                "drum.rotation": w["drum.rotation"], "fill.seed": w["fill.seed"],
+                "regimes": [c["regime"], w["regime"]], "cold": {}, "warm": {}, "z": {}}
+        for side, r in (("cold", c), ("warm", w)):
+            pair[side]["equilibration [tau]"] = _number(r["equilibration_stop_time"])
+            pair[side]["steady at [tau]"] = _number(r["steady_time"])
+            pair[side]["stopped by the detector"] = float(
+                bool(r["equilibration_stopped_by_detector"]))
+        for k in WARM_OBSERVABLES:
+            sp = packing.get(k, 0.0) if math.isfinite(packing.get(k, 0.0)) else 0.0
+            err = math.sqrt(c[k + "_err"] ** 2 + w[k + "_err"] ** 2 + 2 * sp**2)
+            pair["cold"][k], pair["warm"][k] = float(c[k]), float(w[k])
+            pair["z"][k] = (w[k] - c[k]) / err if err > 0 else math.nan
+        pairs.append(pair)
+    return {"what": "warm-started runs (drumlmp render --warm-start) against the cold run of "
+            "the same state point and seed: equilibration until the detector's stop or the "
+            "cap, the steady time, and each observable's difference over sqrt(sigma_cold^2 + "
+            "sigma_warm^2 + 2 sigma_p^2)", "pairs": pairs}
 
 
 # --------------------------------------------------------------------------- softening
@@ -1152,10 +1198,19 @@ def doc_blocks(results: Path) -> dict[str, str]:
                                "Δθ (thirds)", "overall", "δ/R", "flowing layer [d]"], rows)
     warm = results / "warm_start_pair.json"
     if warm.exists():
-        w = json.loads(warm.read_text())
-        rows = [[k, f"{w['cold'][k]:.3g}", f"{w['warm'][k]:.3g}",
-                 f"{w['z'][k]:+.1f}σ" if k in w["z"] else ""] for k in w["cold"]]
-        blocks["warm_start"] = _table(["", "cold start", "warm start", "difference"], rows)
+        rows = []
+        for w in json.loads(warm.read_text()).get("pairs", []):
+            label = (f"A' = {w['cohesion.A']:g}, Omega' = {w['drum.omega']:g} "
+                     f"({w['drum.rotation']}), seed {w['fill.seed']}, from {w['source']}")
+            def cell(v):
+                return f"{v:.3g}" if isinstance(v, (int, float)) and math.isfinite(v) else "—"
+
+            for k in w["cold"]:
+                rows.append([label, k, cell(w["cold"][k]), cell(w["warm"][k]),
+                             f"{w['z'][k]:+.1f}σ" if k in w["z"] else ""])
+                label = ""
+        blocks["warm_start"] = _table(["pair", "", "cold start", "warm start",
+                                       "difference"], rows)
     return blocks
 
 
@@ -1177,14 +1232,20 @@ def update_docs(text: str, blocks: dict[str, str]) -> str:
 def report(results: Path) -> dict[str, Path]:
     """Tables, error check, frame comparison and figures from the committed run folders."""
     results = Path(results)
-    table = build_table(results)
+    everything = build_table(results)
+    # a warm-started run is not another packing of its state point: compared on its own
+    warm = everything["warm_start_from"].notna()
+    table = everything[~warm].reset_index(drop=True)
     check = error_check(table)
     points = state_points(table, packing_sds(check))
+    pairs = warm_start_pairs(everything, packing_sds(check))
     comparison = frame_comparison(on_grid(points))
     files = {"table": results / "paper_trends.csv", "points": results / "paper_points.csv",
              "errors": results / "paper_errors.json", "frames": results / "frame_study.csv",
              "parting": results / "frame_study.json", "summary": results / "paper_summary.md"}
-    table.to_csv(files["table"], index=False, float_format="%.6g")
+    everything.to_csv(files["table"], index=False, float_format="%.6g")
+    files["warm"] = results / "warm_start_pair.json"
+    files["warm"].write_text(json.dumps(pairs, indent=1, default=float) + "\n")
     points.to_csv(files["points"], index=False, float_format="%.6g")
     files["errors"].write_text(json.dumps(check, indent=1, default=float) + "\n")
     comparison.to_csv(files["frames"], index=False, float_format="%.6g")
