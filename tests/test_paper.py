@@ -114,3 +114,35 @@ def test_harvest_copies_the_small_tables_of_analysed_runs_only(tmp_path):
     assert [p.name for p in kept] == [run.name]
     assert sorted(p.name for p in kept[0].iterdir()) == ["scene.toml", "summary.json",
                                                           "surface_profile.csv"]
+
+
+def _soft_points(kn, values, seeds, regime="continuous", cpu=100.0, dt=2.5e-4):
+    rows = []
+    for A, v in values.items():
+        table = _runs([v] * seeds, [0.5] * seeds, rotation="wall", omega=0.020412)
+        table["contact.kn"], table["numerics.dt"], table["cohesion.A"] = kn, dt, A
+        table["paper_A"], table["cpu_s"], table["regime"] = A * 142 / 24, cpu, regime
+        rows.append(table)
+    return paper.state_points(pd.concat(rows, ignore_index=True))
+
+
+def test_softening_rows_are_validated_by_their_z_and_their_packings():
+    """Every observable 0.25 above the reference with errors 0.5/sqrt(2) each side: z = 0.25 /
+    0.5 = 0.5 for all 11 x 2 comparisons (mean z^2 0.25, validated); shifted by 3 (z = 6: past
+    the 95 % bound of 22 normals, 3.05), or with one packing, or a regime changed: not."""
+    ref = _soft_points(2e5, {0.016901: 10.0, 0.033803: 20.0}, seeds=2, cpu=100.0)
+    for shift, seeds, regime, validated in ((0.25, 2, "continuous", True),
+                                            (3.0, 2, "continuous", False),
+                                            (0.25, 1, "continuous", False),
+                                            (0.25, 2, "uncertain", False)):
+        soft = _soft_points(2e4, {0.016901: 10.0 + shift, 0.033803: 20.0 + shift}, seeds,
+                            regime=regime, cpu=30.0, dt=7.9e-4)
+        comp = paper.softening_comparison(pd.concat([ref, soft], ignore_index=True))
+        assert len(comp) == 2 and comp["cpu_ratio"].tolist() == pytest.approx([0.3, 0.3])
+        row = paper.softening_menu(comp)["rows"][0]
+        assert row["comparisons"] == 2 * len(paper.SOFTENING_OBSERVABLES)
+        if seeds == 2:
+            z = shift / math.hypot(0.5 / math.sqrt(2), 0.5 / math.sqrt(2))
+            assert row["mean_z2"] == pytest.approx(z**2)
+        assert row["max_abs_z_bound"] == pytest.approx(3.0521, abs=1e-3)
+        assert row["validated"] is validated, (shift, seeds, regime)
