@@ -161,6 +161,8 @@ THETA_WITH_A_XFAIL = {
     ("gravity", "theta_top"): "gravity frame, thirds: at Fr = 1.6e-2 (the lowest rate where "
     "all three A flow continuously) 25.2, 27.0, 27.6 deg, slope 1.2 standard errors (the "
     "cohesionless pair differs by 3.4 deg); the paper's measure holds there (3.3)",
+    ("right", "theta_top"): "right frame, thirds: at Fr = 4e-2 (wall frame; one packing at "
+    "A = 0.2) 29.1, 29.3, 29.6 deg, slope 0.4 standard errors; the paper's measure holds (3.5)",
 }
 
 
@@ -229,7 +231,15 @@ def test_a_concave_bed_appears_in_the_right_frame_and_later_with_cohesion():
     assert first.is_monotonic_increasing, f"first concave Omega per A: {first.to_dict()}"
 
 
-@pytest.mark.parametrize("frame", FRAMES)
+def _frames(xfails: dict) -> list:
+    return [pytest.param(f, marks=[pytest.mark.xfail(strict=True, reason=xfails[f])]
+                         if f in xfails else [], id=f) for f in FRAMES]
+
+
+@pytest.mark.parametrize("frame", _frames({
+    "right": "right frame: at Fr = 4e-2 (wall frame, one packing at A = 0.2) d(delta/R)/dA = "
+             "0.008 +- 0.035, 0.2 standard errors: the vortex does not sink with A there, "
+             "where it does at every rate in the gravity frame"}))
 def test_vortex_depth_rises_with_A_at_every_omega(frame):
     points = in_frame(frame)
     checked = 0
@@ -264,7 +274,9 @@ def _plug_error(e) -> np.ndarray:
     return np.sqrt(np.where(np.isfinite(e), e, 0.0) ** 2 + PLUG_RESOLUTION**2)
 
 
-@pytest.mark.parametrize("frame", FRAMES)
+@pytest.mark.parametrize("frame", _frames({
+    "right": "right frame: at Fr = 4e-2, the only rate where A = 0 and 0.2 both flow in the "
+             "wall frame so far, w_shear(0.2) - w_shear(0) = 0.00 +- 0.10 d"}))
 def test_a_weakly_sheared_surface_layer_with_cohesion_and_not_without(frame):
     """The plug at A > 0 against A = 0: w_shear (the depth over which the shear rate stays
     below half its maximum) at the strongest cohesion exceeds the cohesionless one, the rates
