@@ -81,6 +81,8 @@ def cmd_submit(args: argparse.Namespace) -> int:
     from drumlmp import slurm
 
     campaign = _campaign(args)
+    if not args.dry_run:
+        slurm.check_available()  # before anything is written
     check_submit(campaign, slurm, args.np)  # a refusal writes no run directory
     points, _ = sweep(campaign)
     print(submit(campaign, points, slurm, dry_run=args.dry_run, np=args.np))

@@ -75,10 +75,17 @@ def render_job(name: str, runs: Sequence[Path], resources: Mapping[str, Any],
         lock=rundir.LOCK)
 
 
+def check_available() -> None:
+    """Refuse (one line) when there is no sbatch on PATH: said before a submission writes
+    any run directory or job script."""
+    if shutil.which("sbatch") is None:
+        raise DrumlmpError("sbatch not found: is Slurm installed here? (--dry-run writes the "
+                           "job script without submitting it)")
+
+
 def sbatch(script: Path, cwd: Path) -> str:
     """Submit ``script`` from ``cwd``; returns the job id (sbatch's refusal: one line)."""
-    if shutil.which("sbatch") is None:
-        raise DrumlmpError("sbatch not found: is Slurm installed here?")
+    check_available()
     proc = subprocess.run(["sbatch", "--parsable", str(script)], capture_output=True, text=True,
                           cwd=cwd)
     if proc.returncode != 0:

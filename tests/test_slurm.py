@@ -142,3 +142,19 @@ def test_submit_sweep_and_cancel(tmp_path, capsys, slurm_cluster):
     assert rows[0]["status"] in ("stale", "lost")
     assert main(["status", str(slow)]) == 0
     assert rows[0]["status"] in capsys.readouterr().out
+
+
+def test_submit_without_sbatch_writes_nothing(tmp_path, capsys, monkeypatch):
+    """No sbatch on PATH: submit says so in one line before it writes a run directory, a job
+    script or campaign.json (--dry-run still writes the script)."""
+    from drumlmp.cli import main
+
+    empty = tmp_path / "bin"
+    empty.mkdir()
+    monkeypatch.setenv("PATH", str(empty))
+    campaign = tmp_path / "c.toml"
+    campaign.write_text('name = "c"\nbase = "mini"\n[sweep]\n"drum.omega" = [0.01]\n')
+    assert main(["submit", str(campaign)]) == 2
+    err = capsys.readouterr().err
+    assert "sbatch not found" in err and err.count("\n") == 1
+    assert not (tmp_path / "runs").exists()
