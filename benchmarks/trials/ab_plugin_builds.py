@@ -19,10 +19,23 @@ import statistics
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-import bench_cohesion_cost as bench  # noqa: E402
+from drumlmp.lammps_log import breakdown
 
-from drumlmp.lammps_log import breakdown  # noqa: E402
+
+def _benchmark_module():
+    """benchmarks/bench_cohesion_cost.py, this trial's twin one folder up (trials are run
+    as scripts, so the benchmarks folder is not on sys.path)."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "bench_cohesion_cost.py"
+    spec = importlib.util.spec_from_file_location("bench_cohesion_cost", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+bench = _benchmark_module()
 
 VARIANTS = {"none_grot": ("none", 0.0), "tiny_grot": ("fused", 1e-12), "A_grot": ("fused", 0.1)}
 
