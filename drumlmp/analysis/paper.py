@@ -615,6 +615,18 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+def _froude_axis(ax, label: str = "Fr = R Omega^2 / g") -> None:
+    """A log Fr axis labelled at the grid's rates (no overlapping minor labels)."""
+    from matplotlib.ticker import FixedLocator, NullFormatter
+
+    ax.set_xscale("log")
+    ticks = [3.6e-3, 1e-2, 1.6e-2, 2.5e-2, 4e-2]
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
+    ax.set_xticklabels([f"{t:.2g}" for t in ticks], fontsize=7)
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel(label)
+
+
 FRAME_STYLE = {"gravity": dict(marker="o", ls="--", mfc="none"),
                "wall": dict(marker="s", ls="-")}
 
@@ -644,8 +656,7 @@ def frame_figures(points: pd.DataFrame, comparison: pd.DataFrame, out: Path) -> 
         if k.startswith("delta_theta"):
             ax.axhspan(-surface.SHAPE_THRESHOLD_DEG, surface.SHAPE_THRESHOLD_DEG, color="0.9",
                        zorder=-1)
-        ax.set_xscale("log")
-        ax.set_xlabel("Fr = R Omega^2 / g")
+        _froude_axis(ax)
         ax.set_ylabel(labels[k])
     axes[0].legend(fontsize=6)
     fig.suptitle("R = 24 d, W = 5 d: rotating gravity (open, dashed) against the turning wall "
@@ -663,8 +674,7 @@ def frame_figures(points: pd.DataFrame, comparison: pd.DataFrame, out: Path) -> 
                            marker="os^v"[j])
             ax.axhspan(-2, 2, color="0.9", zorder=-1)
             ax.axvline(PAPER_FR_MAX, color="0.4", lw=0.8, ls=":")
-            ax.set_xscale("log")
-            ax.set_xlabel("Fr = R Omega^2 / g (dotted: the paper's top rate)")
+            _froude_axis(ax, "Fr = R Omega^2 / g (dotted: the paper's top rate)")
             ax.set_ylabel("(wall - gravity) / combined error")
             ax.legend(fontsize=7)
         fig.suptitle("Where the frames part: grey band |z| < 2", fontsize=10)
@@ -717,7 +727,7 @@ def paper_figures(table: pd.DataFrame, points: pd.DataFrame, results: Path) -> l
                 ax.scatter(sub["froude"] * jitter, rl, marker=mk, s=size,
                            label=f"{regime}, {rot}, W = {width:g} d", **style)
     ax.axhline(top, color="0.7", lw=0.6)
-    ax.text(1e-3, top * 1.08, "cohesionless (A = 0)", fontsize=7)
+    ax.text(6e-5, top / 1.1, "cohesionless (A = 0): no cohesive length", fontsize=7)
     ax.axvspan(5.5e-5, PAPER_FR_MAX, color="0.92", zorder=-1, label="paper's Fr range")
     ax.set_xscale("log")
     ax.set_yscale("log")
