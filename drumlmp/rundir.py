@@ -765,10 +765,36 @@ def lock_holder(run_dir: Path | str) -> str | None:
         os.close(fd)
 
 
+LOCK_FD_ENV = "DRUMLMP_LOCK_FD"  # a Slurm task's job.sh: the fd of the lock it holds for us
+
+
+def held_for_us(run_dir: Path | str) -> bool:
+    """Whether the lock of ``run_dir`` is held for this process by its parent: the Slurm
+    task's job script takes it on a descriptor it passes down (``DRUMLMP_LOCK_FD``), then
+    runs and analyses the run under it. True only when that descriptor is open on this very
+    lock file and its lock is that descriptor's (an inherited descriptor shares the lock);
+    the variable alone proves nothing."""
+    text = os.environ.get(LOCK_FD_ENV, "")
+    if not (text.isascii() and text.isdigit() and len(text) < 6):
+        return False
+    fd = int(text)
+    try:
+        mine, lock = os.fstat(fd), os.stat(Path(run_dir) / LOCK, follow_symlinks=False)
+    except OSError:
+        return False
+    if (mine.st_dev, mine.st_ino) != (lock.st_dev, lock.st_ino):
+        return False
+    return _try_flock(fd, fcntl.LOCK_EX) is None
+
+
 def in_progress(run_dir: Path | str) -> str | None:
     """Who is running ``run_dir`` now (its lock's holder), or None: its files may still grow
-    while held, so the analysis and the export refuse it."""
-    return lock_holder(run_dir)
+    while held, so the analysis and the export refuse it. The Slurm task that holds it for
+    this process (:func:`held_for_us`: it ran the run and analyses it now) does not count."""
+    holder = lock_holder(run_dir)
+    if holder is not None and held_for_us(run_dir):
+        return None
+    return holder
 
 
 def _try_flock(fd: int, kind: int) -> str | None:

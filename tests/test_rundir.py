@@ -335,3 +335,36 @@ def test_the_steady_stop_record_is_typed(tmp_path):
         (tmp_path / rundir.STEADY_STOP).write_text(json.dumps({**good, **change}))
         with pytest.raises(StateFileError, match=words):
             rundir.SteadyStop.load(tmp_path)
+
+
+def test_a_lock_held_for_this_process_by_its_job_script_does_not_count(tmp_path):
+    """A Slurm task holds the run directory's lock on a descriptor it passes down
+    (DRUMLMP_LOCK_FD) and analyses the run under it: that holder is the child's own. Without
+    the variable, or with it naming a descriptor of another file, the lock still counts."""
+    import fcntl
+    import os
+    import subprocess
+    import sys
+
+    run = tmp_path / "run"
+    run.mkdir()
+    fd = os.open(run / rundir.LOCK, os.O_WRONLY | os.O_CREAT | os.O_APPEND)
+    other_file = os.open(tmp_path / "elsewhere", os.O_WRONLY | os.O_CREAT)
+    probe = "import sys; from drumlmp import rundir; print(rundir.in_progress(sys.argv[1]))"
+
+    def child(env_fd: int | None) -> str:
+        env = {k: v for k, v in os.environ.items() if k != rundir.LOCK_FD_ENV}
+        if env_fd is not None:
+            env[rundir.LOCK_FD_ENV] = str(env_fd)
+        return subprocess.run([sys.executable, "-c", probe, str(run)], env=env, text=True,
+                              capture_output=True, pass_fds=(fd, other_file)).stdout.strip()
+
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)  # as job.sh's flock -n 9
+        os.write(fd, b"pid 1 on host, Slurm job 1_0: job.sh")
+        assert "Slurm job 1_0" in child(None)
+        assert child(fd) == "None"
+        assert "Slurm job 1_0" in child(other_file)
+    finally:
+        os.close(fd)
+        os.close(other_file)
