@@ -161,8 +161,9 @@ THETA_WITH_A_XFAIL = {
     ("gravity", "theta_top"): "gravity frame, thirds: at Fr = 1.6e-2 (the lowest rate where "
     "all three A flow continuously) 25.2, 27.0, 27.6 deg, slope 1.2 standard errors (the "
     "cohesionless pair differs by 3.4 deg); the paper's measure holds there (3.3)",
-    ("right", "theta_top"): "right frame, thirds: at Fr = 4e-2 (wall frame; one packing at "
-    "A = 0.2) 29.1, 29.3, 29.6 deg, slope 0.4 standard errors; the paper's measure holds (3.5)",
+    ("right", "theta_top_paper"): "right frame, paper's measure: at Fr = 2.5e-2 (the lowest "
+    "wall-frame rate where all three A flow so far, one packing each) 30.2, 31.1, 32.7 deg, "
+    "slope 1.0 standard errors; the thirds hold there (2.3)",
 }
 
 
@@ -238,8 +239,8 @@ def _frames(xfails: dict) -> list:
 
 @pytest.mark.parametrize("frame", _frames({
     "right": "right frame: at Fr = 4e-2 (wall frame, one packing at A = 0.2) d(delta/R)/dA = "
-             "0.008 +- 0.035, 0.2 standard errors: the vortex does not sink with A there, "
-             "where it does at every rate in the gravity frame"}))
+             "-0.001 +- 0.029, 0.0 standard errors: the vortex does not sink with A there "
+             "(it does at 2.5e-2, 3.2, and at every rate in the gravity frame)"}))
 def test_vortex_depth_rises_with_A_at_every_omega(frame):
     points = in_frame(frame)
     checked = 0
@@ -275,8 +276,8 @@ def _plug_error(e) -> np.ndarray:
 
 
 @pytest.mark.parametrize("frame", _frames({
-    "right": "right frame: at Fr = 4e-2, the only rate where A = 0 and 0.2 both flow in the "
-             "wall frame so far, w_shear(0.2) - w_shear(0) = 0.00 +- 0.10 d"}))
+    "right": "right frame: at Fr = 2.5e-2 and 4e-2, where A = 0 and 0.2 both flow in the "
+             "wall frame so far (one packing each), w_shear(0.2) - w_shear(0) = -0.14 +- 0.13 d"}))
 def test_a_weakly_sheared_surface_layer_with_cohesion_and_not_without(frame):
     """The plug at A > 0 against A = 0: w_shear (the depth over which the shear rate stays
     below half its maximum) at the strongest cohesion exceeds the cohesionless one, the rates
