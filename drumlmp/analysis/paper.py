@@ -1031,17 +1031,24 @@ def statements(points: pd.DataFrame, errors: str = "point") -> pd.DataFrame:
         rows.append({"frame": frame, "statement": statement, "measure": measure,
                      "numbers": numbers, "verdict": verdict})
 
+    def slopes_in_omega(three, measure):
+        return [(a, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
+                for a, g in three]
+
+    def add_rising(frame, statement, measure, sl):
+        """'statement' holds when every A's slope in Omega is above Z_TREND errors."""
+        add(frame, statement, measure,
+            "; ".join(f"A = {a:g}: {_sl(s, e)}" for a, s, e in sl) or "too few rates",
+            ("yes" if all(s > Z_TREND * e for _, s, e in sl) else "no") if sl else
+            "not measured")
+
     for frame in ("gravity", "right"):
         p = statement_points(points, frame, errors)
         by_a = [(a, g.sort_values("paper_omega")) for a, g in p.groupby("A")]
         three = [(a, g) for a, g in by_a if len(g) >= 3]
         for measure in ("theta_top_paper", "theta_top"):
-            sl = [(a, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
-                  for a, g in three]
-            add(frame, "theta_top rises with Omega at every A", measure,
-                "; ".join(f"A = {a:g}: {_sl(s, e)}" for a, s, e in sl) or "too few rates",
-                ("yes" if all(s > Z_TREND * e for _, s, e in sl) else "no") if sl else
-                "not measured")
+            sl = slopes_in_omega(three, measure)
+            add_rising(frame, "theta_top rises with Omega at every A", measure, sl)
             if len(sl) >= 2:
                 ok = all(s0 - s1 > Z_TREND * math.hypot(e0, e1)
                          for (_, s0, e0), (_, s1, e1) in zip(sl, sl[1:]))
@@ -1057,12 +1064,8 @@ def statements(points: pd.DataFrame, errors: str = "point") -> pd.DataFrame:
                         f"{v:.1f}" for v in g[measure]) + f" deg; slope {_sl(s, e)}",
                     "yes" if s > Z_TREND * e else "no")
         for measure in ("delta_theta_paper", "delta_theta"):
-            sl = [(a, *weighted_slope(g["paper_omega"], g[measure], g[measure + "_err"]))
-                  for a, g in three]
-            add(frame, "delta_theta rises with Omega (convex toward concave)", measure,
-                "; ".join(f"A = {a:g}: {_sl(s, e)}" for a, s, e in sl) or "too few rates",
-                ("yes" if all(s > Z_TREND * e for _, s, e in sl) else "no") if sl else
-                "not measured")
+            add_rising(frame, "delta_theta rises with Omega (convex toward concave)", measure,
+                       slopes_in_omega(three, measure))
             concave = p[p[measure] - Z_TREND * p[measure + "_err"] > surface.SHAPE_THRESHOLD_DEG]
             add(frame, "a concave (inverted-S) bed appears", measure,
                 (", ".join(f"A = {r['A']:g} at Fr = {r['froude']:.2g}"
@@ -1078,8 +1081,7 @@ def statements(points: pd.DataFrame, errors: str = "point") -> pd.DataFrame:
             "; ".join(f"Fr = {fr:.2g}: {_sl(s, e)}" for fr, s, e in sl) or
             "no rate with all three A", ("yes" if all(s > Z_TREND * e for _, s, e in sl)
                                          else "no") if sl else "not measured")
-        sl = [(a, *weighted_slope(g["paper_omega"], g["delta_over_R"],
-                                  g["delta_over_R_err"])) for a, g in three]
+        sl = slopes_in_omega(three, "delta_over_R")
         verdict = "not measured"
         if len(sl) >= 2 and sl[0][0] == 0.0:
             (_, s0, e0), (_, s1, e1) = sl[0], sl[-1]
