@@ -27,7 +27,10 @@ def demo(out_dir: Path, np: int = 1) -> int:
     print(f"simulated {result.steps} steps in {result.wall_time:.1f} s")
     summary = analyze_run(result.run_dir, movie=True)
     analysis = result.run_dir / rundir.ANALYSIS
-    keys = ("theta_top", "theta_bottom", "delta_theta", "overall_angle", "shape",
+    # the angles twice: the paper's measure (regions of constant slope, the wall shoulders
+    # cut) and the fixed thirds (docs/analysis.md)
+    keys = ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper", "shape_paper",
+            "theta_top", "theta_bottom", "delta_theta", "shape", "overall_angle",
             "delta_over_R", "flowing_layer_thickness", "mass_flux_imbalance", "regime")
     print("measured (lab frame, production stage):")
     for key in keys:

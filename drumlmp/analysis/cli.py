@@ -27,7 +27,10 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 
     print(f"{target}: {s['source']}, {s['frames_used']} frames, t = "
           f"{s['time_span'][0]:g}-{s['time_span'][1]:g} tau")
-    print(f"  theta_top {f('theta_top', 1)}°, theta_bottom {f('theta_bottom', 1)}°, "
+    print(f"  paper's measure: theta_top {f('theta_top_paper', 1)}°, theta_bottom "
+          f"{f('theta_bottom_paper', 1)}°, delta_theta {f('delta_theta_paper', 1)}° "
+          f"({s.get('shape_paper', 'n/a')})")
+    print(f"  thirds: theta_top {f('theta_top', 1)}°, theta_bottom {f('theta_bottom', 1)}°, "
           f"overall {f('overall_angle', 1)}°, delta_theta {f('delta_theta', 1)}° "
           f"({s['shape']})")
     print(f"  vortex core ({f('vortex_x')}, {f('vortex_y')}) d, delta/R "
