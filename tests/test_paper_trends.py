@@ -126,6 +126,9 @@ THETA_RISES_XFAIL = {
     ("gravity", "theta_top"): "gravity frame, thirds: holds at A = 0 and 0.1 (6.6 and 4.9 "
     "standard errors), not at A = 0.2 (170 +- 140 deg tau, 1.2; it holds with the seeds' "
     "scatter alone as error)",
+    ("right", "theta_top"): "right frame, thirds: holds at A = 0 (7.7 standard errors), not "
+    "at A = 0.1 (66 +- 160 deg tau, 0.4) nor quite at 0.2 (2.0; the wall-frame points have "
+    "one or two packings); the paper's measure holds at every A",
 }
 
 
@@ -161,9 +164,11 @@ THETA_WITH_A_XFAIL = {
     ("gravity", "theta_top"): "gravity frame, thirds: at Fr = 1.6e-2 (the lowest rate where "
     "all three A flow continuously) 25.2, 27.0, 27.6 deg, slope 1.2 standard errors (the "
     "cohesionless pair differs by 3.4 deg); the paper's measure holds there (3.3)",
-    ("right", "theta_top_paper"): "right frame, paper's measure: at Fr = 2.5e-2 (the lowest "
-    "wall-frame rate where all three A flow so far, one packing each) 30.2, 31.1, 32.7 deg, "
-    "slope 1.0 standard errors; the thirds hold there (2.3)",
+    ("right", "theta_top_paper"): "right frame, paper's measure: at Fr = 1.6e-2 (the lowest "
+    "wall-frame rate where all three A flow so far, one packing each) 26.8, 29.2, 30.2 deg, "
+    "slope 1.2 standard errors",
+    ("right", "theta_top"): "right frame, thirds: at Fr = 1.6e-2 25.4, 28.1, 28.3 deg, slope "
+    "1.3 standard errors",
 }
 
 
@@ -254,7 +259,10 @@ def test_vortex_depth_rises_with_A_at_every_omega(frame):
     need(points, frame, "a rate with all three A continuous", checked > 0)
 
 
-@pytest.mark.parametrize("frame", FRAMES)
+@pytest.mark.parametrize("frame", _frames({
+    "right": "right frame: the slopes fall with A (3.8 +- 0.4, 1.7 +- 1.2, 0.8 +- 1.0 per "
+             "1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but delta/R's rise with "
+             "Omega is not significant at A > 0 (1.4 and 0.8 standard errors)"}))
 def test_vortex_depth_grows_with_omega_more_slowly_with_cohesion(frame):
     """delta/R rises with Omega at every A, and its slope at the strongest cohesion is below
     the cohesionless one (the paper: the vortex sinks with Omega, less so as A grows)."""

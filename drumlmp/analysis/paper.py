@@ -567,7 +567,21 @@ def softening_menu(comparison: pd.DataFrame) -> dict:
             # n comparisons: the largest |z| of n standard normals stays below this in 95 %
             bound = NormalDist().inv_cdf(1.0 - 0.025 / n) if n else math.nan
             chi2 = float(np.mean(zs**2)) if n else math.nan
+            # a shift common to the cohesions: per observable, the z of both A combined
+            # (sum z / sqrt(n_A)), against the 95 % bound of the largest of the observables'
+            combined = {}
+            for k in SOFTENING_OBSERVABLES:
+                zk = g[f"{k}_z"].to_numpy(float)
+                zk = zk[np.isfinite(zk)]
+                if zk.size:
+                    combined[k] = float(zk.sum() / math.sqrt(zk.size))
+            worst_k = max(combined, key=lambda k: abs(combined[k])) if combined else None
+            comb_bound = (NormalDist().inv_cdf(1.0 - 0.025 / len(combined)) if combined
+                          else math.nan)
             rows.append({
+                "combined_z": combined, "worst_combined": worst_k,
+                "max_abs_combined_z": abs(combined[worst_k]) if worst_k else math.nan,
+                "max_abs_combined_z_bound": comb_bound,
                 "comparisons": n, "mean_z2": chi2, "max_abs_z_bound": bound,
                 "within_1_sigma": float(np.mean(np.abs(zs) <= 1.0)) if n else math.nan,
                 "kn": float(kn), "dt": float(g["numerics.dt"].iloc[0]),
@@ -581,6 +595,8 @@ def softening_menu(comparison: pd.DataFrame) -> dict:
                 "validated": bool((g["seeds"] >= 2).all() and (g["seeds_reference"] >= 2).all()
                                   and n > 0 and float(np.max(np.abs(zs))) <= bound
                                   and chi2 <= 1.0 + 2.0 * math.sqrt(2.0 / n)
+                                  and (worst_k is None
+                                       or abs(combined[worst_k]) <= comb_bound)
                                   and (g["regimes"] == g["regimes_reference"]).all()),
             })
     return {"what": "softened cohesive contacts (k_n, dt ~ 1/sqrt(k_n), gamma_n ~ "
@@ -589,7 +605,9 @@ def softening_menu(comparison: pd.DataFrame) -> dict:
             "validated: >= 2 packings on both sides, the regime kept, mean z^2 within "
             "1 + 2 sqrt(2/n) and the largest |z| within the 95 % bound of the largest of n "
             "standard normals (n comparisons; the observables are correlated, so this is "
-            "lenient); within_1_sigma: the fraction of |z| <= 1 "
+            "lenient), and no shift common to the cohesions: per observable the z of all A "
+            "combined (sum z / sqrt(n_A)) within the 95 % bound of the largest of the "
+            "observables'; within_1_sigma: the fraction of |z| <= 1 "
             "(python -m drumlmp.analysis.paper report)", "reference_kn": REFERENCE_KN,
             "rows": sorted(rows, key=lambda r: -r["kn"])}
 
@@ -1169,12 +1187,15 @@ def doc_blocks(results: Path) -> dict[str, str]:
              "/".join(str(n) for n in r["seeds"]) + " vs "
              + "/".join(str(n) for n in r["seeds_reference"]),
              f"{r['mean_z2']:.2f}", f"{r['max_abs_z']:.2f} ({r['worst']}; bound "
-             f"{r['max_abs_z_bound']:.2f})", f"{r['within_1_sigma']:.0%}",
-             f"{r['cpu_ratio']:.2f}", "yes" if r["validated"] else "no"]
+             f"{r['max_abs_z_bound']:.2f})",
+             f"{r['combined_z'][r['worst_combined']]:+.2f} ({r['worst_combined']}; bound "
+             f"{r['max_abs_combined_z_bound']:.2f})" if r.get("worst_combined") else "—",
+             f"{r['within_1_sigma']:.0%}", f"{r['cpu_ratio']:.2f}",
+             "yes" if r["validated"] else "no"]
             for r in menu["rows"]]
     blocks["softening"] = _table(["k_n", "dt", "A'", "packings (soft vs 2e5)", "mean z²",
-                                  "largest |z|", "within 1σ", "CPU / CPU(2e5)", "validated"],
-                                 rows)
+                                  "largest |z|", "largest shift common to both A (z)",
+                                  "within 1σ", "CPU / CPU(2e5)", "validated"], rows)
     table = pd.read_csv(results / "paper_trends.csv")
     rows = []
     for (rot, kn), g in table.groupby(["drum.rotation", "contact.kn"]):
