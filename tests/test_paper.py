@@ -146,3 +146,21 @@ def test_softening_rows_are_validated_by_their_z_and_their_packings():
             assert row["mean_z2"] == pytest.approx(z**2)
         assert row["max_abs_z_bound"] == pytest.approx(3.0521, abs=1e-3)
         assert row["validated"] is validated, (shift, seeds, regime)
+
+
+def test_a_shift_common_to_both_cohesions_fails_validation_alone():
+    """One observable 2.1 combined errors low at both cohesions, all else equal: the mean z^2
+    (2 x 2.1^2 / 22 = 0.40), the largest |z| (2.1 < 3.05) pass, the combined z (2.1 sqrt(2) =
+    2.97 > 2.84, the bound of the largest of 11) does not; at 1.9 each (2.69) it passes."""
+    ref = _soft_points(2e5, {0.016901: 10.0, 0.033803: 20.0}, seeds=2)
+    err = math.hypot(0.5 / math.sqrt(2), 0.5 / math.sqrt(2))
+    for z, validated in ((2.1, False), (1.9, True)):
+        soft = _soft_points(2e4, {0.016901: 10.0, 0.033803: 20.0}, seeds=2, dt=7.9e-4)
+        soft["overall_angle"] -= z * err
+        comp = paper.softening_comparison(pd.concat([ref, soft], ignore_index=True))
+        row = paper.softening_menu(comp)["rows"][0]
+        assert row["mean_z2"] == pytest.approx(2 * z**2 / 22)
+        assert row["worst_combined"] == "overall_angle"
+        assert row["combined_z"]["overall_angle"] == pytest.approx(-z * math.sqrt(2))
+        assert row["max_abs_combined_z_bound"] == pytest.approx(2.8376, abs=1e-3)
+        assert row["validated"] is validated, z
