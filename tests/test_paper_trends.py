@@ -126,8 +126,8 @@ THETA_RISES_XFAIL = {
     ("gravity", "theta_top"): "gravity frame, thirds: holds at A = 0 and 0.1 (6.6 and 4.9 "
     "standard errors), not at A = 0.2 (170 +- 140 deg tau, 1.2; it holds with the seeds' "
     "scatter alone as error)",
-    ("right", "theta_top"): "right frame, thirds: holds at A = 0 (7.7 standard errors), not "
-    "at A = 0.1 (66 +- 160 deg tau, 0.4) nor quite at 0.2 (2.0; the wall-frame points have "
+    ("right", "theta_top"): "right frame, thirds: holds at A = 0 and 0.2 (8.3 and 2.4 "
+    "standard errors), not at A = 0.1 (160 +- 120 deg tau, 1.3; the wall-frame points have "
     "one or two packings); the paper's measure holds at every A",
 }
 
@@ -164,11 +164,6 @@ THETA_WITH_A_XFAIL = {
     ("gravity", "theta_top"): "gravity frame, thirds: at Fr = 1.6e-2 (the lowest rate where "
     "all three A flow continuously) 25.2, 27.0, 27.6 deg, slope 1.2 standard errors (the "
     "cohesionless pair differs by 3.4 deg); the paper's measure holds there (3.3)",
-    ("right", "theta_top_paper"): "right frame, paper's measure: at Fr = 1.6e-2 (the lowest "
-    "wall-frame rate where all three A flow so far, one packing each) 26.8, 29.2, 30.2 deg, "
-    "slope 1.2 standard errors",
-    ("right", "theta_top"): "right frame, thirds: at Fr = 1.6e-2 25.4, 28.1, 28.3 deg, slope "
-    "1.3 standard errors",
 }
 
 
@@ -243,9 +238,10 @@ def _frames(xfails: dict) -> list:
 
 
 @pytest.mark.parametrize("frame", _frames({
-    "right": "right frame: at Fr = 4e-2 (wall frame, one packing at A = 0.2) d(delta/R)/dA = "
-             "-0.001 +- 0.029, 0.0 standard errors: the vortex does not sink with A there "
-             "(it does at 2.5e-2, 3.2, and at every rate in the gravity frame)"}))
+    "right": "right frame (wall frame above 3.6e-3): d(delta/R)/dA holds at Fr = 1.6e-2 "
+             "(3.2 standard errors), not at 2.5e-2 (1.5) nor 4e-2 (-0.005 +- 0.025, -0.2): "
+             "the vortex does not sink with A at the highest rate, where it does at every "
+             "rate in the gravity frame"}))
 def test_vortex_depth_rises_with_A_at_every_omega(frame):
     points = in_frame(frame)
     checked = 0
@@ -260,9 +256,10 @@ def test_vortex_depth_rises_with_A_at_every_omega(frame):
 
 
 @pytest.mark.parametrize("frame", _frames({
-    "right": "right frame: the slopes fall with A (3.8 +- 0.4, 1.7 +- 1.2, 0.8 +- 1.0 per "
+    "right": "right frame: the slopes fall with A (3.8 +- 0.4, 2.7 +- 1.0, 0.7 +- 1.0 per "
              "1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but delta/R's rise with "
-             "Omega is not significant at A > 0 (1.4 and 0.8 standard errors)"}))
+             "Omega is not significant at A = 0.2 (0.7 standard errors); with the seeds' "
+             "scatter alone as error it holds"}))
 def test_vortex_depth_grows_with_omega_more_slowly_with_cohesion(frame):
     """delta/R rises with Omega at every A, and its slope at the strongest cohesion is below
     the cohesionless one (the paper: the vortex sinks with Omega, less so as A grows)."""
@@ -284,8 +281,8 @@ def _plug_error(e) -> np.ndarray:
 
 
 @pytest.mark.parametrize("frame", _frames({
-    "right": "right frame: at Fr = 2.5e-2 and 4e-2, where A = 0 and 0.2 both flow in the "
-             "wall frame so far (one packing each), w_shear(0.2) - w_shear(0) = -0.14 +- 0.13 d"}))
+    "right": "right frame: at the three wall-frame rates where A = 0 and 0.2 both flow so "
+             "far, w_shear(0.2) - w_shear(0) = -0.12 +- 0.11 d: no weakly sheared layer"}))
 def test_a_weakly_sheared_surface_layer_with_cohesion_and_not_without(frame):
     """The plug at A > 0 against A = 0: w_shear (the depth over which the shear rate stays
     below half its maximum) at the strongest cohesion exceeds the cohesionless one, the rates
