@@ -1197,6 +1197,8 @@ def doc_blocks(results: Path) -> dict[str, str]:
                                   "largest |z|", "largest shift common to both A (z)",
                                   "within 1σ", "CPU / CPU(2e5)", "validated"], rows)
     table = pd.read_csv(results / "paper_trends.csv")
+    if "warm_start_from" in table:  # a warm start's relaxation is not a cold bed's
+        table = table[table["warm_start_from"].isna()]
     rows = []
     for (rot, kn), g in table.groupby(["drum.rotation", "contact.kn"]):
         g = g[g["continuous_throughout"].astype(bool) & g["steady_time"].notna()]
