@@ -30,13 +30,11 @@ import time
 import tomllib
 from pathlib import Path
 
+from drumlmp.analysis.paper import copy_tables
+
 ROOT = Path(__file__).resolve().parents[1]
 KEPT = ROOT / "runs" / "results" / "campaign_runs"
 DRUMLMP = Path(sys.executable).with_name("drumlmp")
-ANALYSIS_FILES = ("summary.json", "surface_profile.csv", "vtheta_profile.csv",
-                  "frame_series.csv", "velocity_field.csv")
-RUN_FILES = ("scene.toml", "equilibrate.steady.json", "equilibrate.steady.csv", "run.json",
-             "warm_start.json")
 
 
 def children_cpu() -> float:
@@ -47,13 +45,7 @@ def children_cpu() -> float:
 def keep(run_dir: Path, dest: Path, cpu_s: float | None) -> None:
     tmp = dest.with_name(dest.name + ".tmp")
     shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    for name in ANALYSIS_FILES:
-        if (run_dir / "analysis" / name).exists():
-            shutil.copy2(run_dir / "analysis" / name, tmp / name)
-    for name in RUN_FILES:
-        if (run_dir / name).exists():
-            shutil.copy2(run_dir / name, tmp / name)
+    copy_tables(run_dir, tmp)  # what analysis.paper's harvest keeps, into a temporary folder
     if cpu_s is not None:
         (tmp / "cpu_time.json").write_text(json.dumps(
             {"cpu_s": cpu_s, "what": "user + system CPU seconds of `drumlmp run` (one core)",

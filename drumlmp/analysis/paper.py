@@ -97,22 +97,27 @@ def cohesive_length(A: float, sigma: float) -> float:
 
 # --------------------------------------------------------------------------- harvest
 
+def copy_tables(run_dir: Path, dest: Path) -> None:
+    """Copy an analysed run directory's small tables (COPY from its analysis, RUN_FILES from
+    the run) that exist into ``dest`` (made if missing); the committed form of a run."""
+    run_dir, dest = Path(run_dir), Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    for folder, names in ((run_dir / rundir.ANALYSIS, COPY), (run_dir, RUN_FILES)):
+        for name in names:
+            if (folder / name).exists():
+                shutil.copy2(folder / name, dest / name)
+
+
 def harvest(run_dirs: list[Path], into: Path) -> list[Path]:
     """Copy each analysed run directory's small tables into ``into/<run name>/``."""
     kept = []
     for run_dir in run_dirs:
         run_dir = Path(run_dir)
-        if not (run_dir / "analysis" / "summary.json").exists():
+        if not (run_dir / rundir.ANALYSIS / "summary.json").exists():
             print(f"{run_dir}: not analysed, skipped", file=sys.stderr)
             continue
         dest = Path(into) / run_dir.name
-        dest.mkdir(parents=True, exist_ok=True)
-        for name in COPY:
-            if (run_dir / "analysis" / name).exists():
-                shutil.copy2(run_dir / "analysis" / name, dest / name)
-        for name in RUN_FILES:
-            if (run_dir / name).exists():
-                shutil.copy2(run_dir / name, dest / name)
+        copy_tables(run_dir, dest)
         kept.append(dest)
     return kept
 
