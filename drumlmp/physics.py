@@ -15,7 +15,12 @@ from dataclasses import asdict, dataclass
 from typing import Any, Protocol
 
 # one pair of thresholds for `drumlmp info`, the estimate and every run's summary.json
-from drumlmp.analysis.frame_forces import CORIOLIS_WARNING, FROUDE_WARNING  # noqa: F401
+from drumlmp.analysis.frame_forces import (  # noqa: F401
+    CORIOLIS_WARNING,
+    FROUDE_WARNING,
+    frame_warning,
+    neglected_forces,
+)
 
 
 class SceneLike(Protocol):
@@ -256,9 +261,10 @@ def campaign_frame_warning(scenes: list[SceneLike]) -> str | None:
         d = scene.drum
         if d.rotation != "gravity":
             continue
-        froude, coriolis = d.radius * d.omega**2, 2.0 * d.omega * math.sqrt(d.radius)
-        if froude > FROUDE_WARNING or coriolis > CORIOLIS_WARNING:
-            past.append((froude, coriolis))
+        forces = neglected_forces("drum", d.radius, d.omega)  # the analysis's own formulas
+        if frame_warning(forces) is not None:
+            past.append((forces["centrifugal_at_wall_over_g"],
+                         forces["coriolis_scale_over_g"]))
     if not past:
         return None
     fr = max(p[0] for p in past)
