@@ -116,12 +116,16 @@ def test_harvest_copies_the_small_tables_of_analysed_runs_only(tmp_path):
                                                           "surface_profile.csv"]
 
 
-def _soft_points(kn, values, seeds, regime="continuous", cpu=100.0, dt=2.5e-4):
+def _soft_points(kn, values, seeds, regime="continuous", cpu=100.0, dt=2.5e-4,
+                 swings=None):
     rows = []
     for A, v in values.items():
         table = _runs([v] * seeds, [0.5] * seeds, rotation="wall", omega=0.020412)
         table["contact.kn"], table["numerics.dt"], table["cohesion.A"] = kn, dt, A
-        table["paper_A"], table["cpu_s"], table["regime"] = A * 142 / 24, cpu, regime
+        table["paper_A"], table["cpu_s"] = A * 142 / 24, cpu
+        table["regime"] = regime if isinstance(regime, str) else list(regime)
+        if swings is not None:
+            table["regime_swing"] = list(swings)
         rows.append(table)
     return paper.state_points(pd.concat(rows, ignore_index=True))
 
@@ -164,3 +168,27 @@ def test_a_shift_common_to_both_cohesions_fails_validation_alone():
         assert row["combined_z"]["overall_angle"] == pytest.approx(-z * math.sqrt(2))
         assert row["max_abs_combined_z_bound"] == pytest.approx(2.8376, abs=1e-3)
         assert row["validated"] is validated, z
+
+
+def test_the_regime_is_kept_by_its_classes_and_its_swing_not_by_its_labels():
+    """The reference's own packings differ (one of three uncertain, near a threshold): a
+    softened point whose three packings all flow continuously keeps the regime, with swings
+    K90/K10 of 1.5, 1.8, 2.1 against the reference's 1.6, 1.9, 2.2 (z = -0.41); one whose swing
+    doubles (3.0, 3.6, 4.2: still continuous by its label, z = +4.8 > 2.24, the bound of the
+    largest of two normals) does not, nor one whose packings all turn uncertain."""
+    ref = _soft_points(2e5, {0.016901: 10.0, 0.033803: 20.0}, seeds=3,
+                       regime=("continuous", "uncertain", "continuous"),
+                       swings=(1.6, 1.9, 2.2))
+    cases = ((("continuous",) * 3, (1.5, 1.8, 2.1), True),
+             (("continuous",) * 3, (3.0, 3.6, 4.2), False),
+             (("uncertain",) * 3, (1.5, 1.8, 2.1), False))
+    for regime, swings, kept in cases:
+        soft = _soft_points(2e4, {0.016901: 10.0, 0.033803: 20.0}, seeds=3, regime=regime,
+                            dt=7.9e-4, swings=swings)
+        comp = paper.softening_comparison(pd.concat([ref, soft], ignore_index=True))
+        row = paper.softening_menu(comp)["rows"][0]
+        z = (np.log(swings).mean() - np.log((1.6, 1.9, 2.2)).mean()) / math.sqrt(
+            np.log(swings).var(ddof=1) / 3 + np.log((1.6, 1.9, 2.2)).var(ddof=1) / 3)
+        assert row["log_swing_z"] == pytest.approx([z, z])
+        assert row["log_swing_z_bound"] == pytest.approx(2.2414, abs=1e-3)
+        assert row["regime_kept"] is kept and row["validated"] is kept, regime

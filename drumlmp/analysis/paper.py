@@ -319,10 +319,16 @@ def state_points(table: pd.DataFrame, packing: dict[str, float] | None = None
                    seeds=len(g), regimes="/".join(sorted(set(g["regime"].astype(str)) | {
                        f"{e} (equilibration)" for e in g["equilibration_regime"].dropna()
                        if e != "continuous"})),
+                   regimes_window="/".join(sorted(set(g["regime"].astype(str)))),
                    all_continuous=bool(_continuous(g).all()),
                    steady_time_mean=pd.to_numeric(g["steady_time"], errors="coerce").mean(),
                    cpu_s_mean=pd.to_numeric(g["cpu_s"], errors="coerce").mean(),
                    coriolis_flow_over_g=g["coriolis_flow_over_g"].mean())
+        log_swing = np.log(pd.to_numeric(g.get("regime_swing", pd.Series(dtype=float)),
+                                         errors="coerce").dropna().to_numpy(float))
+        row.update(log_swing_mean=float(log_swing.mean()) if log_swing.size else math.nan,
+                   log_swing_sd=float(log_swing.std(ddof=1)) if log_swing.size > 1
+                   else math.nan, log_swing_n=int(log_swing.size))
         for k in OBSERVABLES:
             v, e = g[k].astype(float), g[k + "_err"].astype(float)
             n = int(v.notna().sum())
@@ -514,6 +520,26 @@ SOFTENING_OBSERVABLES = ("theta_top_paper", "theta_bottom_paper", "delta_theta_p
 REFERENCE_KN = 2e5  # the paper's contact
 
 
+def regime_classes(regimes: str) -> frozenset[str]:
+    """The definite regimes (continuous, intermittent, stick-slip) among a state point's
+    packings ("a/b"), judged on their production windows; "uncertain" (a bed near a
+    threshold) counts only when no packing is definite."""
+    found = frozenset(r for r in str(regimes).split("/") if r)
+    definite = found - {"uncertain"}
+    return definite or found
+
+
+def swing_z(soft: pd.Series, ref: pd.Series) -> float:
+    """The difference of the mean log K90/K10 swing (the regime rule's measure) of two state
+    points over its error from the packings' scatter (Welch); NaN with < 2 packings a side."""
+    if soft.get("log_swing_n", 0) < 2 or ref.get("log_swing_n", 0) < 2:
+        return math.nan
+    err = math.sqrt(soft["log_swing_sd"] ** 2 / soft["log_swing_n"]
+                    + ref["log_swing_sd"] ** 2 / ref["log_swing_n"])
+    diff = soft["log_swing_mean"] - ref["log_swing_mean"]
+    return diff / err if err > 0 else (0.0 if diff == 0 else math.inf)
+
+
 def softening_comparison(points: pd.DataFrame) -> pd.DataFrame:
     """Each softened state point (R = 24 d, W = 5 d, k_n < 2e5) against the same (A, Omega,
     frame) at k_n = 2e5: every observable in both, the difference in combined sigma, the
@@ -535,6 +561,11 @@ def softening_comparison(points: pd.DataFrame) -> pd.DataFrame:
                "seeds_reference": int(r["seeds"]), "regimes": sp["regimes"],
                "regimes_reference": r["regimes"],
                "continuous_both": bool(sp["all_continuous"] and r["all_continuous"]),
+               "regimes_window": sp["regimes_window"],
+               "regimes_window_reference": r["regimes_window"],
+               "regime_classes_equal": regime_classes(sp["regimes_window"])
+               == regime_classes(r["regimes_window"]),
+               "log_swing_z": swing_z(sp, r),
                "cpu_s": sp["cpu_s_mean"], "cpu_s_reference": r["cpu_s_mean"],
                "cpu_ratio": sp["cpu_s_mean"] / r["cpu_s_mean"]
                if r["cpu_s_mean"] and np.isfinite(r["cpu_s_mean"]) else math.nan}
@@ -583,6 +614,14 @@ def softening_menu(comparison: pd.DataFrame) -> dict:
             worst_k = max(combined, key=lambda k: abs(combined[k])) if combined else None
             comb_bound = (NormalDist().inv_cdf(1.0 - 0.025 / len(combined)) if combined
                           else math.nan)
+            # the regime: the same definite classes in the production windows, and the
+            # swing of K (the regime rule's measure) within the 95 % bound of the largest of
+            # the cohesions' z (not the label strings: the equilibration stop's label and
+            # packings near a threshold differ among the reference's own packings)
+            swings = g["log_swing_z"].to_numpy(float)
+            swing_bound = NormalDist().inv_cdf(1.0 - 0.025 / len(g))
+            regime_kept = bool(g["regime_classes_equal"].all()
+                               and np.all(np.abs(swings[np.isfinite(swings)]) <= swing_bound))
             rows.append({
                 "combined_z": combined, "worst_combined": worst_k,
                 "max_abs_combined_z": abs(combined[worst_k]) if worst_k else math.nan,
@@ -596,18 +635,24 @@ def softening_menu(comparison: pd.DataFrame) -> dict:
                 "max_abs_z": float(g["max_abs_z"].max()),
                 "worst": g.loc[g["max_abs_z"].idxmax(), "worst"],
                 "cpu_ratio": float(g["cpu_ratio"].mean()),
-                "regime_kept": bool((g["regimes"] == g["regimes_reference"]).all()),
+                "regime_classes_equal": bool(g["regime_classes_equal"].all()),
+                "log_swing_z": [float(z) for z in g["log_swing_z"]],
+                "log_swing_z_bound": swing_bound,
+                "regime_kept": regime_kept,
                 "validated": bool((g["seeds"] >= 2).all() and (g["seeds_reference"] >= 2).all()
                                   and n > 0 and float(np.max(np.abs(zs))) <= bound
                                   and chi2 <= 1.0 + 2.0 * math.sqrt(2.0 / n)
                                   and (worst_k is None
                                        or abs(combined[worst_k]) <= comb_bound)
-                                  and (g["regimes"] == g["regimes_reference"]).all()),
+                                  and regime_kept),
             })
     return {"what": "softened cohesive contacts (k_n, dt ~ 1/sqrt(k_n), gamma_n ~ "
             "sqrt(k_n)) against k_n = 2e5 at R = 24 d, W = 5 d, Fr = 1e-2: the largest "
             "|difference| / combined error over the observables and cohesions (z); "
-            "validated: >= 2 packings on both sides, the regime kept, mean z^2 within "
+            "validated: >= 2 packings on both sides, the regime kept (the same definite "
+            "regimes in the production windows, uncertain beds aside, and the mean log "
+            "K90/K10 swing within the 95 % bound of the largest of the cohesions' z, its "
+            "error from the packings' scatter), mean z^2 within "
             "1 + 2 sqrt(2/n) and the largest |z| within the 95 % bound of the largest of n "
             "standard normals (n comparisons; the observables are correlated, so this is "
             "lenient), and no shift common to the cohesions: per observable the z of all A "
@@ -1195,12 +1240,16 @@ def doc_blocks(results: Path) -> dict[str, str]:
              f"{r['max_abs_z_bound']:.2f})",
              f"{r['combined_z'][r['worst_combined']]:+.2f} ({r['worst_combined']}; bound "
              f"{r['max_abs_combined_z_bound']:.2f})" if r.get("worst_combined") else "—",
-             f"{r['within_1_sigma']:.0%}", f"{r['cpu_ratio']:.2f}",
-             "yes" if r["validated"] else "no"]
+             f"{r['within_1_sigma']:.0%}",
+             ("same classes" if r["regime_classes_equal"] else "classes differ")
+             + "; swing z " + ", ".join(f"{z:+.2f}" for z in r["log_swing_z"])
+             + f" (bound {r['log_swing_z_bound']:.2f})",
+             f"{r['cpu_ratio']:.2f}", "yes" if r["validated"] else "no"]
             for r in menu["rows"]]
     blocks["softening"] = _table(["k_n", "dt", "A'", "packings (soft vs 2e5)", "mean z²",
                                   "largest |z|", "largest shift common to both A (z)",
-                                  "within 1σ", "CPU / CPU(2e5)", "validated"], rows)
+                                  "within 1σ", "regime (per A)", "CPU / CPU(2e5)",
+                                  "validated"], rows)
     table = pd.read_csv(results / "paper_trends.csv")
     if "warm_start_from" in table:  # a warm start's relaxation is not a cold bed's
         table = table[table["warm_start_from"].isna()]
