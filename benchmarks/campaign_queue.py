@@ -106,18 +106,30 @@ def keep_one(name: str, run_dir: Path, dest: Path) -> bool:
     return True
 
 
+def refuse(problem: str) -> int:
+    print(f"campaign_queue: {problem}", file=sys.stderr)
+    return 2
+
+
 def main(argv: list[str]) -> int:
     kept, order, wait = KEPT, [], None
+    if not argv or argv[0] in ("-h", "--help"):
+        print(__doc__)
+        return 0 if argv else 2
     while argv[:1] and argv[0].startswith("--"):
+        if len(argv) < 2:
+            return refuse(f"{argv[0]} needs a value")
         flag, value, argv = argv[0], argv[1], argv[2:]
         if flag == "--keep":
             kept = Path(value).resolve()
         elif flag == "--order":
             order = [v for v in value.split(",") if v]
         elif flag == "--wait-pid":
+            if not value.isdigit():
+                return refuse(f"--wait-pid {value!r} is not a process id")
             wait = int(value)
         else:
-            raise SystemExit(f"campaign_queue: unknown option {flag}")
+            return refuse(f"unknown option {flag}")
     while wait is not None and Path(f"/proc/{wait}").exists():
         time.sleep(10)
     for campaign in argv:

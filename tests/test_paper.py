@@ -192,3 +192,34 @@ def test_the_regime_is_kept_by_its_classes_and_its_swing_not_by_its_labels():
         assert row["log_swing_z"] == pytest.approx([z, z])
         assert row["log_swing_z_bound"] == pytest.approx(2.2414, abs=1e-3)
         assert row["regime_kept"] is kept and row["validated"] is kept, regime
+
+
+def test_crossover_of_a_known_line_and_its_error_from_the_scatter_it_predicts():
+    """delta_theta = 100 (Omega - 0.02) at Omega = 0.01, 0.02, 0.03, errors 0.1: the crossing
+    is 0.02 and its error sqrt(0.01 / 3) / 100 = 5.77e-4 (Omega_w = 0.02, a = 0); 4000 noisy
+    copies scatter by that error within 5 % (the standard error of a standard deviation from
+    4000 draws is 1.1 %, the slope 100 is known to 7 %, so the delta method holds to about 1 %)."""
+    om, e = np.array([0.01, 0.02, 0.03]), np.full(3, 0.1)
+    c, ce = paper.crossover_omega(om, 100 * (om - 0.02), e)
+    assert c == pytest.approx(0.02, abs=1e-12)
+    assert ce == pytest.approx(math.sqrt(0.01 / 3) / 100, rel=1e-9)
+    rng = np.random.default_rng(7)
+    draws = [paper.crossover_omega(om, 100 * (om - 0.02) + rng.normal(0, 0.1, 3), e)[0]
+             for _ in range(4000)]
+    assert np.std(draws) == pytest.approx(ce, rel=0.05)
+    # a slope within 2 errors of none resolves nothing (b = 1 against its error 7.07)
+    assert math.isnan(paper.crossover_omega(om, 1.0 * (om - 0.02), e)[0])
+
+
+def test_crossing_says_where_the_crossover_lies_against_the_rates_measured():
+    """Only the three highest rates count: still convex at the highest (by 2 errors), already
+    concave at the lowest of them, a crossing inside, or none (a slope of zero)."""
+    def g(values, err=0.5):
+        om = [0.005, 0.01, 0.02, 0.03]
+        return pd.DataFrame({"paper_omega": om, "froude": [142 * o**2 for o in om],
+                             "d": values, "d_err": [err] * 4})
+    assert paper.crossing(g([9.0, -6.0, -4.0, -2.0]), "d") == ("above", 0.03, 0.0)
+    assert paper.crossing(g([-9.0, 2.0, 3.0, 4.0]), "d") == ("below", 0.01, 0.0)
+    kind, c, _ = paper.crossing(g([-9.0, -2.0, 0.0, 2.0]), "d")
+    assert kind == "at" and c == pytest.approx(0.02)
+    assert paper.crossing(g([0.0, 0.0, 0.0, 0.0]), "d")[0] == "none"

@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from drumlmp.analysis import paper
 from drumlmp.analysis.paper import right_frame
 
 RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
@@ -230,6 +231,37 @@ def test_a_concave_bed_appears_in_the_right_frame_and_later_with_cohesion():
         f"{v:.1f}" for v in points["delta_theta_paper"])
     first = concave.groupby("A")["paper_omega"].min().sort_index()
     assert first.is_monotonic_increasing, f"first concave Omega per A: {first.to_dict()}"
+
+
+CROSSOVER_XFAIL = {
+    ("gravity", "delta_theta_paper"): "gravity frame: every bed is still convex at the highest "
+    "rate (Fr = 4e-2), at every A: no crossover to move",
+    ("gravity", "delta_theta"): "gravity frame: every bed is still convex at Fr = 4e-2",
+    ("right", "delta_theta_paper"): "right frame, paper's measure: the crossover lies at "
+    "Fr = 0.025, 0.023, 0.028 (Omega_c 0.0133 +- 0.0005, 0.0128 +- 0.0007, 0.0140 +- 0.0006) "
+    "at A = 0, 0.1, 0.2: no move beyond the errors (A = 0.2 - A = 0: 0.8 sigma)",
+}
+
+
+@pytest.mark.parametrize("frame,measure", _params(CROSSOVER_XFAIL,
+                                                  ("delta_theta_paper", "delta_theta")))
+def test_the_crossover_moves_to_larger_omega_with_A(frame, measure):
+    """The paper: the convex -> concave crossover moves to larger Omega with A. Each A's
+    crossover Omega_c is read off a weighted line through its three highest rates
+    (analysis.paper.crossing); the strongest cohesion's must lie above the cohesionless one's
+    by 2 combined errors, or its bed still be convex (by 2 errors) at a rate 2 errors above
+    the cohesionless crossover."""
+    points = in_frame(frame)
+    three = list(by_A(points, 3))
+    need(points, frame, "two A with 3 continuous rates", len(three) >= 2)
+    (a0, g0), (a1, g1) = three[0], three[-1]
+    kind0, c0, e0 = paper.crossing(g0, measure)
+    kind1, c1, e1 = paper.crossing(g1, measure)
+    assert kind0 == "at", f"A = {a0}: no crossover ({kind0} Omega {c0:.4f})"
+    assert kind1 in ("at", "above"), f"A = {a1}: {kind1}"
+    err = math.hypot(e0, e1)
+    assert c1 - c0 > Z * err, (f"Omega_c: A = {a0}: {c0:.4f} +- {e0:.4f}; A = {a1}: "
+                               f"{kind1} {c1:.4f} +- {e1:.4f}")
 
 
 def _frames(xfails: dict) -> list:

@@ -1064,6 +1064,31 @@ def weighted_slope(x, y, e) -> tuple[float, float]:
     return float(slope), float(1.0 / math.sqrt(sxx))
 
 
+CROSSOVER_RATES = 3  # the crossover is read off a line through each A's highest rates
+
+
+def crossover_omega(omega, dtheta, err, rates: int = CROSSOVER_RATES) -> tuple[float, float]:
+    """Where delta_theta crosses 0 upwards (convex -> concave) and its standard error: the
+    weighted least-squares line through the ``rates`` highest Omega, y = a + b (Omega -
+    Omega_w) with Omega_w the weighted mean (a and b then independent), Omega_c = Omega_w -
+    a/b, var = (var a + (a/b)^2 var b) / b^2. (NaN, NaN) unless the slope is positive by
+    Z_TREND errors (no crossing is resolved) or with fewer than ``rates`` points."""
+    om, y, e = (np.asarray(v, float) for v in (omega, dtheta, err))
+    ok = np.isfinite(om) & np.isfinite(y) & np.isfinite(e) & (e > 0)
+    om, y, e = om[ok], y[ok], e[ok]
+    if om.size < rates:
+        return math.nan, math.nan
+    top = np.argsort(om)[-rates:]
+    om, y, w = om[top], y[top], 1.0 / e[top] ** 2
+    om_w = (w * om).sum() / w.sum()
+    sxx = (w * (om - om_w) ** 2).sum()
+    a, var_a = (w * y).sum() / w.sum(), 1.0 / w.sum()
+    b, var_b = (w * (om - om_w) * y).sum() / sxx, 1.0 / sxx
+    if not b > Z_TREND * math.sqrt(var_b):
+        return math.nan, math.nan
+    return float(om_w - a / b), float(math.sqrt(var_a + (a / b) ** 2 * var_b) / abs(b))
+
+
 def statement_points(points: pd.DataFrame, frame: str, errors: str = "point") -> pd.DataFrame:
     """The grid's continuous state points in ``frame``: "gravity" (the paper's method at
     every Fr) or "right" (the frame that is right at each Fr). ``errors``: "point" (the
@@ -1083,6 +1108,43 @@ def statement_points(points: pd.DataFrame, frame: str, errors: str = "point") ->
         return p[p["drum.rotation"] == "gravity"]
     keep = [right_frame(fr) == rot for fr, rot in zip(p["froude"], p["drum.rotation"])]
     return p[np.asarray(keep, bool)]
+
+
+def crossing(g: pd.DataFrame, measure: str) -> tuple[str, float, float]:
+    """One cohesion's crossover from its rates (rows of ``g``): ("at", Omega_c, error) when
+    :func:`crossover_omega` finds it inside the fitted rates; ("above", Omega_max, 0) when
+    the bed is still convex at its highest rate by Z_TREND errors (the crossing lies beyond
+    the rates measured); ("below", Omega_min, 0) when already concave by Z_TREND errors at
+    the lowest fitted rate; ("none", NaN, NaN) otherwise (no crossing resolved, or one only
+    an extrapolation finds)."""
+    g = g.sort_values("paper_omega")
+    top = g.iloc[-CROSSOVER_RATES:]
+    om, y, e = (top[k].to_numpy(float) for k in ("paper_omega", measure, measure + "_err"))
+    if y[-1] + Z_TREND * e[-1] < 0:
+        return "above", float(om[-1]), 0.0
+    if y[0] - Z_TREND * e[0] > 0:
+        return "below", float(om[0]), 0.0
+    c, ce = crossover_omega(om, y, e)
+    if math.isfinite(c) and om[0] <= c <= om[-1]:
+        return "at", c, ce
+    return "none", math.nan, math.nan
+
+
+def _crossing_text(g: pd.DataFrame, c: tuple[str, float, float]) -> str:
+    kind, om, err = c
+    if kind == "at":
+        return f"Omega_c = {om:.4f} ± {err:.4f} (Fr {_froude_at(g, om):.3g})"
+    if kind == "above":
+        return f"still convex at Omega = {om:.4f} (Fr {_froude_at(g, om):.3g})"
+    if kind == "below":
+        return f"already concave at Omega = {om:.4f} (Fr {_froude_at(g, om):.3g})"
+    return "no crossing resolved"
+
+
+def _froude_at(g: pd.DataFrame, paper_omega: float) -> float:
+    """The Froude number at ``paper_omega`` on this drum (Fr grows as Omega^2)."""
+    r = g.iloc[0]
+    return float(r["froude"] * (paper_omega / r["paper_omega"]) ** 2)
 
 
 def _sl(s: float, e: float) -> str:
@@ -1134,6 +1196,18 @@ def statements(points: pd.DataFrame, errors: str = "point") -> pd.DataFrame:
         for measure in ("delta_theta_paper", "delta_theta"):
             add_rising(frame, "delta_theta rises with Omega (convex toward concave)", measure,
                        slopes_in_omega(three, measure))
+            cross = [(a, g, crossing(g, measure)) for a, g in three]
+            verdict = "not measured"
+            if len(cross) >= 2 and cross[0][2][0] == "at":
+                _, c0, e0 = cross[0][2]
+                kind, c1, e1 = cross[-1][2]
+                if kind == "at":
+                    verdict = "yes" if c1 - c0 > Z_TREND * math.hypot(e0, e1) else "no"
+                elif kind == "above":  # still convex at its highest rate
+                    verdict = "yes" if c1 - c0 > Z_TREND * e0 else "no"
+            add(frame, "the convex -> concave crossover moves to larger Omega with A", measure,
+                "; ".join(f"A = {a:g}: {_crossing_text(g, c)}" for a, g, c in cross)
+                or "too few rates", verdict)
             concave = p[p[measure] - Z_TREND * p[measure + "_err"] > surface.SHAPE_THRESHOLD_DEG]
             add(frame, "a concave (inverted-S) bed appears", measure,
                 (", ".join(f"A = {r['A']:g} at Fr = {r['froude']:.2g}"
