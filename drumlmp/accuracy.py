@@ -16,7 +16,7 @@ simulation):
   deviation of the observables from the most expensive setting in units of its error.
 * ``study_adaptive.json`` (benchmarks/study_adaptive.py): where stop_when_steady ended the
   mini drum's equilibration.
-* ``accuracy_cohesive.json`` (``python -m drumlmp.analysis.paper report``): softened cohesive
+* ``accuracy_cohesive.json`` (``python -m drumlmp.analysis.paper_report report``): softened cohesive
   contacts against k_n = 2e5 at R = 24 d (the worst deviation in sigma, the CPU ratio,
   whether the row is validated); :func:`cohesive_softening` reads it.
 

@@ -1,10 +1,9 @@
 """The result tables of docs/paper.md and docs/accuracy.md are what the committed files say.
 
 Each <!-- drumlmp:NAME --> block is regenerated from runs/results/ by
-drumlmp.analysis.paper.doc_blocks and must equal the page's (after a campaign adds runs:
-``python -m drumlmp.analysis.paper report && python -m drumlmp.analysis.paper docs``); the
-full-scale price quoted in docs/paper.md is recomputed with drumlmp estimate at each quoted
-rate. No simulation here.
+drumlmp.analysis.paper_report.doc_blocks and must equal the page's (after a campaign adds runs:
+``python -m drumlmp.analysis.paper_report report`` then ``... docs``); the full-scale
+price quoted in docs/paper.md is recomputed with drumlmp estimate at each quoted rate. No simulation here.
 """
 
 from __future__ import annotations
@@ -14,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from drumlmp.analysis import paper
+from drumlmp.analysis import paper_report
 
 pytestmark = pytest.mark.unit
 
@@ -24,28 +23,28 @@ RESULTS = ROOT / "runs" / "results"
 
 @pytest.fixture(scope="module")
 def blocks() -> dict[str, str]:
-    return paper.doc_blocks(RESULTS)
+    return paper_report.doc_blocks(RESULTS)
 
 
-@pytest.mark.parametrize("doc", paper.DOCS, ids=lambda p: p.name)
+@pytest.mark.parametrize("doc", paper_report.DOCS, ids=lambda p: p.name)
 def test_every_result_block_is_the_committed_files(doc, blocks):
     text = doc.read_text(encoding="utf-8")
     names = re.findall(r"<!-- drumlmp:([a-z_]+) -->", text)
     assert names, f"{doc.name} holds no result block"
     missing = [n for n in names if n not in blocks]
     assert not missing, f"{doc.name}: blocks nothing generates: {missing}"
-    fresh = paper.update_docs(text, blocks)
+    fresh = paper_report.update_docs(text, blocks)
     assert fresh == text, (f"{doc.name} differs from runs/results/: run python -m "
-                           "drumlmp.analysis.paper docs")
+                           "drumlmp.analysis.paper_report docs")
 
 
 def test_update_docs_replaces_only_the_named_blocks():
     text = ("a\n<!-- drumlmp:x -->\nold\n<!-- /drumlmp:x -->\nb\n"
             "<!-- drumlmp:y -->\n<!-- /drumlmp:y -->\n")
-    out = paper.update_docs(text, {"x": "| new |", "z": "unused"})
+    out = paper_report.update_docs(text, {"x": "| new |", "z": "unused"})
     assert out == ("a\n<!-- drumlmp:x -->\n| new |\n<!-- /drumlmp:x -->\nb\n"
                    "<!-- drumlmp:y -->\n\n<!-- /drumlmp:y -->\n")
-    assert paper.update_docs(out, {"x": "| new |"}) == out  # a fixed point
+    assert paper_report.update_docs(out, {"x": "| new |"}) == out  # a fixed point
 
 
 def _power(x: float) -> str:

@@ -1,7 +1,7 @@
 """The paper's statements (Brewster, Grest & Levine 2009) tested on the committed state points.
 
 No simulation here: runs/results/paper_points.csv (seed means per state point, written by
-``python -m drumlmp.analysis.paper report`` from the committed run folders) is what the
+``python -m drumlmp.analysis.paper_report report`` from the committed run folders) is what the
 campaigns measured at R = 24 d, W = 5 d, k_n = 2e5. Only state points whose every run flowed
 continuously count (the paper's regime). Each statement is judged twice:
 

@@ -1,12 +1,9 @@
-"""Brewster, Grest & Levine (2009) from our own runs: the table, the state points, the error
-check, the two frames side by side, the figures.
+"""Brewster, Grest & Levine (2009) from our own runs: the run table, the state points, the
+error check, the two frames side by side, the softening comparison, warm-start pairs and the
+paper's statements, each a pure pandas/numpy function of the committed run folders.
 
-Two steps, so that a campaign can span machines that are not kept:
-
-    python -m drumlmp.analysis.paper harvest RUN_DIR... [--into DIR]  # analysed runs ->
-                                                                     # committed folders
-    python -m drumlmp.analysis.paper report [--results DIR]           # committed folders ->
-                                                                     # tables and figures
+The commands that drive it (``harvest``, ``report``, ``docs``) are
+:mod:`drumlmp.analysis.paper_report`; the figures :mod:`drumlmp.analysis.paper_figures`.
 
 ``harvest`` copies an analysed run directory's small tables (summary.json, the profiles, the
 per-frame series, the steady-state record, scene.toml, run.json) into a committed folder
@@ -40,10 +37,8 @@ simulated and the paper-equivalent values. Pure pandas/numpy on the committed fi
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
-import re
 import shutil
 import sys
 import tomllib
@@ -79,10 +74,6 @@ SCENE_DEFAULTS = {"drum.rotation": "gravity", "contact.gamma_n": 50.0}
 POINT_KEYS = ["drum.radius", "drum.width", "contact.kn", "numerics.dt", "cohesion.A",
               "drum.omega", "drum.rotation"]
 GRID = {"drum.radius": 24.0, "drum.width": 5.0, "numerics.dt": 2.5e-4, "contact.kn": 2e5}
-
-
-DOCS = tuple(Path(__file__).resolve().parents[2] / "docs" / name
-             for name in ("paper.md", "accuracy.md", "campaigns.md"))  # pages with result blocks
 
 
 def default_results() -> Path:
@@ -203,7 +194,7 @@ def regime_now(folder: Path, summary: dict, radius: float, omega: float
     return reg.regime, float(reg.swing), float(reg.rest_fraction)
 
 
-def _read_json(path: Path) -> dict:
+def read_json_dict(path: Path) -> dict:
     if not path.exists():
         return {}
     data = json.loads(path.read_text())
@@ -220,7 +211,7 @@ def _number(value) -> float:
 
 def row_of(campaign: str, folder: Path) -> dict | None:
     """The table row of one committed run folder (None without a regime: too old)."""
-    s = _read_json(folder / "summary.json")
+    s = read_json_dict(folder / "summary.json")
     if "regime" not in s:
         return None
     try:
@@ -255,7 +246,7 @@ def row_of(campaign: str, folder: Path) -> dict | None:
     row["shape"] = s.get("shape")
     row["shape_paper"] = (s.get("shape_paper")
                           or surface.classify_shape(row["delta_theta_paper"]))
-    stop = _read_json(folder / rundir.STEADY_STOP)
+    stop = read_json_dict(folder / rundir.STEADY_STOP)
     row["steady_time"] = stop.get("t_steady")
     row["equilibration_time"] = s.get("equilibration_time")
     row["equilibration_stopped_by"] = s.get("equilibration_stopped_by")
@@ -277,11 +268,11 @@ def row_of(campaign: str, folder: Path) -> dict | None:
         row["coriolis_flow_over_g"] = coriolis_from_profile(folder / "vtheta_profile.csv",
                                                             omega)
     row["t0"], row["t1"] = (s.get("time_span") or [None, None])[:2]
-    meta = _read_json(folder / rundir.META)
+    meta = read_json_dict(folder / rundir.META)
     row["wall_time_s"] = meta.get("wall_time")
     row["plugin_version"] = meta.get("plugin_version")
-    row["cpu_s"] = _read_json(folder / "cpu_time.json").get("cpu_s")
-    warm = _read_json(folder / rundir.WARM_START)
+    row["cpu_s"] = read_json_dict(folder / "cpu_time.json").get("cpu_s")
+    warm = read_json_dict(folder / rundir.WARM_START)
     row["warm_start_from"] = Path(warm["source"]).name if warm.get("source") else None
     row["equilibration_stop_time"] = stop.get("time")
     row["equilibration_stopped_by_detector"] = str(stop.get("stopped_by", "")).startswith(
@@ -299,7 +290,7 @@ def build_table(results: Path) -> pd.DataFrame:
 
 # --------------------------------------------------------------------------- state points
 
-def _continuous(table: pd.DataFrame) -> pd.Series:
+def continuous_runs(table: pd.DataFrame) -> pd.Series:
     return table["continuous_throughout"].astype(bool)
 
 
@@ -320,7 +311,7 @@ def state_points(table: pd.DataFrame, packing: dict[str, float] | None = None
                        f"{e} (equilibration)" for e in g["equilibration_regime"].dropna()
                        if e != "continuous"})),
                    regimes_window="/".join(sorted(set(g["regime"].astype(str)))),
-                   all_continuous=bool(_continuous(g).all()),
+                   all_continuous=bool(continuous_runs(g).all()),
                    steady_time_mean=pd.to_numeric(g["steady_time"], errors="coerce").mean(),
                    cpu_s_mean=pd.to_numeric(g["cpu_s"], errors="coerce").mean(),
                    coriolis_flow_over_g=g["coriolis_flow_over_g"].mean())
@@ -358,7 +349,7 @@ def error_check(table: pd.DataFrame) -> dict:
                     "between-packing scatter sigma_p that makes that chi^2 equal its dof with "
                     "errors sqrt(sigma_i^2 + sigma_p^2) (Paule-Mandel), with the range for "
                     "chi^2 = dof -+ sqrt(2 dof)", "frames": {}}
-    cont = table[_continuous(table)]
+    cont = table[continuous_runs(table)]
     groups = [(rot, runs) for rot, runs in cont.groupby("drum.rotation")]
     for rotation, runs in groups + [("both", cont)]:
         result["frames"][rotation] = _check_runs(runs)
@@ -658,390 +649,8 @@ def softening_menu(comparison: pd.DataFrame) -> dict:
             "lenient), and no shift common to the cohesions: per observable the z of all A "
             "combined (sum z / sqrt(n_A)) within the 95 % bound of the largest of the "
             "observables'; within_1_sigma: the fraction of |z| <= 1 "
-            "(python -m drumlmp.analysis.paper report)", "reference_kn": REFERENCE_KN,
+            "(python -m drumlmp.analysis.paper_report report)", "reference_kn": REFERENCE_KN,
             "rows": sorted(rows, key=lambda r: -r["kn"])}
-
-
-# --------------------------------------------------------------------------- figures
-
-def _fig(w=6.4, h=4.8, nrows=1, ncols=1):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(nrows, ncols, figsize=(w * ncols, h * nrows),
-                             constrained_layout=True, squeeze=False)
-    return fig, axes.ravel()
-
-
-def _save(fig, path: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def _froude_axis(ax, label: str = "Fr = R Omega^2 / g") -> None:
-    """A log Fr axis labelled at the grid's rates (no overlapping minor labels)."""
-    from matplotlib.ticker import FixedLocator, NullFormatter
-
-    ax.set_xscale("log")
-    ticks = [3.6e-3, 1e-2, 1.6e-2, 2.5e-2, 4e-2]
-    ax.xaxis.set_major_locator(FixedLocator(ticks))
-    ax.set_xticklabels([f"{t:.2g}" for t in ticks], fontsize=7)
-    ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel(label)
-
-
-FRAME_STYLE = {"gravity": dict(marker="o", ls="--", mfc="none"),
-               "wall": dict(marker="s", ls="-")}
-
-
-def frame_figures(points: pd.DataFrame, comparison: pd.DataFrame, out: Path) -> list[Path]:
-    """Observables against Fr in both frames, per A; and the difference in sigma."""
-    written = []
-    grid = on_grid(points)
-    grid = grid[grid["all_continuous"]]
-    keys = ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper", "delta_theta",
-            "overall_angle", "delta_over_R")
-    labels = {"theta_top_paper": "theta_top (paper's measure) [deg]",
-              "theta_bottom_paper": "theta_bottom (paper's measure) [deg]",
-              "delta_theta_paper": "delta_theta (paper's measure) [deg], > 0 concave",
-              "delta_theta": "delta_theta (thirds) [deg], > 0 concave",
-              "overall_angle": "overall angle [deg]", "delta_over_R": "vortex depth delta / R"}
-    fig, axes = _fig(5.0, 4.0, 2, 3)
-    As = sorted(grid["paper_A"].round(4).unique())
-    for ax, k in zip(axes, keys):
-        for i, a in enumerate(As):
-            for rot, style in FRAME_STYLE.items():
-                g = grid[(grid["paper_A"].round(4) == a) & (grid["drum.rotation"] == rot)]
-                g = g.sort_values("froude")
-                if len(g):
-                    ax.errorbar(g["froude"], g[k], g[k + "_err"], color=f"C{i}", capsize=2,
-                                label=f"A = {a:.2g} (paper), {rot}", **style)
-        if k.startswith("delta_theta"):
-            ax.axhspan(-surface.SHAPE_THRESHOLD_DEG, surface.SHAPE_THRESHOLD_DEG, color="0.9",
-                       zorder=-1)
-        _froude_axis(ax)
-        ax.set_ylabel(labels[k])
-    axes[0].legend(fontsize=6)
-    fig.suptitle("R = 24 d, W = 5 d: rotating gravity (open, dashed) against the turning wall "
-                 "(filled); continuous state points, seed means", fontsize=10)
-    written.append(_save(fig, out / "frame_study_observables.png"))
-
-    if len(comparison):
-        fig, axes = _fig(5.0, 4.0, 1, 2)
-        for ax, ks in zip(axes, (("theta_top_paper", "theta_bottom_paper", "delta_theta_paper",
-                                  "overall_angle"), ("delta_theta", "delta_over_R",
-                                                     "flowing_layer_thickness"))):
-            for j, k in enumerate(ks):
-                c = comparison
-                ax.scatter(c["froude"] * (1 + 0.04 * (j - 1)), c[f"{k}_z"], s=25, label=k,
-                           marker="os^v"[j])
-            ax.axhspan(-2, 2, color="0.9", zorder=-1)
-            ax.axvline(PAPER_FR_MAX, color="0.4", lw=0.8, ls=":")
-            _froude_axis(ax, "Fr = R Omega^2 / g (dotted: the paper's top rate)")
-            ax.set_ylabel("(wall - gravity) / combined error")
-            ax.legend(fontsize=7)
-        fig.suptitle("Where the frames part: grey band |z| < 2", fontsize=10)
-        written.append(_save(fig, out / "frame_study_z.png"))
-    return written
-
-
-def _paper_table(points: pd.DataFrame) -> pd.DataFrame:
-    """State points as analysis.figures' comparison figures read a series: paper-equivalent
-    A and Omega in the cohesion_A and omega columns."""
-    t = points.copy()
-    t["run"] = [f"A{a:.2g}-Om{o:.3g}" for a, o in zip(t["paper_A"], t["paper_omega"])]
-    t["cohesion_A"] = t["paper_A"].round(4)
-    t["omega"] = t["paper_omega"]
-    t["radius"] = t["drum.radius"]
-    t["cohesion_sigma"] = 0.01
-    t["theta_local"] = np.nan
-    return t
-
-
-def paper_figures(table: pd.DataFrame, points: pd.DataFrame, results: Path) -> list[Path]:
-    """The paper's figures in the frame that is right at each Fr, and the regime map."""
-    from drumlmp.analysis import figures as figs
-
-    out = results
-    written = []
-    grid = on_grid(points)
-    right = grid[[right_frame(fr) == rot for fr, rot in zip(grid["froude"],
-                                                             grid["drum.rotation"])]]
-    cont = right[right["all_continuous"]]
-
-    # the regime map: every run, both frames, W and the cohesionless row told apart
-    fig, (ax,) = _fig(7.0, 5.0)
-    marks = {"continuous": "o", "uncertain": "D", "intermittent": "s", "stick-slip": "x"}
-    finite = table["R_over_lc"].replace(np.inf, np.nan)
-    top = float(np.nanmax(finite)) * 2.0 if finite.notna().any() else 100.0
-    for regime, mk in marks.items():
-        for rot, color in (("gravity", "C0"), ("wall", "C3")):
-            for width, size in ((5.0, 40), (10.0, 140)):
-                sub = table[(table["regime"] == regime) & (table["drum.rotation"] == rot)
-                            & np.isclose(table["drum.width"], width)]
-                if not len(sub):
-                    continue
-                rl = np.where(np.isfinite(sub["R_over_lc"]), sub["R_over_lc"], top)
-                jitter = 1.0 + 0.03 * (sub["fill.seed"].to_numpy(float) - 1.5)
-                # W = 10 d: large open markers around the W = 5 d ones
-                style = ({"color": color} if mk == "x" else
-                         {"edgecolors": color,
-                          "facecolors": "none" if width == 10.0 else color})
-                ax.scatter(sub["froude"] * jitter, rl, marker=mk, s=size,
-                           label=f"{regime}, {rot}, W = {width:g} d", **style)
-    ax.axhline(top, color="0.7", lw=0.6)
-    ax.text(6e-5, top / 1.1, "cohesionless (A = 0): no cohesive length", fontsize=7)
-    ax.axvspan(5.5e-5, PAPER_FR_MAX, color="0.92", zorder=-1, label="paper's Fr range")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("Fr = R Omega^2 / g")
-    ax.set_ylabel("R / l_c")
-    ax.legend(fontsize=6, ncol=2)
-    ax.set_title("Flow regime of every run, R = 24 d (k_n = 2e5 and softened)")
-    written.append(_save(fig, out / "paper_regime_map.png"))
-
-    if len(cont):
-        # Fig. 3 with both angle definitions, and Fig. 5a, through analysis.figures
-        t = _paper_table(cont)
-        fig, axes = _fig(5.5, 4.4, 1, 2)
-        figs.compare_fig3(t.assign(theta_top=t["theta_top_paper"],
-                                   theta_top_err=t["theta_top_paper_err"],
-                                   delta_theta=t["delta_theta_paper"],
-                                   delta_theta_err=t["delta_theta_paper_err"]), ax=list(axes))
-        axes[0].set_xlabel("paper-equivalent Omega [1/tau] (turning wall above Fr = 3.6e-3)")
-        axes[0].set_title("Fig. 3: theta_top, the paper's measure", fontsize=10)
-        axes[1].set_xlabel("paper-equivalent A [mgd]")
-        axes[1].set_title("Fig. 3 inset: delta_theta (paper's measure), > 0 concave",
-                          fontsize=10)
-        written.append(_save(fig, out / "paper_fig3_theta_top.png"))
-        fig, axes = _fig(5.5, 4.4, 1, 2)
-        figs.compare_fig3(t, ax=list(axes))
-        axes[0].set_title("Fig. 3: theta_top over the upper third", fontsize=10)
-        axes[1].set_title("delta_theta of the thirds", fontsize=10)
-        written.append(_save(fig, out / "paper_fig3_theta_top_thirds.png"))
-        fig, axes = _fig(5.5, 4.4, 1, 2)
-        figs.compare_fig5(t, ax=list(axes))
-        fig.delaxes(axes[1])  # Fig. 5b: profile_figures, with w_shear and every run
-        axes[0].set_xlabel("paper-equivalent A [mgd]")
-        axes[0].set_title("Fig. 5a: vortex depth (seed means, right frame)", fontsize=10)
-        written.append(_save(fig, out / "paper_fig5a_vortex_depth.png"))
-    return written
-
-
-def _right_runs(table: pd.DataFrame) -> pd.DataFrame:
-    """Continuous runs of the grid's drum in the frame that is right at their Fr."""
-    grid = on_grid(table)
-    right = [right_frame(fr) == rot for fr, rot in zip(grid["froude"], grid["drum.rotation"])]
-    return grid[np.asarray(right, bool) & _continuous(grid).to_numpy()]
-
-
-def _first_seed(runs: pd.DataFrame) -> pd.DataFrame:
-    """One run per state point (the lowest seed), so that a figure shows one curve each."""
-    return runs.sort_values("fill.seed").drop_duplicates(["cohesion.A", "drum.omega"])
-
-
-def _a_colors(As) -> dict:
-    return {a: f"C{i}" for i, a in enumerate(sorted(As))}
-
-
-def profile_figures(table: pd.DataFrame, results: Path) -> list[Path]:
-    """Figs. 2, 4, 5b and 6 from the committed profiles of the runs in the right frame: (a)
-    the cohesions at one rate, (b) the rates at the strongest cohesion."""
-    from drumlmp.analysis import figures as figs
-
-    runs = _first_seed(_right_runs(table))
-    if not len(runs):
-        return []
-    runs = runs.assign(A_p=runs["paper_A"].round(4))
-    colors = _a_colors(runs["A_p"].unique())
-    rates = runs.groupby("A_p")["drum.omega"].apply(lambda s: set(s.round(7)))
-    common = set.intersection(*rates.tolist())
-    om_fixed = min(common) if common else runs["drum.omega"].min()
-    a_fixed = runs["A_p"].max()
-    at_rate = runs[np.isclose(runs["drum.omega"], om_fixed)].sort_values("A_p")
-    at_a = runs[runs["A_p"] == a_fixed].sort_values("drum.omega")
-    cmap = _cmap(len(at_a))
-    written = []
-
-    def label_a(r):
-        return f"A = {r['paper_A']:.2g} (paper)"
-
-    def label_om(r):
-        return (f"Omega = {r['paper_omega'] * 1e3:.3g}e-3 (Fr = {r['froude']:.2g}, "
-                f"{r['drum.rotation']})")
-
-    # Fig. 2: the free surface h(x) with its error band, and its deviation from the chord
-    fig, axes = _fig(5.6, 4.0, 2, 2)
-    for col, (sel, color_of, label) in enumerate(
-            ((at_rate, lambda i, r: colors[r["A_p"]], label_a),
-             (at_a, lambda i, r: cmap(i), label_om))):
-        for i, (_, r) in enumerate(sel.iterrows()):
-            f = Path(r["folder"]) / "surface_profile.csv"
-            if not f.exists():
-                continue
-            prof = pd.read_csv(f)
-            x, h = prof["x"].to_numpy(float), prof["h"].to_numpy(float)
-            err = prof["h_err"].to_numpy(float) if "h_err" in prof else np.zeros_like(h)
-            chord = h[0] + (h[-1] - h[0]) * (x - x[0]) / (x[-1] - x[0])
-            c = color_of(i, r)
-            for ax, y in ((axes[col], h), (axes[2 + col], h - chord)):
-                ax.plot(x, y, color=c, lw=1.2, label=label(r))
-                ax.fill_between(x, y - err, y + err, color=c, alpha=0.25, lw=0)
-        axes[col].set_ylabel("h [d]")
-        axes[2 + col].set_ylabel("h - chord [d] (> 0 convex)")
-        axes[2 + col].axhline(0, color="0.5", lw=0.8)
-        for ax in (axes[col], axes[2 + col]):
-            ax.set_xlabel("x [d] (along the mean surface)")
-            ax.legend(fontsize=7)
-    om_p = at_rate["paper_omega"].iloc[0] if len(at_rate) else math.nan
-    axes[0].set_title(f"(a) Omega = {om_p * 1e3:.3g}e-3 (paper), seed 1; band: +-1 sigma",
-                      fontsize=9)
-    axes[1].set_title(f"(b) A = {a_fixed:.2g} (paper), seed 1", fontsize=9)
-    fig.suptitle("Fig. 2: free surfaces, R = 24 d (turning wall above Fr = 3.6e-3)",
-                 fontsize=10)
-    written.append(_save(fig, results / "paper_fig2_surface_profiles.png"))
-
-    # Fig. 4: the velocity field at the lowest and the highest rate of the middle cohesion
-    mid = sorted(runs["A_p"].unique())[len(runs["A_p"].unique()) // 2]
-    sel = runs[runs["A_p"] == mid].sort_values("drum.omega")
-    picks = [r for _, r in sel.iloc[[0, -1]].drop_duplicates("run").iterrows()
-             if (Path(r["folder"]) / "velocity_field.csv").exists()]
-    if picks:
-        fig, axes = _fig(5.6, 4.6, 1, len(picks))
-        for ax, r in zip(axes, picks):
-            f = pd.read_csv(Path(r["folder"]) / "velocity_field.csv")
-            f = f[f["in_bed"].astype(bool) | (f["phi"] > 0.05)]
-            sm = _read_json(Path(r["folder"]) / "summary.json")
-            q = ax.quiver(f["x"], f["y"], f["vx"], f["vy"], f["speed"], cmap="viridis",
-                          angles="xy", scale_units="xy", scale=0.5, width=0.004)
-            ax.quiverkey(q, 0.78, 0.92, 1.0, "1 sqrt(gd)", labelpos="E",
-                         fontproperties={"size": 7})
-            fig.colorbar(q, ax=ax, shrink=0.7, label="|v| [sqrt(gd)]")
-            R = float(r["drum.radius"])
-            tt = np.linspace(0, 2 * np.pi, 200)
-            ax.plot(R * np.cos(tt), R * np.sin(tt), "k-", lw=0.8)
-            ax.plot([0], [0], "kx", ms=9, label="drum axis")
-            if "vortex_x" in sm:
-                ax.plot([sm["vortex_x"]], [sm["vortex_y"]], "o", color="red", ms=7,
-                        label="vortex core")
-            ax.set_xlim(-R - 1, R + 1)
-            ax.set_ylim(-R - 1, 0.6 * R)
-            ax.set_aspect("equal")
-            ax.set_xlabel("x [d]")
-            ax.set_ylabel("y [d]")
-            ax.legend(fontsize=7, loc="upper left")
-            ax.set_title(f"A = {r['paper_A']:.2g}, {label_om(r)}", fontsize=8)
-        fig.suptitle("Fig. 4: velocity field (as velocity_field.csv holds it: z and time "
-                     "averaged)", fontsize=10)
-        written.append(_save(fig, results / "paper_fig4_velocity_field.png"))
-
-    # Fig. 5b: the plug against the local surface angle, each A in its colour, with Eq. 8
-    fig, (ax,) = _fig(6.4, 4.6)
-    allruns = _right_runs(table)
-    allruns = allruns.assign(A_p=allruns["paper_A"].round(4))
-    th = np.linspace(15.0, 45.0, 100)
-    for a, g in allruns.groupby("A_p"):
-        c = colors.get(a, "k")
-        ax.errorbar(g["theta_local"], g["plug_w"], g["plug_w_err"], fmt="o", color=c,
-                    capsize=2, label=f"A = {a:.2g} (paper): strict w")
-        ax.plot(g["theta_local"], g["plug_w_shear"], "^", mfc="none", color=c,
-                label=f"A = {a:.2g}: w_shear")
-        A_sim = float(g["cohesion.A"].iloc[0])
-        if A_sim > 0:
-            ax.plot(th, (math.e - 1.0) * A_sim / (math.e * 0.01 * np.sin(np.radians(th))),
-                    "-", color=c, lw=1, label=f"Eq. 8, A' = {A_sim:.3g}")
-    ax.set_xlabel("local surface angle theta_local [deg] (as the tables use it)")
-    ax.set_ylabel("plug thickness [d]")
-    ax.legend(fontsize=7)
-    ax.set_title("Fig. 5b: the surface plug, every continuous run in the right frame",
-                 fontsize=10)
-    written.append(_save(fig, results / "paper_fig5b_plug.png"))
-
-    # Fig. 6: v_theta along the line through the core, (a) the cohesions, (b) the rates
-    fig, axes = _fig(6.4, 4.8, 1, 2)
-    for ax, sel in ((axes[0], at_rate), (axes[1], at_a)):
-        rows = [r for _, r in sel.iterrows()
-                if (Path(r["folder"]) / "vtheta_profile.csv").exists()]
-        if not rows:
-            continue
-        t = pd.DataFrame(rows)
-        t = t.assign(radius=t["drum.radius"], omega=t["paper_omega"], cohesion_A=t["A_p"],
-                     run=[f"seed {int(sd)}" for sd in t["fill.seed"]])
-        figs.compare_fig6(t, [pd.read_csv(Path(r["folder"]) / "vtheta_profile.csv")
-                              for r in rows], ax=ax)
-    axes[0].set_title(f"Fig. 6a: A varies, Omega = {om_p * 1e3:.3g}e-3 (paper)", fontsize=9)
-    axes[1].set_title(f"Fig. 6b: Omega varies, A = {a_fixed:.2g} (paper)", fontsize=9)
-    written.append(_save(fig, results / "paper_fig6_vtheta.png"))
-    return written
-
-
-def _cmap(n: int):
-    import matplotlib
-
-    cm = matplotlib.colormaps["plasma"]
-    return lambda i: cm(0.1 + 0.75 * i / max(n - 1, 1))
-
-
-# --------------------------------------------------------------------------- summary text
-
-def _pm(v: float, e: float, digits: int) -> str:
-    if not np.isfinite(v):
-        return "n/a"
-    return f"{v:.{digits}f} ± {e:.{digits}f}" if np.isfinite(e) else f"{v:.{digits}f}"
-
-
-def markdown(points: pd.DataFrame, comparison: pd.DataFrame, check: dict) -> str:
-    lines = ["# The reduced drum: state points (python -m drumlmp.analysis.paper report)", "",
-             "Seed means; errors: the larger of the seeds' scatter (std/sqrt(n)) and the "
-             "quoted errors combined with the packing scatter of the frame. Angles in "
-             "degrees: theta_top, delta_theta of the paper's measure (regions of constant "
-             "slope) and of the thirds.", "",
-             "| frame | W | k_n | A (paper) | Omega (paper) | Fr | seeds | regime | theta_top | "
-             "delta_theta | theta_top (thirds) | delta_theta (thirds) | overall | shape | "
-             "delta/R | flowing layer | CPU s |", "|" + "---|" * 17]
-    for _, r in points.iterrows():
-        lines.append(
-            f"| {r['drum.rotation']} | {r['drum.width']:g} | {r['contact.kn']:.3g} | "
-            f"{r['paper_A']:.2g} | "
-            f"{r['paper_omega'] * 1e3:.3g}e-3 | {r['froude']:.2g} | {int(r['seeds'])} | "
-            f"{r['regimes']} | {_pm(r['theta_top_paper'], r['theta_top_paper_err'], 1)} | "
-            f"{_pm(r['delta_theta_paper'], r['delta_theta_paper_err'], 1)} | "
-            f"{_pm(r['theta_top'], r['theta_top_err'], 1)} | "
-            f"{_pm(r['delta_theta'], r['delta_theta_err'], 1)} | "
-            f"{_pm(r['overall_angle'], r['overall_angle_err'], 1)} | {r['shape_paper']} | "
-            f"{_pm(r['delta_over_R'], r['delta_over_R_err'], 3)} | "
-            f"{_pm(r['flowing_layer_thickness'], r['flowing_layer_thickness_err'], 1)} | "
-            f"{r['cpu_s_mean']:.0f} |")
-    if len(comparison):
-        lines += ["", "## The two frames (wall - gravity, in combined sigma)", "",
-                  "| A (paper) | Fr | theta_top | theta_bottom | delta_theta | overall | "
-                  "delta_theta (thirds) | delta/R | flowing layer | Coriolis 2 Omega u / g |",
-                  "|" + "---|" * 10]
-        for _, r in comparison.iterrows():
-            cells = [f"{r[f'{k}_diff']:+.2f} ({r[f'{k}_z']:+.1f}σ)" for k in
-                     ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper",
-                      "overall_angle", "delta_theta", "delta_over_R",
-                      "flowing_layer_thickness")]
-            lines.append(f"| {r['paper_A']:.2g} | {r['froude']:.2g} | " + " | ".join(cells)
-                         + f" | {r['coriolis_flow_over_g']:.2f} |")
-    lines += ["", "## Are the errors right? (seeds of the continuous state points)", "",
-              "| frame | observable | reduced chi^2 (quoted) | dof | without its largest "
-              "point | packing scatter sigma_p (range) |", "|---|---|---|---|---|---|"]
-    for rot, frame in check["frames"].items():
-        for k, v in frame.items():
-            q = v.get("quoted")
-            if q and q["dof"]:
-                sp = v["packing_sd"]
-                without = q.get("largest_point", {}).get("reduced_chi2_without", math.nan)
-                lines.append(f"| {rot} | {k} | {q['reduced_chi2']:.2f} ± {q['chi2_sd']:.2f} | "
-                             f"{q['dof']} | {without:.2f} | {sp['sigma']:.3g} "
-                             f"({sp['low']:.3g}–{sp['high']:.3g}) |")
-    return "\n".join(lines) + "\n"
 
 
 # --------------------------------------------------------------------------- the docs' numbers
@@ -1257,204 +866,3 @@ def statements(points: pd.DataFrame, errors: str = "point") -> pd.DataFrame:
                     f"{coh['plug_w_eq8'].min():.1f} to {coh['plug_w_eq8'].max():.1f} d)",
                     "yes" if ((ratio - 1).abs() <= 0.2).all() else "no")
     return pd.DataFrame(rows)
-
-
-def _table(header: list[str], rows: list[list[str]]) -> str:
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(out)
-
-
-def doc_blocks(results: Path) -> dict[str, str]:
-    """The tables docs/paper.md and docs/accuracy.md quote, from the committed result files
-    only (paper_points.csv, frame_study.csv, paper_errors.json, accuracy_cohesive.json,
-    softening_cohesive.csv, warm_start_pair.json)."""
-    results = Path(results)
-    points = pd.read_csv(results / "paper_points.csv")
-    blocks = {}
-    st = statements(points)
-    alt = statements(points, "seeds")["verdict"].tolist()
-    blocks["statements"] = _table(
-        ["frame", "the paper says", "measure", "here", "reproduced",
-         "with the seeds' scatter alone"],
-        [[r["frame"], r["statement"], r["measure"], r["numbers"], r["verdict"],
-          a if a != r["verdict"] else "same"] for (_, r), a in zip(st.iterrows(), alt)])
-    comp = pd.read_csv(results / "frame_study.csv") if (results / "frame_study.csv").stat(
-    ).st_size > 1 else pd.DataFrame()
-    rows = []
-    for _, r in comp.iterrows():
-        rows.append([f"{r['paper_A']:.2g}", f"{r['froude']:.2g}",
-                     f"{int(r['seeds_gravity'])}/{int(r['seeds_wall'])}"]
-                    + [f"{r[f'{k}_gravity']:.2f} → {r[f'{k}_wall']:.2f} ({r[f'{k}_z']:+.1f}σ)"
-                       for k in ("delta_theta_paper", "theta_top_paper", "overall_angle",
-                                 "delta_over_R")]
-                    + [f"{r['coriolis_flow_over_g']:.2f} / {r['coriolis_scale_over_g']:.2f}"])
-    blocks["frames"] = _table(
-        ["A (paper)", "Fr", "packings (gravity/wall)", "Δθ (paper's measure)", "θ_top",
-         "overall angle", "δ/R", "Coriolis 2Ωu/g measured / 2√Fr"], rows)
-    check = json.loads((results / "paper_errors.json").read_text())
-    rows = []
-    for rot in ("gravity", "wall", "both"):
-        frame = check["frames"].get(rot, {})
-        for k in ("theta_top_paper", "delta_theta_paper", "theta_top", "delta_theta",
-                  "overall_angle", "delta_over_R", "flowing_layer_thickness"):
-            q = frame.get(k, {}).get("quoted")
-            if not q or not q["dof"]:
-                continue
-            sp = frame[k]["packing_sd"]
-            rows.append([rot, k, f"{q['reduced_chi2']:.2f} ± {q['chi2_sd']:.2f}",
-                         str(q["dof"]), f"{sp['sigma']:.3g} ({sp['low']:.3g}–{sp['high']:.3g})"])
-    blocks["errors"] = _table(["frame", "observable", "reduced χ² of the seeds (quoted errors)",
-                               "dof", "packing scatter σ_p (range)"], rows)
-    menu = json.loads((results / "accuracy_cohesive.json").read_text())
-    rows = [[f"{r['kn']:g}", f"{r['dt']:.3g}", ", ".join(f"{a:g}" for a in r["cohesion_A"]),
-             "/".join(str(n) for n in r["seeds"]) + " vs "
-             + "/".join(str(n) for n in r["seeds_reference"]),
-             f"{r['mean_z2']:.2f}", f"{r['max_abs_z']:.2f} ({r['worst']}; bound "
-             f"{r['max_abs_z_bound']:.2f})",
-             f"{r['combined_z'][r['worst_combined']]:+.2f} ({r['worst_combined']}; bound "
-             f"{r['max_abs_combined_z_bound']:.2f})" if r.get("worst_combined") else "—",
-             f"{r['within_1_sigma']:.0%}",
-             ("same classes" if r["regime_classes_equal"] else "classes differ")
-             + "; swing z " + ", ".join(f"{z:+.2f}" for z in r["log_swing_z"])
-             + f" (bound {r['log_swing_z_bound']:.2f})",
-             f"{r['cpu_ratio']:.2f}", "yes" if r["validated"] else "no"]
-            for r in menu["rows"]]
-    blocks["softening"] = _table(["k_n", "dt", "A'", "packings (soft vs 2e5)", "mean z²",
-                                  "largest |z|", "largest shift common to both A (z)",
-                                  "within 1σ", "regime (per A)", "CPU / CPU(2e5)",
-                                  "validated"], rows)
-    table = pd.read_csv(results / "paper_trends.csv")
-    if "warm_start_from" in table:  # a warm start's relaxation is not a cold bed's
-        table = table[table["warm_start_from"].isna()]
-    rows = []
-    for (rot, kn), g in table.groupby(["drum.rotation", "contact.kn"]):
-        g = g[g["continuous_throughout"].astype(bool) & g["steady_time"].notna()]
-        if not len(g):
-            continue
-        t, om = g["steady_time"].astype(float), g["drum.omega"].astype(float)
-        rows.append([rot, f"{kn:g}", str(len(g)), f"{om.min():.3g}–{om.max():.3g}",
-                     f"{t.min():.1f}–{t.max():.1f} (mean {t.mean():.1f})",
-                     f"{(om * t).min():.2f}–{(om * t).max():.2f}"])
-    blocks["relaxation"] = _table(["frame", "k_n", "runs called steady", "Omega' [1/tau]",
-                                   "t_steady [tau]", "Omega' t_steady [rad]"], rows)
-    grid = points[(points["drum.rotation"] == "gravity") & np.isclose(points["contact.kn"], 2e5)
-                  & np.isclose(points["cohesion.A"], 0.016901)
-                  & np.isclose(points["drum.omega"], 0.020412)]
-    base = grid[np.isclose(grid["drum.width"], 5.0) & np.isclose(grid["numerics.dt"], 2.5e-4)]
-    rows = []
-    for label, sel in (("W = 10 d", np.isclose(grid["drum.width"], 10.0)),
-                       ("dt = 1e-4", np.isclose(grid["numerics.dt"], 1e-4))):
-        other = grid[sel]
-        if not len(other) or not len(base):
-            continue
-        o, b = other.iloc[0], base.iloc[0]
-        cells = []
-        for k in ("theta_top_paper", "delta_theta_paper", "theta_top", "delta_theta",
-                  "overall_angle", "delta_over_R", "flowing_layer_thickness"):
-            err = math.hypot(o[k + "_err"], b[k + "_err"])
-            digits = 3 if k == "delta_over_R" else 1
-            cells.append(f"{o[k]:.{digits}f} vs {b[k]:.{digits}f} ({(o[k] - b[k]) / err:+.1f}σ)")
-        rows.append([label, f"{int(o['seeds'])} vs {int(b['seeds'])}", *cells])
-    blocks["checks"] = _table(["check (A' = 0.0169, Fr = 1e-2, gravity frame)", "packings",
-                               "θ_top (paper's)", "Δθ (paper's)", "θ_top (thirds)",
-                               "Δθ (thirds)", "overall", "δ/R", "flowing layer [d]"], rows)
-    warm = results / "warm_start_pair.json"
-    if warm.exists():
-        rows = []
-        for w in json.loads(warm.read_text()).get("pairs", []):
-            label = (f"A' = {w['cohesion.A']:g}, Omega' = {w['drum.omega']:g} "
-                     f"({w['drum.rotation']}), seed {w['fill.seed']}, from {w['source']}")
-            def cell(v):
-                return f"{v:.3g}" if isinstance(v, (int, float)) and math.isfinite(v) else "—"
-
-            for k in w["cold"]:
-                rows.append([label, k, cell(w["cold"][k]), cell(w["warm"][k]),
-                             f"{w['z'][k]:+.1f}σ" if k in w["z"] else ""])
-                label = ""
-        blocks["warm_start"] = _table(["pair", "", "cold start", "warm start",
-                                       "difference"], rows)
-    return blocks
-
-
-BLOCK = re.compile(r"<!-- drumlmp:(?P<name>[a-z_]+) -->\n(?P<body>.*?)\n?"
-                   r"<!-- /drumlmp:(?P=name) -->", re.S)
-
-
-def update_docs(text: str, blocks: dict[str, str]) -> str:
-    """``text`` with each <!-- drumlmp:NAME --> ... <!-- /drumlmp:NAME --> block replaced by
-    ``blocks[NAME]`` (blocks the text does not hold are left out)."""
-    def fill(m: re.Match) -> str:
-        name = m.group("name")
-        body = blocks.get(name, m.group("body")).strip("\n")
-        return f"<!-- drumlmp:{name} -->\n{body}\n<!-- /drumlmp:{name} -->"
-
-    return BLOCK.sub(fill, text)
-
-
-def report(results: Path) -> dict[str, Path]:
-    """Tables, error check, frame comparison and figures from the committed run folders."""
-    results = Path(results)
-    everything = build_table(results)
-    # a warm-started run is not another packing of its state point: compared on its own
-    warm = everything["warm_start_from"].notna()
-    table = everything[~warm].reset_index(drop=True)
-    check = error_check(table)
-    points = state_points(table, packing_sds(check))
-    pairs = warm_start_pairs(everything, packing_sds(check))
-    comparison = frame_comparison(on_grid(points))
-    files = {"table": results / "paper_trends.csv", "points": results / "paper_points.csv",
-             "errors": results / "paper_errors.json", "frames": results / "frame_study.csv",
-             "parting": results / "frame_study.json", "summary": results / "paper_summary.md"}
-    everything.to_csv(files["table"], index=False, float_format="%.6g")
-    files["warm"] = results / "warm_start_pair.json"
-    files["warm"].write_text(json.dumps(pairs, indent=1, default=float) + "\n")
-    points.to_csv(files["points"], index=False, float_format="%.6g")
-    files["errors"].write_text(json.dumps(check, indent=1, default=float) + "\n")
-    comparison.to_csv(files["frames"], index=False, float_format="%.6g")
-    files["parting"].write_text(json.dumps(parting_froude(comparison), indent=1) + "\n")
-    files["summary"].write_text(markdown(points, comparison, check))
-    soft = softening_comparison(points)
-    files["softening"] = results / "softening_cohesive.csv"
-    soft.to_csv(files["softening"], index=False, float_format="%.6g")
-    files["softening_menu"] = results / "accuracy_cohesive.json"
-    files["softening_menu"].write_text(json.dumps(softening_menu(soft), indent=1) + "\n")
-    package = Path(__file__).resolve().parents[1] / "data"
-    if results.resolve() == default_results().resolve() and package.is_dir():
-        # drumlmp info reads the package's copy (an installed wheel has no runs/)
-        shutil.copy2(files["softening_menu"], package / files["softening_menu"].name)
-    for p in (frame_figures(points, comparison, results)
-              + paper_figures(table, points, results) + profile_figures(table, results)):
-        files[p.stem] = p
-    return files
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    sub = parser.add_subparsers(dest="cmd", required=True)
-    h = sub.add_parser("harvest", help="analysed run directories -> committed folders")
-    h.add_argument("runs", nargs="+", type=Path)
-    h.add_argument("--into", type=Path, required=True, help="the committed campaign folder")
-    r = sub.add_parser("report", help="committed folders -> tables, figures")
-    r.add_argument("--results", type=Path, default=None)
-    d = sub.add_parser("docs", help="rewrite the docs' result tables from the committed files")
-    d.add_argument("--results", type=Path, default=None)
-    args = parser.parse_args(argv)
-    if args.cmd == "docs":
-        blocks = doc_blocks(args.results or default_results())
-        for doc in DOCS:
-            doc.write_text(update_docs(doc.read_text(encoding="utf-8"), blocks),
-                           encoding="utf-8")
-            print(doc)
-        return 0
-    if args.cmd == "harvest":
-        for p in harvest(args.runs, args.into):
-            print(p)
-    else:
-        for name, p in report(args.results or default_results()).items():
-            print(f"{name:28s} {p}")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
