@@ -223,3 +223,27 @@ def test_crossing_says_where_the_crossover_lies_against_the_rates_measured():
     kind, c, _ = paper.crossing(g([-9.0, -2.0, 0.0, 2.0]), "d")
     assert kind == "at" and c == pytest.approx(0.02)
     assert paper.crossing(g([0.0, 0.0, 0.0, 0.0]), "d")[0] == "none"
+
+
+def test_crossover_shift_of_two_parallel_lines_and_its_error():
+    """delta_theta = 100 (Omega - 0.02) and 100 (Omega - 0.025) at Omega = 0.01, 0.02, 0.03
+    (errors 0.1): the stronger cohesion crosses 0.005 later; its error, with d = -0.5 at the
+    highest rate, e_d = 0.1 sqrt(2), the pooled slope 100 +- 5 (two slopes of 7.07 each):
+    sqrt((0.1414/100)^2 + (0.5 * 5 / 100^2)^2) = 1.436e-3, and 4000 noisy copies scatter by it
+    within 5 %. Lines that do not rise give no shift."""
+    def g(offset, noise=None):
+        om = np.array([0.01, 0.02, 0.03])
+        y = 100 * (om - offset) + (0 if noise is None else noise)
+        return pd.DataFrame({"paper_omega": om, "froude": 142 * om**2, "d": y,
+                             "d_err": [0.1] * 3})
+    shift, err, fr = paper.crossover_shift(g(0.02), g(0.025), "d")
+    assert shift == pytest.approx(0.005) and fr == pytest.approx(142 * 0.03**2)
+    assert err == pytest.approx(math.hypot(0.1 * math.sqrt(2) / 100, 0.5 * 5 / 100**2),
+                                rel=1e-6)
+    rng = np.random.default_rng(3)
+    draws = [paper.crossover_shift(g(0.02, rng.normal(0, 0.1, 3)),
+                                   g(0.025, rng.normal(0, 0.1, 3)), "d")[0]
+             for _ in range(4000)]
+    assert np.std(draws) == pytest.approx(err, rel=0.05)
+    flat = g(0.02).assign(d=0.0)
+    assert math.isnan(paper.crossover_shift(flat, flat, "d")[0])

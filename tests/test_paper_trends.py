@@ -234,34 +234,31 @@ def test_a_concave_bed_appears_in_the_right_frame_and_later_with_cohesion():
 
 
 CROSSOVER_XFAIL = {
-    ("gravity", "delta_theta_paper"): "gravity frame: every bed is still convex at the highest "
-    "rate (Fr = 4e-2), at every A: no crossover to move",
+    ("gravity", "delta_theta_paper"): "gravity frame: delta_theta does not rise with Omega "
+    "near the top rates (every bed still convex at Fr = 4e-2): no crossover to move",
     ("gravity", "delta_theta"): "gravity frame: every bed is still convex at Fr = 4e-2",
-    ("right", "delta_theta_paper"): "right frame, paper's measure: the crossover lies at "
-    "Fr = 0.025, 0.023, 0.028 (Omega_c 0.0133 +- 0.0005, 0.0128 +- 0.0007, 0.0140 +- 0.0006) "
-    "at A = 0, 0.1, 0.2: no move beyond the errors (A = 0.2 - A = 0: 0.8 sigma)",
+    ("right", "delta_theta_paper"): "right frame, paper's measure: at Fr = 4e-2 delta_theta "
+    "is 3.9, 3.6, 3.2 (+-0.75) at A = 0, 0.1, 0.2: the crossover moves by 0.00047 +- 0.00078 "
+    "in Omega from A = 0 to 0.2 (0.6 sigma, 3 +- 6 % of Omega_c); near the flat state the "
+    "paper's measure scatters by 2-3 deg, so no crossing inside the rates is resolved at A = 0",
 }
 
 
 @pytest.mark.parametrize("frame,measure", _params(CROSSOVER_XFAIL,
                                                   ("delta_theta_paper", "delta_theta")))
 def test_the_crossover_moves_to_larger_omega_with_A(frame, measure):
-    """The paper: the convex -> concave crossover moves to larger Omega with A. Each A's
-    crossover Omega_c is read off a weighted line through its three highest rates
-    (analysis.paper.crossing); the strongest cohesion's must lie above the cohesionless one's
-    by 2 combined errors, or its bed still be convex (by 2 errors) at a rate 2 errors above
-    the cohesionless crossover."""
+    """The paper: the convex -> concave crossover moves to larger Omega with A. The shift of
+    the strongest cohesion's crossover over the cohesionless one's, from their delta_theta
+    difference at the highest common rate over the rise of delta_theta with Omega there
+    (analysis.paper.crossover_shift), must be positive by 2 errors."""
     points = in_frame(frame)
     three = list(by_A(points, 3))
     need(points, frame, "two A with 3 continuous rates", len(three) >= 2)
     (a0, g0), (a1, g1) = three[0], three[-1]
-    kind0, c0, e0 = paper.crossing(g0, measure)
-    kind1, c1, e1 = paper.crossing(g1, measure)
-    assert kind0 == "at", f"A = {a0}: no crossover ({kind0} Omega {c0:.4f})"
-    assert kind1 in ("at", "above"), f"A = {a1}: {kind1}"
-    err = math.hypot(e0, e1)
-    assert c1 - c0 > Z * err, (f"Omega_c: A = {a0}: {c0:.4f} +- {e0:.4f}; A = {a1}: "
-                               f"{kind1} {c1:.4f} +- {e1:.4f}")
+    shift, err, fr = paper.crossover_shift(g0, g1, measure)
+    assert math.isfinite(shift), f"{measure} does not rise with Omega at the top rates"
+    assert shift > Z * err, (f"crossover shift A = {a0} -> {a1} (read at Fr = {fr:.2g}): "
+                             f"{shift:.5f} +- {err:.5f}")
 
 
 def _frames(xfails: dict) -> list:

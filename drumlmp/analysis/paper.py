@@ -739,6 +739,39 @@ def crossing(g: pd.DataFrame, measure: str) -> tuple[str, float, float]:
     return "none", math.nan, math.nan
 
 
+def crossover_shift(g0: pd.DataFrame, g1: pd.DataFrame, measure: str
+                    ) -> tuple[float, float, float]:
+    """How far the crossover of ``g1`` (a stronger cohesion) lies above that of ``g0``, in
+    Omega, with its standard error, and the Froude number it is read at: the difference of
+    their delta_theta at their highest common rate over the slope d delta_theta / d Omega
+    (each cohesion's weighted slope through its ``CROSSOVER_RATES`` highest rates, pooled by
+    inverse variance), -d/s; var = (e_d/s)^2 + (d e_s/s^2)^2. It needs no crossing inside the
+    rates of either, only that both lines are near parallel there. (NaN, NaN, NaN) without a
+    common rate or unless the pooled slope is positive by Z_TREND errors."""
+    nan = (math.nan, math.nan, math.nan)
+    r0, r1 = (g.assign(_om=g["paper_omega"].round(7)).set_index("_om") for g in (g0, g1))
+    common = r0.index.intersection(r1.index)
+    if not len(common):
+        return nan
+    top = max(common)
+    d = float(r1.loc[top, measure] - r0.loc[top, measure])
+    e_d = math.hypot(float(r1.loc[top, measure + "_err"]), float(r0.loc[top, measure + "_err"]))
+    slopes = []
+    for g in (g0, g1):
+        h = g.sort_values("paper_omega").iloc[-CROSSOVER_RATES:]
+        slopes.append(weighted_slope(h["paper_omega"], h[measure], h[measure + "_err"]))
+    w = np.array([1.0 / e**2 if np.isfinite(e) and e > 0 else 0.0 for _, e in slopes])
+    if w.sum() <= 0:
+        return nan
+    slope = float(sum(wi * si for wi, (si, _) in zip(w, slopes)) / w.sum())
+    e_slope = float(1.0 / math.sqrt(w.sum()))
+    if not slope > Z_TREND * e_slope:
+        return nan
+    shift = -d / slope
+    err = math.sqrt((e_d / slope) ** 2 + (d * e_slope / slope**2) ** 2)
+    return shift, err, float(r0.loc[top, "froude"])
+
+
 def _crossing_text(g: pd.DataFrame, c: tuple[str, float, float]) -> str:
     kind, om, err = c
     if kind == "at":
@@ -806,17 +839,17 @@ def statements(points: pd.DataFrame, errors: str = "point") -> pd.DataFrame:
             add_rising(frame, "delta_theta rises with Omega (convex toward concave)", measure,
                        slopes_in_omega(three, measure))
             cross = [(a, g, crossing(g, measure)) for a, g in three]
-            verdict = "not measured"
-            if len(cross) >= 2 and cross[0][2][0] == "at":
-                _, c0, e0 = cross[0][2]
-                kind, c1, e1 = cross[-1][2]
-                if kind == "at":
-                    verdict = "yes" if c1 - c0 > Z_TREND * math.hypot(e0, e1) else "no"
-                elif kind == "above":  # still convex at its highest rate
-                    verdict = "yes" if c1 - c0 > Z_TREND * e0 else "no"
+            verdict, shift_text = "not measured", ""
+            if len(three) >= 2:
+                (a0, g0), (a1, g1) = three[0], three[-1]
+                sh, she, fr = crossover_shift(g0, g1, measure)
+                if math.isfinite(sh):
+                    verdict = "yes" if sh > Z_TREND * she else "no"
+                    shift_text = (f"; shift A = {a0:g} -> {a1:g} from their difference at Fr "
+                                  f"{fr:.2g}: {_sl(sh, she)}")
             add(frame, "the convex -> concave crossover moves to larger Omega with A", measure,
-                "; ".join(f"A = {a:g}: {_crossing_text(g, c)}" for a, g, c in cross)
-                or "too few rates", verdict)
+                ("; ".join(f"A = {a:g}: {_crossing_text(g, c)}" for a, g, c in cross)
+                 + shift_text) or "too few rates", verdict)
             concave = p[p[measure] - Z_TREND * p[measure + "_err"] > surface.SHAPE_THRESHOLD_DEG]
             add(frame, "a concave (inverted-S) bed appears", measure,
                 (", ".join(f"A = {r['A']:g} at Fr = {r['froude']:.2g}"
