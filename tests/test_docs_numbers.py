@@ -3,7 +3,8 @@
 Each <!-- drumlmp:NAME --> block is regenerated from runs/results/ by
 drumlmp.analysis.paper_report.doc_blocks and must equal the page's (after a campaign adds runs:
 ``python -m drumlmp.analysis.paper_report report`` then ``... docs``); the full-scale
-price quoted in docs/paper.md is recomputed with drumlmp estimate at each quoted rate. No simulation here.
+price quoted in docs/paper.md is recomputed with drumlmp estimate at each quoted rate. No
+simulation here.
 """
 
 from __future__ import annotations

@@ -56,7 +56,8 @@ def _pm(v: float, e: float, digits: int) -> str:
 
 
 def markdown(points: pd.DataFrame, comparison: pd.DataFrame, check: dict) -> str:
-    lines = ["# The reduced drum: state points (python -m drumlmp.analysis.paper_report report)", "",
+    lines = ["# The reduced drum: state points "
+             "(python -m drumlmp.analysis.paper_report report)", "",
              "Seed means; errors: the larger of the seeds' scatter (std/sqrt(n)) and the "
              "quoted errors combined with the packing scatter of the frame. Angles in "
              "degrees: theta_top, delta_theta of the paper's measure (regions of constant "
