@@ -72,3 +72,38 @@ def test_the_full_scale_price_is_what_estimate_says_at_each_quoted_rate():
     atoms = result["runs"][0]["atoms"]
     steps = result["runs"][0]["steps"]
     assert f"{atoms:,}".replace(",", " ") + f" atoms × {steps / 1e7:.2f}·10⁷ steps" in text
+
+
+def test_the_softened_full_scale_price_is_what_estimate_says():
+    """The k_n = 6e4 rows of docs/paper.md's full-scale price, recomputed."""
+    from drumlmp.estimate import estimate
+
+    text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
+    campaign = ROOT / "runs" / "campaigns" / "paper-periodic-full-kn6e4.toml"
+    per_point = []
+    for rate, label in ((4.48e6, "4.48 M"), (3.58e6, "3.58 M")):
+        result = estimate(str(campaign), np=32, rate=rate)
+        point = result["runs"][0]["core_hours"]
+        per_point.append(point)
+        row = f"| {label} | 6·10⁴, 4.55·10⁻⁴ |"
+        line = next(ln for ln in text.splitlines() if ln.startswith(row))
+        assert f"| {point:.0f} | {_power(result['total']['core_hours'])} |" in line, line
+    assert f"**{per_point[0]:.0f}–{per_point[-1]:.0f} core-hours per point**" in text
+    steps = result["runs"][0]["steps"]
+    assert f"{steps / 1e6:.2f}·10⁶ steps" in text
+
+
+def test_the_r60_rate_per_cpu_second_is_its_committed_cpu_time():
+    """3.80 M atom-steps per CPU second: 187 000 steps x 53 912 atoms over the run's CPU."""
+    import json
+
+    run = next((RESULTS / "campaign_runs" / "probe-R60-kn6e4").glob("omega0.007746-*"))
+    cpu = json.loads((run / "cpu_time.json").read_text())["cpu_s"]
+    record = json.loads((run / "equilibrate.steady.json").read_text())
+    summary = json.loads((run / "summary.json").read_text())
+    dt = 4.545454545454545e-4
+    steps = round(10.0 / dt) + record["step"] + round(40.0 / dt)  # settle, equilibrate, production
+    atoms = summary["n_grains"] + 3800  # and the rough wall's grains (drumlmp info)
+    assert steps == 187000 and atoms == 53912
+    text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
+    assert f"{steps * atoms / cpu / 1e6:.2f} M atom-steps per CPU second" in text
