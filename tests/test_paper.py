@@ -247,3 +247,27 @@ def test_crossover_shift_of_two_parallel_lines_and_its_error():
     assert np.std(draws) == pytest.approx(err, rel=0.05)
     flat = g(0.02).assign(d=0.0)
     assert math.isnan(paper.crossover_shift(flat, flat, "d")[0])
+
+
+def test_production_drift_tells_a_drifting_window_from_a_steady_one(tmp_path):
+    """Two continuous runs' production series: white noise (its halves agree: z < 3 for
+    every series) and the same noise on a ramp of 20 noise widths in the overall angle (z of
+    order 10); a stick-slip run is left out."""
+    rng = np.random.default_rng(1)
+    t = np.arange(81) * 0.5
+    rows = []
+    for name, ramp, regime, by in (("steady", 0.0, "continuous", True),
+                                   ("ramp", 20.0, "continuous", False),
+                                   ("slips", 0.0, "stick-slip", True)):
+        folder = tmp_path / name
+        folder.mkdir()
+        noise = {k: rng.normal(10.0, 1.0, t.size) for k in paper.DRIFT_OBSERVABLES}
+        noise["overall_angle"] = noise["overall_angle"] + ramp * t / t[-1]
+        pd.DataFrame({"time": t, **noise}).to_csv(folder / "frame_series.csv", index=False)
+        rows.append({"folder": str(folder), "regime": regime,
+                     "equilibration_stopped_by_detector": by})
+    out = paper.production_drift(pd.DataFrame(rows))["groups"]
+    assert sorted(out) == ["cap", "detector"]
+    assert all(v["runs"] == 1 and v["max"] < 3.0 for v in out["detector"].values())
+    assert out["cap"]["overall_angle"]["max"] > 8.0
+    assert out["cap"]["kinetic_energy"]["max"] < 3.0

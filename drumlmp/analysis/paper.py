@@ -503,6 +503,51 @@ def warm_start_pairs(table: pd.DataFrame, packing: dict[str, float]) -> dict:
             "sigma_warm^2 + 2 sigma_p^2)", "pairs": pairs}
 
 
+# --------------------------------------------------------------------------- production drift
+
+DRIFT_OBSERVABLES = ("overall_angle", "theta_top", "flowing_layer_thickness", "kinetic_energy")
+
+
+def production_drift(table: pd.DataFrame) -> dict:
+    """Did equilibration end too early? Per continuous run, the linear trend of each
+    production series (frame_series.csv) over its error (analysis.steady.trend_z: about
+    |N(0, 1)| when steady; a relaxation still under way shows as a trend), for the runs the
+    steady-state detector stopped and for those that ran to the cap."""
+    from drumlmp.analysis.steady import trend_z
+
+    groups: dict[str, dict[str, list[float]]] = {}
+    for _, r in table.iterrows():
+        path = Path(r["folder"]) / "frame_series.csv"
+        if r["regime"] != "continuous" or not path.exists():
+            continue
+        series = pd.read_csv(path)
+        by = "detector" if r["equilibration_stopped_by_detector"] else "cap"
+        for k in DRIFT_OBSERVABLES:
+            if k not in series:
+                continue
+            ok = series[k].notna()
+            t, y = series["time"][ok].to_numpy(float), series[k][ok].to_numpy(float)
+            if t.size >= 8:
+                change = float(np.polyfit(t, y, 1)[0] * (t[-1] - t[0]))  # of the line
+                groups.setdefault(by, {}).setdefault(k, []).append((trend_z(t, y), change))
+    out = {"what": "each continuous run's production window: its linear trend over the "
+           "trend's error (analysis.steady.trend_z), by what ended equilibration; "
+           "change_above_3: the range of |the line's change over the window| where z > 3",
+           "groups": {}}
+    for by, obs in sorted(groups.items()):
+        out["groups"][by] = {}
+        for k, pairs in obs.items():
+            z, change = (np.array(v, float) for v in zip(*pairs))
+            big = np.abs(change[z > 3.0])
+            rising = int(np.sum(change[z > 3.0] > 0))
+            out["groups"][by][k] = {
+                "runs": int(z.size), "median": float(np.median(z)), "max": float(np.max(z)),
+                "above_2": int(np.sum(z > 2.0)), "above_3": int(np.sum(z > 3.0)),
+                "rising_above_3": rising,
+                "change_above_3": [float(big.min()), float(big.max())] if big.size else None}
+    return out
+
+
 # --------------------------------------------------------------------------- softening
 
 SOFTENING_OBSERVABLES = ("theta_top_paper", "theta_bottom_paper", "delta_theta_paper",

@@ -35,6 +35,7 @@ from drumlmp.analysis.paper import (
     on_grid,
     packing_sds,
     parting_froude,
+    production_drift,
     softening_comparison,
     softening_menu,
     state_points,
@@ -116,7 +117,7 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
 def doc_blocks(results: Path) -> dict[str, str]:
     """The tables docs/paper.md and docs/accuracy.md quote, from the committed result files
     only (paper_points.csv, frame_study.csv, paper_errors.json, accuracy_cohesive.json,
-    softening_cohesive.csv, warm_start_pair.json)."""
+    softening_cohesive.csv, warm_start_pair.json, production_drift.json)."""
     results = Path(results)
     points = pd.read_csv(results / "paper_points.csv")
     blocks = {}
@@ -154,6 +155,14 @@ def doc_blocks(results: Path) -> dict[str, str]:
                          str(q["dof"]), f"{sp['sigma']:.3g} ({sp['low']:.3g}–{sp['high']:.3g})"])
     blocks["errors"] = _table(["frame", "observable", "reduced χ² of the seeds (quoted errors)",
                                "dof", "packing scatter σ_p (range)"], rows)
+    drift = json.loads((results / "production_drift.json").read_text())
+    blocks["production_drift"] = _table(
+        ["equilibration ended by", "observable", "runs", "median z", "largest z", "z > 2",
+         "z > 3 (rising)", "change over the window where z > 3"],
+        [[by, k, str(v["runs"]), f"{v['median']:.2f}", f"{v['max']:.2f}", str(v["above_2"]),
+          f"{v['above_3']} ({v['rising_above_3']})", "—" if not v["change_above_3"] else
+          f"{v['change_above_3'][0]:.3g}–{v['change_above_3'][1]:.3g}"]
+         for by, obs in drift["groups"].items() for k, v in obs.items()])
     menu = json.loads((results / "accuracy_cohesive.json").read_text())
     rows = [[f"{r['kn']:g}", f"{r['dt']:.3g}", ", ".join(f"{a:g}" for a in r["cohesion_A"]),
              "/".join(str(n) for n in r["seeds"]) + " vs "
@@ -262,6 +271,8 @@ def report(results: Path) -> dict[str, Path]:
     comparison.to_csv(files["frames"], index=False, float_format="%.6g")
     files["parting"].write_text(json.dumps(parting_froude(comparison), indent=1) + "\n")
     files["summary"].write_text(markdown(points, comparison, check))
+    files["drift"] = results / "production_drift.json"
+    files["drift"].write_text(json.dumps(production_drift(everything), indent=1) + "\n")
     soft = softening_comparison(points)
     files["softening"] = results / "softening_cohesive.csv"
     soft.to_csv(files["softening"], index=False, float_format="%.6g")

@@ -261,7 +261,9 @@ def detect_steady(series: dict[str, tuple], bias_fraction: float = 0.5,
 
 def window_drift(t, y, t_start: float) -> float:
     """|mean(first half) - mean(second half)| of [t_start, t_end] over their combined batch
-    standard error (about |N(0,1)| when steady)."""
+    standard error (about |N(0,1)| when steady). Its error comes from the window's own scatter
+    and correlation, which a trend inflates: it does not see a straight ramp (about 1.5 for a
+    ramp of any size); :func:`trend_z` does."""
     t, y = _as_arrays(t, y)
     w = y[t >= t_start]
     if w.size < 8:
@@ -271,6 +273,27 @@ def window_drift(t, y, t_start: float) -> float:
     sigma, g = float(w.std(ddof=1)), inefficiency(w)
     se = math.hypot(_se(sigma, g, a.size), _se(sigma, g, b.size))
     return float(abs(a.mean() - b.mean()) / se) if se > 0 else float("nan")
+
+
+def trend_z(t, y) -> float:
+    """The least-squares slope of y(t) over its standard error, the error from the scatter
+    about the line and its inefficiency g (the correlations): about |N(0, 1)| for a steady
+    series. Unlike :func:`window_drift`, whose scale (the series' own scatter and
+    correlation) grows with a trend, so that a straight ramp of any size gives about 1.5, it
+    sees a ramp: the scatter about the line does not grow with it."""
+    t, y = _as_arrays(t, y)
+    if t.size < 8:
+        return math.nan
+    tc = t - t.mean()
+    sxx = float(tc @ tc)
+    if sxx <= 0:
+        return math.nan
+    slope = float(tc @ (y - y.mean())) / sxx
+    resid = y - y.mean() - slope * tc
+    noise = float(resid.std(ddof=2))
+    if noise <= 0:
+        return 0.0 if slope == 0 else math.inf
+    return abs(slope) / (noise * math.sqrt(inefficiency(resid) / sxx))
 
 
 def mser(t, y, batch: int = 5) -> float:
@@ -291,8 +314,8 @@ def mser(t, y, batch: int = 5) -> float:
 
 
 __all__ = ["Relaxation", "Steady", "fit_relaxation", "relaxation_steady_time", "window_scan",
-           "steady_time", "detect_steady", "window_drift", "mser", "batch_standard_error",
-           "inefficiency"]
+           "steady_time", "detect_steady", "window_drift", "trend_z", "mser",
+           "batch_standard_error", "inefficiency"]
 
 
 # --- the online rule of stages.stop_when_steady (drumlmp.equilibration) -------------------
