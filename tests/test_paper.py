@@ -271,3 +271,31 @@ def test_production_drift_tells_a_drifting_window_from_a_steady_one(tmp_path):
     assert all(v["runs"] == 1 and v["max"] < 3.0 for v in out["detector"].values())
     assert out["cap"]["overall_angle"]["max"] > 8.0
     assert out["cap"]["kinetic_energy"]["max"] < 3.0
+
+
+def test_thirds_without_shoulders_of_a_straight_surface_with_wall_shoulders(tmp_path):
+    """A straight surface at 30 deg through the centre of a drum of R = 24 d whose points within
+    5 d of the wall bend into it more steeply (45 deg at the top end, 60 deg at the bottom end,
+    so that they stay within 5 d of the wall): the thirds take in the shoulders and read a
+    convex delta_theta below -2 deg; with the shoulders cut the surface is straight and
+    delta_theta is 0 to rounding."""
+    R, slope = 24.0, math.tan(math.radians(30.0))
+    x = np.arange(-20.5, 21.0, 1.0)
+    h = -slope * x
+    shoulder = R - np.hypot(x, h) < 5.0
+    for side, angle in ((x < 0, 45.0), (x > 0, 60.0)):
+        part = shoulder & side
+        edge = x[part].max() if angle == 45.0 else x[part].min()
+        h[part] = -slope * edge - math.tan(math.radians(angle)) * (x[part] - edge)
+    assert np.array_equal(R - np.hypot(x, h) < 5.0, shoulder)  # the cut finds the same points
+    folder = tmp_path / "run"
+    folder.mkdir()
+    pd.DataFrame({"x": x, "h": h, "h_err": 0.01}).to_csv(folder / "surface_profile.csv",
+                                                         index=False)
+    row = {k: v for k, v in zip(paper.POINT_KEYS, (24.0, 5.0, 2e5, 2.5e-4, 0.0, 0.04, "wall"))}
+    row.update(folder=str(folder), froude=0.04, regime="continuous", warm_start_from=None,
+               paper_A=0.0, delta_theta_paper=0.0)
+    out = paper.thirds_without_shoulders(pd.DataFrame([row])).iloc[0]
+    assert out["packings"] == 1
+    assert out["thirds"] < -2.0
+    assert out["thirds_without_shoulders"] == pytest.approx(0.0, abs=1e-9)

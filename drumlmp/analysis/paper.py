@@ -503,6 +503,47 @@ def warm_start_pairs(table: pd.DataFrame, packing: dict[str, float]) -> dict:
             "sigma_warm^2 + 2 sigma_p^2)", "pairs": pairs}
 
 
+# --------------------------------------------------------------------------- the wall shoulders
+
+def thirds_without_shoulders(table: pd.DataFrame) -> pd.DataFrame:
+    """Do the wall shoulders make the thirds' delta_theta fall with A? Per continuous run of
+    the grid's drum above Fr = 2e-2: the thirds' delta_theta of the whole surface (as the
+    analysis measures it) and of the surface with the shoulders cut by the paper measure's
+    rule (points within surface.SHOULDER of the wall left out), from the committed
+    surface_profile.csv; then the seed means (and their standard errors) per frame, Fr and
+    A, with the paper's measure beside them."""
+    grid = on_grid(table)
+    grid = grid[(grid["froude"] > 2e-2) & (grid["regime"] == "continuous")
+                & grid["warm_start_from"].isna()]
+    rows = []
+    for _, r in grid.iterrows():
+        path = Path(r["folder"]) / "surface_profile.csv"
+        if not path.exists():
+            continue
+        prof = pd.read_csv(path)
+        x, h = prof["x"].to_numpy(float), prof["h"].to_numpy(float)
+        keep = r["drum.radius"] - np.hypot(x, h) >= surface.SHOULDER
+        rows.append({"drum.rotation": r["drum.rotation"], "froude": round(r["froude"], 4),
+                     "cohesion.A": r["cohesion.A"], "paper_A": r["paper_A"],
+                     "thirds": surface.surface_angles(x, h).delta_theta,
+                     "thirds_without_shoulders": surface.surface_angles(x[keep],
+                                                                        h[keep]).delta_theta,
+                     "paper": r["delta_theta_paper"]})
+    runs = pd.DataFrame(rows)
+    if not len(runs):
+        return runs
+    out = []
+    for key, g in runs.groupby(["drum.rotation", "froude", "cohesion.A"]):
+        row = dict(zip(["drum.rotation", "froude", "cohesion.A"], key),
+                   paper_A=g["paper_A"].iloc[0], packings=len(g))
+        for k in ("thirds", "thirds_without_shoulders", "paper"):
+            row[k] = float(g[k].mean())
+            row[k + "_err"] = float(g[k].std(ddof=1) / math.sqrt(len(g))) if len(g) > 1 \
+                else math.nan
+        out.append(row)
+    return pd.DataFrame(out)
+
+
 # --------------------------------------------------------------------------- production drift
 
 DRIFT_OBSERVABLES = ("overall_angle", "theta_top", "flowing_layer_thickness", "kinetic_energy")

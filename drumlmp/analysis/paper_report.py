@@ -40,6 +40,7 @@ from drumlmp.analysis.paper import (
     softening_menu,
     state_points,
     statements,
+    thirds_without_shoulders,
     warm_start_pairs,
 )
 from drumlmp.analysis.paper_figures import frame_figures, paper_figures, profile_figures
@@ -117,7 +118,8 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
 def doc_blocks(results: Path) -> dict[str, str]:
     """The tables docs/paper.md and docs/accuracy.md quote, from the committed result files
     only (paper_points.csv, frame_study.csv, paper_errors.json, accuracy_cohesive.json,
-    softening_cohesive.csv, warm_start_pair.json, production_drift.json)."""
+    softening_cohesive.csv, warm_start_pair.json, production_drift.json,
+    thirds_without_shoulders.csv)."""
     results = Path(results)
     points = pd.read_csv(results / "paper_points.csv")
     blocks = {}
@@ -155,6 +157,17 @@ def doc_blocks(results: Path) -> dict[str, str]:
                          str(q["dof"]), f"{sp['sigma']:.3g} ({sp['low']:.3g}–{sp['high']:.3g})"])
     blocks["errors"] = _table(["frame", "observable", "reduced χ² of the seeds (quoted errors)",
                                "dof", "packing scatter σ_p (range)"], rows)
+    sh = pd.read_csv(results / "thirds_without_shoulders.csv")
+
+    def pm(v, e):
+        return f"{v:+.1f}" + (f" ± {e:.1f}" if np.isfinite(e) else "")
+    blocks["shoulders"] = _table(
+        ["frame", "Fr", "A (paper)", "packings", "Δθ thirds", "Δθ thirds, shoulders cut",
+         "Δθ paper's measure"],
+        [[r["drum.rotation"], f"{r['froude']:.3g}", f"{r['paper_A']:.2g}", str(r["packings"]),
+          pm(r["thirds"], r["thirds_err"]),
+          pm(r["thirds_without_shoulders"], r["thirds_without_shoulders_err"]),
+          pm(r["paper"], r["paper_err"])] for _, r in sh.iterrows()])
     drift = json.loads((results / "production_drift.json").read_text())
     blocks["production_drift"] = _table(
         ["equilibration ended by", "observable", "runs", "median z", "largest z", "z > 2",
@@ -271,6 +284,8 @@ def report(results: Path) -> dict[str, Path]:
     comparison.to_csv(files["frames"], index=False, float_format="%.6g")
     files["parting"].write_text(json.dumps(parting_froude(comparison), indent=1) + "\n")
     files["summary"].write_text(markdown(points, comparison, check))
+    files["shoulders"] = results / "thirds_without_shoulders.csv"
+    thirds_without_shoulders(table).to_csv(files["shoulders"], index=False, float_format="%.6g")
     files["drift"] = results / "production_drift.json"
     files["drift"].write_text(json.dumps(production_drift(everything), indent=1) + "\n")
     soft = softening_comparison(points)
