@@ -190,6 +190,12 @@ def doc_blocks(results: Path) -> dict[str, str]:
              + f" (bound {r['log_swing_z_bound']:.2f})",
              f"{r['cpu_ratio']:.2f}", "yes" if r["validated"] else "no"]
             for r in menu["rows"]]
+    angles = ("theta_top_paper", "theta_bottom_paper", "theta_top", "theta_bottom",
+              "overall_angle")
+    blocks["softening_shifts"] = _table(
+        ["k_n", *(f"{k} (z, both A)" for k in angles)],
+        [[f"{r['kn']:g}", *(f"{r['combined_z'][k]:+.2f}" for k in angles)]
+         for r in menu["rows"]])
     blocks["softening"] = _table(["k_n", "dt", "A'", "packings (soft vs 2e5)", "mean z²",
                                   "largest |z|", "largest shift common to both A (z)",
                                   "within 1σ", "regime (per A)", "CPU / CPU(2e5)",
