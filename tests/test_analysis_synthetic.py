@@ -100,6 +100,9 @@ def test_flat_tilted_bed_angles(tmp_path, theta):
     for key in ("theta_top", "theta_bottom", "overall_angle"):
         assert s[key] == pytest.approx(theta, abs=0.5), key
     assert s["shape"] == "flat"
+    # the same bed in every frame: the production window does not trend
+    assert set(s["production_trend_z"]) >= {"overall_angle", "theta_top", "kinetic_energy"}
+    assert not any("trends" in w for w in s.get("warnings", []))
     tab = analyse(run).tables["surface_profile.csv"]
     assert len(tab) > 20
     # a plane cut through a lattice-like bed: the half-packing level is the plane itself

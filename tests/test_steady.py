@@ -35,3 +35,21 @@ def test_trend_z_of_a_constant_and_of_too_short_a_series():
     assert trend_z(t, np.full(20, 3.0)) == 0.0
     assert math.isinf(trend_z(t, 2.0 * t))
     assert math.isnan(trend_z(t[:7], t[:7]))
+
+
+def test_production_trends_name_the_series_that_drift():
+    """A window whose overall angle rises by 3 deg over 40 tau under noise of 0.3 deg
+    (z of order 30) is drifting, its changes recovered to 0.3 deg; a steady kinetic energy is
+    not; a series with fewer than 8 finite values is left out."""
+    from drumlmp.analysis.steady import production_trends
+
+    rng = np.random.default_rng(5)
+    t = 80.0 + np.arange(81) * 0.5
+    series = {"time": t, "overall_angle": 30.0 + 3.0 * (t - t[0]) / 40.0
+              + rng.normal(0, 0.3, t.size), "kinetic_energy": rng.normal(300, 20, t.size),
+              "theta_top": np.where(np.arange(81) < 7, 25.0, np.nan)}
+    out = production_trends(series)
+    assert out["drifting"] == ["overall_angle"]
+    assert out["trend_change"]["overall_angle"] == pytest.approx(3.0, abs=0.3)
+    assert out["trend_z"]["overall_angle"] > 20
+    assert "theta_top" not in out["trend_z"]

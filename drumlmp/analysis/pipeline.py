@@ -35,6 +35,7 @@ from drumlmp.analysis.readers import (
 )
 from drumlmp.analysis.regime import classify
 from drumlmp.analysis.results import RunAnalysis
+from drumlmp.analysis.steady import production_trends
 from drumlmp.analysis.surface import SHAPE_THRESHOLD_DEG
 from drumlmp.analysis.uncertainty import inflation
 from drumlmp.errors import DrumlmpError
@@ -254,6 +255,17 @@ def _regime_and_errors(ds: DataSet, summary: dict) -> dict:
         out.setdefault("warnings", []).append(
             f"not continuous flow ({reg.describe()}): the averages describe a bed that "
             "avalanches, not the paper's steady continuous regime")
+    trends = production_trends(series)
+    out.update(production_trend_z=trends["trend_z"],
+               production_trend_change=trends["trend_change"])
+    if trends["drifting"]:
+        what = ", ".join(f"{k} by {trends['trend_change'][k]:+.3g} (z = "
+                         f"{trends['trend_z'][k]:.1f})" for k in trends["drifting"])
+        out.setdefault("warnings", []).append(
+            f"the production window trends: {what} over {series['time'][0]:g}-"
+            f"{series['time'][-1]:g} tau; the bed may still be relaxing or swing as slowly as "
+            "the window, and the averages depend on where the window starts (a longer "
+            "equilibration or production decides)")
     factors, plateaus = {}, {}
     for key in FRAME_KEYS:
         factor, rb = inflation(series[key], max(ds.blocks_used, 2))

@@ -296,6 +296,32 @@ def trend_z(t, y) -> float:
     return abs(slope) / (noise * math.sqrt(inefficiency(resid) / sxx))
 
 
+TREND_KEYS = ("overall_angle", "theta_top_paper", "theta_bottom_paper", "theta_top",
+              "theta_bottom", "flowing_layer_thickness", "kinetic_energy")
+
+
+def production_trends(series: dict, z_max: float = Z_MAX) -> dict:
+    """The production window's per-frame series against a linear trend: per series of
+    ``TREND_KEYS`` present, its :func:`trend_z` and the change of the fitted line over the
+    window; ``drifting``: the series whose z exceeds ``z_max`` (a bed still relaxing, or swings
+    as slow as the window; the window's means then depend on where it starts)."""
+    t = np.asarray(series.get("time", []), float)
+    out: dict = {"trend_z": {}, "trend_change": {}, "drifting": []}
+    for key in TREND_KEYS:
+        if key not in series:
+            continue
+        y = np.asarray(series[key], float)
+        ok = np.isfinite(t) & np.isfinite(y)
+        if ok.sum() < 8:
+            continue
+        z = trend_z(t[ok], y[ok])
+        change = float(np.polyfit(t[ok], y[ok], 1)[0] * (t[ok][-1] - t[ok][0]))
+        out["trend_z"][key], out["trend_change"][key] = float(z), change
+        if z > z_max:
+            out["drifting"].append(key)
+    return out
+
+
 def mser(t, y, batch: int = 5) -> float:
     """MSER-``batch`` truncation time (White 1997): batch means z_j, truncation d minimising
     sum_{j>=d} (z_j - mean)^2 / (m - d)^2 over d <= m/2. Model-free cross-check."""
@@ -314,7 +340,8 @@ def mser(t, y, batch: int = 5) -> float:
 
 
 __all__ = ["Relaxation", "Steady", "fit_relaxation", "relaxation_steady_time", "window_scan",
-           "steady_time", "detect_steady", "window_drift", "trend_z", "mser",
+           "steady_time", "detect_steady", "window_drift", "trend_z", "production_trends",
+           "mser",
            "batch_standard_error", "inefficiency"]
 
 
