@@ -299,3 +299,20 @@ def test_thirds_without_shoulders_of_a_straight_surface_with_wall_shoulders(tmp_
     assert out["packings"] == 1
     assert out["thirds"] < -2.0
     assert out["thirds_without_shoulders"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_repeat_run_is_paired_with_its_original_and_not_counted_as_a_packing():
+    """A check-* campaign's run of seed 1 at a grid point: paired with the grid's seed-1 run
+    (overall angle 31.0 +- 0.3 against 30.0 +- 0.4: z = 1 / 0.5 = 2), not with seed 2, and
+    left out of the grid's packings by is_repeat."""
+    table = _runs([30.0, 33.0], [0.4, 0.4])
+    table["campaign"], table["run"] = "paper-R24", ["s1", "s2"]
+    rep = _runs([31.0], [0.3])
+    rep["campaign"], rep["run"] = "check-R24-capped", ["s1-capped"]
+    both = pd.concat([table, rep], ignore_index=True)
+    both["warm_start_from"], both["t0"], both["t1"] = None, [50.0, 55.0, 80.0], [90.0, 95.0,
+                                                                               120.0]
+    assert paper.is_repeat(both).tolist() == [False, False, True]
+    (pair,) = paper.repeat_pairs(both)["pairs"]
+    assert pair["original"] == "s1" and pair["windows"] == [[50.0, 90.0], [80.0, 120.0]]
+    assert pair["z"]["overall_angle"] == pytest.approx(2.0)

@@ -503,6 +503,47 @@ def warm_start_pairs(table: pd.DataFrame, packing: dict[str, float]) -> dict:
             "sigma_warm^2 + 2 sigma_p^2)", "pairs": pairs}
 
 
+# --------------------------------------------------------------------------- repeats
+
+REPEAT_PREFIX = "check-"  # campaigns that rerun a committed run another way (not a packing)
+
+
+def is_repeat(table: pd.DataFrame) -> pd.Series:
+    """Runs of a repeat campaign (its name starts with REPEAT_PREFIX): the same packing as a
+    committed run, run another way, so not another packing of its state point."""
+    return table["campaign"].astype(str).str.startswith(REPEAT_PREFIX)
+
+
+def repeat_pairs(table: pd.DataFrame) -> dict:
+    """Each repeat run against the committed run of its state point and packing: where each
+    equilibration ended, each observable in both and their difference over sqrt(sigma_1^2 +
+    sigma_2^2) (the same packing, so no packing scatter: what differs is the time window)."""
+    keys = [*POINT_KEYS, "fill.seed"]
+    base = table[~is_repeat(table) & table["warm_start_from"].isna()]
+    pairs = []
+    for _, rep in table[is_repeat(table)].iterrows():
+        same = np.ones(len(base), bool)
+        for k in keys:
+            same &= (base[k].astype(str) == str(rep[k])).to_numpy()
+        if not same.any():
+            continue
+        b = base[same].iloc[0]
+        pair = {"run": rep["run"], "campaign": rep["campaign"], "original": b["run"],
+                "original_campaign": b["campaign"], "cohesion.A": rep["cohesion.A"],
+                "drum.omega": rep["drum.omega"], "drum.rotation": rep["drum.rotation"],
+                "fill.seed": rep["fill.seed"], "regimes": [b["regime"], rep["regime"]],
+                "windows": [[b["t0"], b["t1"]], [rep["t0"], rep["t1"]]], "original_value": {},
+                "repeat_value": {}, "z": {}}
+        for k in WARM_OBSERVABLES:
+            err = math.hypot(b[k + "_err"], rep[k + "_err"])
+            pair["original_value"][k], pair["repeat_value"][k] = float(b[k]), float(rep[k])
+            pair["z"][k] = float((rep[k] - b[k]) / err) if err > 0 else math.nan
+        pairs.append(pair)
+    return {"what": "repeat runs (campaigns check-*) against the committed run of the same "
+            "state point and packing: each observable and (repeat - original) / sqrt(sigma_1^2 "
+            "+ sigma_2^2)", "pairs": pairs}
+
+
 # --------------------------------------------------------------------------- the wall shoulders
 
 def thirds_without_shoulders(table: pd.DataFrame) -> pd.DataFrame:

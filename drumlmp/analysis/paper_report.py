@@ -32,10 +32,12 @@ from drumlmp.analysis.paper import (
     error_check,
     frame_comparison,
     harvest,
+    is_repeat,
     on_grid,
     packing_sds,
     parting_froude,
     production_drift,
+    repeat_pairs,
     softening_comparison,
     softening_menu,
     state_points,
@@ -119,7 +121,7 @@ def doc_blocks(results: Path) -> dict[str, str]:
     """The tables docs/paper.md and docs/accuracy.md quote, from the committed result files
     only (paper_points.csv, frame_study.csv, paper_errors.json, accuracy_cohesive.json,
     softening_cohesive.csv, warm_start_pair.json, production_drift.json,
-    thirds_without_shoulders.csv)."""
+    thirds_without_shoulders.csv, repeat_pairs.json)."""
     results = Path(results)
     points = pd.read_csv(results / "paper_points.csv")
     blocks = {}
@@ -168,6 +170,15 @@ def doc_blocks(results: Path) -> dict[str, str]:
           pm(r["thirds"], r["thirds_err"]),
           pm(r["thirds_without_shoulders"], r["thirds_without_shoulders_err"]),
           pm(r["paper"], r["paper_err"])] for _, r in sh.iterrows()])
+    reps = json.loads((results / "repeat_pairs.json").read_text())["pairs"]
+    shown = ("overall_angle", "theta_top_paper", "theta_top", "delta_theta_paper")
+    blocks["repeats"] = _table(
+        ["state point (seed)", "production windows [tau]", *(f"{k}: stopped → capped (z)"
+                                                               for k in shown)],
+        [[f"A' = {p['cohesion.A']:g}, Omega' = {p['drum.omega']:g}, {p['drum.rotation']} "
+          f"({p['fill.seed']})", " → ".join(f"{a:g}–{b:g}" for a, b in p["windows"]),
+          *(f"{p['original_value'][k]:.2f} → {p['repeat_value'][k]:.2f} ({p['z'][k]:+.1f})"
+            for k in shown)] for p in reps]) if reps else "(no repeat run committed yet)"
     drift = json.loads((results / "production_drift.json").read_text())
     blocks["production_drift"] = _table(
         ["equilibration ended by", "observable", "runs", "median z", "largest z", "z > 2",
@@ -272,9 +283,10 @@ def report(results: Path) -> dict[str, Path]:
     """Tables, error check, frame comparison and figures from the committed run folders."""
     results = Path(results)
     everything = build_table(results)
-    # a warm-started run is not another packing of its state point: compared on its own
+    # a warm-started run, or a repeat of a committed run, is not another packing of its state
+    # point: each is compared on its own
     warm = everything["warm_start_from"].notna()
-    table = everything[~warm].reset_index(drop=True)
+    table = everything[~warm & ~is_repeat(everything)].reset_index(drop=True)
     check = error_check(table)
     points = state_points(table, packing_sds(check))
     pairs = warm_start_pairs(everything, packing_sds(check))
@@ -290,6 +302,9 @@ def report(results: Path) -> dict[str, Path]:
     comparison.to_csv(files["frames"], index=False, float_format="%.6g")
     files["parting"].write_text(json.dumps(parting_froude(comparison), indent=1) + "\n")
     files["summary"].write_text(markdown(points, comparison, check))
+    files["repeats"] = results / "repeat_pairs.json"
+    files["repeats"].write_text(json.dumps(repeat_pairs(everything), indent=1,
+                                           default=float) + "\n")
     files["shoulders"] = results / "thirds_without_shoulders.csv"
     thirds_without_shoulders(table).to_csv(files["shoulders"], index=False, float_format="%.6g")
     files["drift"] = results / "production_drift.json"
