@@ -127,9 +127,9 @@ THETA_RISES_XFAIL = {
     ("gravity", "theta_top"): "gravity frame, thirds: holds at A = 0 and 0.1 (6.6 and 4.9 "
     "standard errors), not at A = 0.2 (170 +- 140 deg tau, 1.2; it holds with the seeds' "
     "scatter alone as error)",
-    ("right", "theta_top"): "right frame, thirds: holds at A = 0 and 0.2 (8.3 and 2.4 "
-    "standard errors), not at A = 0.1 (160 +- 120 deg tau, 1.3; the wall-frame points have "
-    "one or two packings); the paper's measure holds at every A",
+    ("right", "theta_top"): "right frame, thirds: holds at A = 0 and 0.2 (8.7 and 2.9 "
+    "standard errors), not at A = 0.1 (162 +- 110 deg tau, 1.4; the thirds take in the wall "
+    "shoulders); the paper's measure holds at every A",
 }
 
 
@@ -238,9 +238,10 @@ CROSSOVER_XFAIL = {
     "near the top rates (every bed still convex at Fr = 4e-2): no crossover to move",
     ("gravity", "delta_theta"): "gravity frame: every bed is still convex at Fr = 4e-2",
     ("right", "delta_theta_paper"): "right frame, paper's measure: at Fr = 4e-2 delta_theta "
-    "is 3.9, 3.6, 3.2 (+-0.75) at A = 0, 0.1, 0.2: the crossover moves by 0.00047 +- 0.00078 "
-    "in Omega from A = 0 to 0.2 (0.6 sigma, 3 +- 6 % of Omega_c); near the flat state the "
-    "paper's measure scatters by 2-3 deg, so no crossing inside the rates is resolved at A = 0",
+    "is 4.4, 3.3, 2.5 (+-0.6-0.8) at A = 0, 0.1, 0.2: the crossover moves the paper's way, by "
+    "0.0016 +- 0.0009 in Omega from A = 0 to 0.2 (1.7 sigma, 11 +- 7 % of Omega_c; three "
+    "packings at each of the top three rates); near the flat state the paper's measure "
+    "scatters by 2-3 deg, so no crossing inside the rates is resolved at A = 0",
 }
 
 
@@ -268,9 +269,9 @@ def _frames(xfails: dict) -> list:
 
 @pytest.mark.parametrize("frame", _frames({
     "right": "right frame (wall frame above 3.6e-3): d(delta/R)/dA holds at Fr = 1.6e-2 "
-             "(3.2 standard errors), not at 2.5e-2 (1.5) nor 4e-2 (-0.005 +- 0.025, -0.2): "
-             "the vortex does not sink with A at the highest rate, where it does at every "
-             "rate in the gravity frame"}))
+             "and 2.5e-2 (3.0 and 2.6 standard errors), not at 3.2e-2 (1.8) nor 4e-2 (0.019 "
+             "+- 0.024, 0.8): the vortex sinks less with A as Omega grows, where it does at "
+             "every rate in the gravity frame"}))
 def test_vortex_depth_rises_with_A_at_every_omega(frame):
     points = in_frame(frame)
     checked = 0
@@ -285,9 +286,9 @@ def test_vortex_depth_rises_with_A_at_every_omega(frame):
 
 
 @pytest.mark.parametrize("frame", _frames({
-    "right": "right frame: the slopes fall with A (3.8 +- 0.4, 2.7 +- 1.0, 0.7 +- 1.0 per "
+    "right": "right frame: the slopes fall with A (3.7 +- 0.4, 3.0 +- 0.9, 1.0 +- 0.9 per "
              "1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but delta/R's rise with "
-             "Omega is not significant at A = 0.2 (0.7 standard errors); with the seeds' "
+             "Omega is not significant at A = 0.2 (1.1 standard errors); with the seeds' "
              "scatter alone as error it holds"}))
 def test_vortex_depth_grows_with_omega_more_slowly_with_cohesion(frame):
     """delta/R rises with Omega at every A, and its slope at the strongest cohesion is below
@@ -310,8 +311,8 @@ def _plug_error(e) -> np.ndarray:
 
 
 @pytest.mark.parametrize("frame", _frames({
-    "right": "right frame: at the three wall-frame rates where A = 0 and 0.2 both flow so "
-             "far, w_shear(0.2) - w_shear(0) = -0.12 +- 0.11 d: no weakly sheared layer"}))
+    "right": "right frame: at the four wall-frame rates where A = 0 and 0.2 both flow, "
+             "w_shear(0.2) - w_shear(0) = 0.005 +- 0.116 d: no weakly sheared layer"}))
 def test_a_weakly_sheared_surface_layer_with_cohesion_and_not_without(frame):
     """The plug at A > 0 against A = 0: w_shear (the depth over which the shear rate stays
     below half its maximum) at the strongest cohesion exceeds the cohesionless one, the rates
