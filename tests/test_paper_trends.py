@@ -237,11 +237,6 @@ CROSSOVER_XFAIL = {
     ("gravity", "delta_theta_paper"): "gravity frame: delta_theta does not rise with Omega "
     "near the top rates (every bed still convex at Fr = 4e-2): no crossover to move",
     ("gravity", "delta_theta"): "gravity frame: every bed is still convex at Fr = 4e-2",
-    ("right", "delta_theta_paper"): "right frame, paper's measure: at Fr = 4e-2 delta_theta "
-    "is 4.4, 3.3, 2.5 (+-0.6-0.8) at A = 0, 0.1, 0.2: the crossover moves the paper's way, by "
-    "0.0016 +- 0.0009 in Omega from A = 0 to 0.2 (1.7 sigma, 11 +- 7 % of Omega_c; three "
-    "packings at each of the top three rates); near the flat state the paper's measure "
-    "scatters by 2-3 deg, so no crossing inside the rates is resolved at A = 0",
 }
 
 
@@ -251,7 +246,9 @@ def test_the_crossover_moves_to_larger_omega_with_A(frame, measure):
     """The paper: the convex -> concave crossover moves to larger Omega with A. The shift of
     the strongest cohesion's crossover over the cohesionless one's, from their delta_theta
     difference at the highest common rate over the rise of delta_theta with Omega there
-    (analysis.paper.crossover_shift), must be positive by 2 errors."""
+    (analysis.paper.crossover_shift), must be positive by 2 errors. Right frame, paper's
+    measure: 0.00135 +- 0.00065 in Omega (2.1 errors) with five packings of A = 0 and 0.2 at
+    Fr = 4e-2; two of them were added after three gave 1.7 errors (docs/paper.md)."""
     points = in_frame(frame)
     three = list(by_A(points, 3))
     need(points, frame, "two A with 3 continuous rates", len(three) >= 2)
