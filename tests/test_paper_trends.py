@@ -127,8 +127,8 @@ THETA_RISES_XFAIL = {
     ("gravity", "theta_top"): "gravity frame, thirds: holds at A = 0 and 0.1 (6.6 and 4.9 "
     "standard errors), not at A = 0.2 (170 +- 140 deg tau, 1.2; it holds with the seeds' "
     "scatter alone as error)",
-    ("right", "theta_top"): "right frame, thirds: holds at A = 0 and 0.2 (8.7 and 2.9 "
-    "standard errors), not at A = 0.1 (162 +- 110 deg tau, 1.4; the thirds take in the wall "
+    ("right", "theta_top"): "right frame, thirds: holds at A = 0 and 0.2 (10.1 and 3.0 "
+    "standard errors), not at A = 0.1 (161 +- 110 deg tau, 1.5; the thirds take in the wall "
     "shoulders); the paper's measure holds at every A",
 }
 
@@ -266,8 +266,8 @@ def _frames(xfails: dict) -> list:
 
 @pytest.mark.parametrize("frame", _frames({
     "right": "right frame (wall frame above 3.6e-3): d(delta/R)/dA holds at Fr = 1.6e-2 "
-             "and 2.5e-2 (3.0 and 2.6 standard errors), not at 3.2e-2 (1.8) nor 4e-2 (0.019 "
-             "+- 0.024, 0.8): the vortex sinks less with A as Omega grows, where it does at "
+             "and 2.5e-2 (3.1 and 2.6 standard errors), not at 3.2e-2 (1.8) nor 4e-2 (0.030 "
+             "+- 0.017, 1.7): the vortex sinks less with A as Omega grows, where it does at "
              "every rate in the gravity frame"}))
 def test_vortex_depth_rises_with_A_at_every_omega(frame):
     points = in_frame(frame)
@@ -283,9 +283,9 @@ def test_vortex_depth_rises_with_A_at_every_omega(frame):
 
 
 @pytest.mark.parametrize("frame", _frames({
-    "right": "right frame: the slopes fall with A (3.7 +- 0.4, 3.0 +- 0.9, 1.0 +- 0.9 per "
+    "right": "right frame: the slopes fall with A (3.6 +- 0.3, 3.0 +- 0.9, 1.3 +- 0.8 per "
              "1/tau of paper-equivalent Omega at A = 0, 0.1, 0.2) but delta/R's rise with "
-             "Omega is not significant at A = 0.2 (1.1 standard errors); with the seeds' "
+             "Omega is not significant at A = 0.2 (1.6 standard errors); with the seeds' "
              "scatter alone as error it holds"}))
 def test_vortex_depth_grows_with_omega_more_slowly_with_cohesion(frame):
     """delta/R rises with Omega at every A, and its slope at the strongest cohesion is below
@@ -309,7 +309,7 @@ def _plug_error(e) -> np.ndarray:
 
 @pytest.mark.parametrize("frame", _frames({
     "right": "right frame: at the four wall-frame rates where A = 0 and 0.2 both flow, "
-             "w_shear(0.2) - w_shear(0) = 0.005 +- 0.116 d: no weakly sheared layer"}))
+             "w_shear(0.2) - w_shear(0) = 0.033 +- 0.109 d: no weakly sheared layer"}))
 def test_a_weakly_sheared_surface_layer_with_cohesion_and_not_without(frame):
     """The plug at A > 0 against A = 0: w_shear (the depth over which the shear rate stays
     below half its maximum) at the strongest cohesion exceeds the cohesionless one, the rates
