@@ -55,20 +55,28 @@ def _power(x: float) -> str:
     return f"{mantissa}·10{str(int(exponent)).translate(sup)}"
 
 
-def test_the_full_scale_price_is_what_estimate_says_at_each_quoted_rate():
+def _check_price_rows(text: str, campaign: str, columns: str, rates) -> dict:
+    """Each quoted rate's row of the price table (its label, then ``columns``) holds the
+    core-hours per point and for the grid that drumlmp estimate gives at 32 ranks, and the
+    page quotes the range per point; returns the last estimate."""
     from drumlmp.estimate import estimate
 
-    text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
-    campaign = ROOT / "runs" / "campaigns" / "paper-periodic-full.toml"
     per_point = []
-    for rate, label in ((4.48e6, "4.48 M"), (3.86e6, "3.86 M"), (3.58e6, "3.58 M")):
-        result = estimate(str(campaign), np=32, rate=rate)
+    for rate, label in rates:
+        result = estimate(str(ROOT / "runs" / "campaigns" / campaign), np=32, rate=rate)
         point = result["runs"][0]["core_hours"]
         per_point.append(point)
-        row = f"| {label} |"
+        row = f"| {label} |{columns}"
         line = next(ln for ln in text.splitlines() if ln.startswith(row))
         assert f"| {point:.0f} | {_power(result['total']['core_hours'])} |" in line, line
     assert f"**{per_point[0]:.0f}–{per_point[-1]:.0f} core-hours per point**" in text
+    return result
+
+
+def test_the_full_scale_price_is_what_estimate_says_at_each_quoted_rate():
+    text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
+    result = _check_price_rows(text, "paper-periodic-full.toml", "",
+                               ((4.48e6, "4.48 M"), (3.86e6, "3.86 M"), (3.58e6, "3.58 M")))
     atoms = result["runs"][0]["atoms"]
     steps = result["runs"][0]["steps"]
     assert f"{atoms:,}".replace(",", " ") + f" atoms × {steps / 1e7:.2f}·10⁷ steps" in text
@@ -76,19 +84,9 @@ def test_the_full_scale_price_is_what_estimate_says_at_each_quoted_rate():
 
 def test_the_softened_full_scale_price_is_what_estimate_says():
     """The k_n = 6e4 rows of docs/paper.md's full-scale price, recomputed."""
-    from drumlmp.estimate import estimate
-
     text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
-    campaign = ROOT / "runs" / "campaigns" / "paper-periodic-full-kn6e4.toml"
-    per_point = []
-    for rate, label in ((4.48e6, "4.48 M"), (3.58e6, "3.58 M")):
-        result = estimate(str(campaign), np=32, rate=rate)
-        point = result["runs"][0]["core_hours"]
-        per_point.append(point)
-        row = f"| {label} | 6·10⁴, 4.55·10⁻⁴ |"
-        line = next(ln for ln in text.splitlines() if ln.startswith(row))
-        assert f"| {point:.0f} | {_power(result['total']['core_hours'])} |" in line, line
-    assert f"**{per_point[0]:.0f}–{per_point[-1]:.0f} core-hours per point**" in text
+    result = _check_price_rows(text, "paper-periodic-full-kn6e4.toml", " 6·10⁴, 4.55·10⁻⁴ |",
+                               ((4.48e6, "4.48 M"), (3.58e6, "3.58 M")))
     steps = result["runs"][0]["steps"]
     assert f"{steps / 1e6:.2f}·10⁶ steps" in text
 

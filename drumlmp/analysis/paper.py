@@ -468,20 +468,25 @@ WARM_OBSERVABLES = ("theta_top_paper", "delta_theta_paper", "theta_top", "delta_
                     "overall_angle", "delta_over_R", "flowing_layer_thickness")
 
 
+def _same_run(candidates: pd.DataFrame, run: pd.Series, keys: list[str]) -> pd.Series | None:
+    """The first of ``candidates`` whose ``keys`` equal ``run``'s (compared as text), or None."""
+    same = np.ones(len(candidates), bool)
+    for k in keys:
+        same &= (candidates[k].astype(str) == str(run[k])).to_numpy()
+    return candidates[same].iloc[0] if same.any() else None
+
+
 def warm_start_pairs(table: pd.DataFrame, packing: dict[str, float]) -> dict:
     """Each warm-started run against the cold run of the same state point and packing seed:
     where equilibration ended (detector or cap), when the bed was called steady, and every
     observable in combined sigma (run errors and the packing scatter)."""
     keys = [f"{s}.{k}" for s, k in SCENE_FIELDS]
-    cold = table[table["warm_start_from"].isna()]
+    cold = table[table["warm_start_from"].isna() & ~is_repeat(table)]
     pairs = []
     for _, w in table[table["warm_start_from"].notna()].iterrows():
-        same = np.ones(len(cold), bool)
-        for k in keys:
-            same &= (cold[k].astype(str) == str(w[k])).to_numpy()
-        if not same.any():
+        c = _same_run(cold, w, keys)
+        if c is None:
             continue
-        c = cold[same].iloc[0]
         pair = {"run": w["run"], "cold_run": c["run"], "source": w["warm_start_from"],
                 "cohesion.A": w["cohesion.A"], "drum.omega": w["drum.omega"],
                 "drum.rotation": w["drum.rotation"], "fill.seed": w["fill.seed"],
@@ -522,12 +527,9 @@ def repeat_pairs(table: pd.DataFrame) -> dict:
     base = table[~is_repeat(table) & table["warm_start_from"].isna()]
     pairs = []
     for _, rep in table[is_repeat(table)].iterrows():
-        same = np.ones(len(base), bool)
-        for k in keys:
-            same &= (base[k].astype(str) == str(rep[k])).to_numpy()
-        if not same.any():
+        b = _same_run(base, rep, keys)
+        if b is None:
             continue
-        b = base[same].iloc[0]
         pair = {"run": rep["run"], "campaign": rep["campaign"], "original": b["run"],
                 "original_campaign": b["campaign"], "cohesion.A": rep["cohesion.A"],
                 "drum.omega": rep["drum.omega"], "drum.rotation": rep["drum.rotation"],
@@ -595,7 +597,7 @@ def production_drift(table: pd.DataFrame) -> dict:
     production series (frame_series.csv) over its error (analysis.steady.trend_z: about
     |N(0, 1)| when steady; a relaxation still under way shows as a trend), for the runs the
     steady-state detector stopped and for those that ran to the cap."""
-    from drumlmp.analysis.steady import trend_z
+    from drumlmp.analysis.steady import production_trends
 
     groups: dict[str, dict[str, list[float]]] = {}
     for _, r in table.iterrows():
@@ -604,14 +606,11 @@ def production_drift(table: pd.DataFrame) -> dict:
             continue
         series = pd.read_csv(path)
         by = "detector" if r["equilibration_stopped_by_detector"] else "cap"
+        trends = production_trends({k: series[k].to_numpy(float) for k in series})
         for k in DRIFT_OBSERVABLES:
-            if k not in series:
-                continue
-            ok = series[k].notna()
-            t, y = series["time"][ok].to_numpy(float), series[k][ok].to_numpy(float)
-            if t.size >= 8:
-                change = float(np.polyfit(t, y, 1)[0] * (t[-1] - t[0]))  # of the line
-                groups.setdefault(by, {}).setdefault(k, []).append((trend_z(t, y), change))
+            if k in trends["trend_z"]:
+                groups.setdefault(by, {}).setdefault(k, []).append(
+                    (trends["trend_z"][k], trends["trend_change"][k]))
     out = {"what": "each continuous run's production window: its linear trend over the "
            "trend's error (analysis.steady.trend_z), by what ended equilibration; "
            "change_above_3: the range of |the line's change over the window| where z > 3",

@@ -160,16 +160,13 @@ def doc_blocks(results: Path) -> dict[str, str]:
     blocks["errors"] = _table(["frame", "observable", "reduced χ² of the seeds (quoted errors)",
                                "dof", "packing scatter σ_p (range)"], rows)
     sh = pd.read_csv(results / "thirds_without_shoulders.csv")
-
-    def pm(v, e):
-        return f"{v:+.1f}" + (f" ± {e:.1f}" if np.isfinite(e) else "")
     blocks["shoulders"] = _table(
         ["frame", "Fr", "A (paper)", "packings", "Δθ thirds", "Δθ thirds, shoulders cut",
          "Δθ paper's measure"],
         [[r["drum.rotation"], f"{r['froude']:.3g}", f"{r['paper_A']:.2g}", str(r["packings"]),
-          pm(r["thirds"], r["thirds_err"]),
-          pm(r["thirds_without_shoulders"], r["thirds_without_shoulders_err"]),
-          pm(r["paper"], r["paper_err"])] for _, r in sh.iterrows()])
+          _pm(r["thirds"], r["thirds_err"], 1),
+          _pm(r["thirds_without_shoulders"], r["thirds_without_shoulders_err"], 1),
+          _pm(r["paper"], r["paper_err"], 1)] for _, r in sh.iterrows()])
     reps = json.loads((results / "repeat_pairs.json").read_text())["pairs"]
     shown = ("overall_angle", "theta_top_paper", "theta_top", "delta_theta_paper")
     blocks["repeats"] = _table(
