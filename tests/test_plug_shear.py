@@ -20,6 +20,8 @@ from drumlmp.analysis.synthetic import make_run, tilted_surface
 STEP = 0.25  # d, the radial line's sampling
 R_S = 5.0  # surface crossing [d]
 GMAX = 0.2  # 1/tau
+RESULTS = Path(__file__).resolve().parents[1] / "runs" / "results"
+PAPER_RUNS = RESULTS / "paper_runs"
 
 
 def profile(gamma_of_depth) -> flow.RadialProfile:
@@ -52,6 +54,50 @@ def test_no_plug_and_a_true_plug():
     plug = profile(lambda s: GMAX * np.clip(s - 2.5, 0.0, 1.0))
     assert flow.plug_thickness(plug, R_F)[0] == pytest.approx(2.75, abs=1e-12)
     assert flow.plug_thickness_shear(plug, R_F) == pytest.approx(3.0, abs=1e-12)
+
+
+def committed_profile(run: Path) -> tuple[flow.RadialProfile, float, dict]:
+    """A committed run's shear-rate profile along its radial line, the end of its flowing
+    layer r_f [d] and its summary."""
+    s = json.loads((run / "summary.json").read_text())
+    p = pd.read_csv(run / "vtheta_profile.csv")
+    nan = np.full(len(p), np.nan)
+    prof = flow.RadialProfile(p["r"].to_numpy(), nan, nan, nan, nan, nan,
+                              p["shear_rate"].to_numpy(), 0.0, -1.0, s["surface_r_s"],
+                              s["vortex_r"])
+    return prof, s["surface_r_s"] + s["flowing_layer_thickness"], s
+
+
+def test_a_plug_under_a_faster_sheared_skin():
+    """The top 0.75 d sheared at 0.6 max (the packing rising from half its bulk value, a few
+    grains bouncing on the plug), then 0.05 max down to 4 d, then a linear rise to max at
+    5 d: the plug starts inside the one-grain skin, so w is where 0.05 + 0.95 (s - 4) = 0.25,
+    s = 4 + 0.2/0.95 d, and w_shear where it is 0.5, s = 4 + 0.45/0.95 d. A low-shear band
+    that starts deeper than the skin (1.5 d) is not a surface plug: both 0."""
+    def skin(thickness):
+        return lambda s: GMAX * np.where(s < thickness, 0.6,
+                                         np.clip(0.05 + 0.95 * (s - 4.0), 0.05, 1.0))
+
+    p = profile(skin(0.75))
+    assert flow.plug_thickness(p, R_F)[0] == pytest.approx(4.0 + 0.2 / 0.95, abs=1e-12)
+    assert flow.plug_thickness_shear(p, R_F) == pytest.approx(4.0 + 0.45 / 0.95, abs=1e-12)
+    deep = profile(skin(1.5))
+    assert flow.plug_thickness(deep, R_F)[0] == 0.0
+    assert flow.plug_thickness_shear(deep, R_F) == 0.0
+
+
+def test_the_plug_of_the_committed_r60_probe():
+    """The R = 60 d wall-frame probe at A' = 0.0845 (committed v_theta profile): its shear
+    rate is 0.095 /tau at r_s = 8.013 d (above a quarter of the 0.177 maximum, so a plug
+    measured from r_s itself would be 0), falls below 0.044 within a grain (0.035 at
+    r = 9.0 d) and stays there down to r = 13.0 d (0.040), crossing the limit before the next
+    sample (13.25 d, 0.046): w = 13.0 + 0.25 (0.0443 - 0.040)/(0.046 - 0.040) - 8.013 = 5.17
+    d by hand from the CSV's rounded values."""
+    prof, r_f, _ = committed_profile(RESULTS / "campaign_runs" / "probe-R60-wall-kn6e4"
+                                     / "base-1d68b8ff6f")
+    w, gmax = flow.plug_thickness(prof, r_f)
+    assert gmax == pytest.approx(0.177, abs=0.001)
+    assert w == pytest.approx(5.17, abs=0.02)
 
 
 def test_the_maximum_is_taken_over_the_flowing_layer_only():
@@ -97,7 +143,6 @@ def test_through_the_analysis(tmp_path, top, w_shear):
     assert "plug_w_shear" in s["definitions"]["plug"]
 
 
-PAPER_RUNS = Path(__file__).resolve().parents[1] / "runs" / "results" / "paper_runs"
 
 
 @pytest.mark.parametrize("run, w_shear", [
@@ -108,14 +153,7 @@ def test_committed_profiles(run, w_shear):
     """The committed v_theta profiles (shear_rate column, analysed by the drumlmp of the
     campaign): the strict w is 0 on both, w_shear is not, and larger with cohesion. The
     values by hand from the CSV: the first sample below 0.5 max is interpolated linearly."""
-    d = PAPER_RUNS / run
-    s = json.loads((d / "summary.json").read_text())
-    p = pd.read_csv(d / "vtheta_profile.csv")
-    nan = np.full(len(p), np.nan)
-    prof = flow.RadialProfile(p["r"].to_numpy(), nan, nan, nan, nan, nan,
-                              p["shear_rate"].to_numpy(), 0.0, -1.0, s["surface_r_s"],
-                              s["vortex_r"])
-    r_f = s["surface_r_s"] + s["flowing_layer_thickness"]
+    prof, r_f, s = committed_profile(PAPER_RUNS / run)
     w, gmax = flow.plug_thickness(prof, r_f)
     assert w == 0.0 == s["plug_w"]
     assert gmax == pytest.approx(s["max_shear_rate"], rel=1e-5)  # CSV: 6 digits

@@ -43,8 +43,13 @@ Surface plug thickness w (Fig. 5b)
     depth s = r - r_s from the surface down to the first point where gamma reaches 0.25 of its
     maximum over the flowing layer [r_s, r_s + thickness]: the top layer moving as a plug.
     Solid-body rotation contributes only Omega to gamma, small against the maximum.
-    Where the shear rate at the surface is already above a quarter of its maximum (every
-    continuous committed R = 24 d bed, A = 0 or not) w is 0.
+    The plug may start up to one grain diameter (``PLUG_SKIN``) below r_s: over the first
+    grain layer the packing rises from half its bulk value and the few grains bouncing on a
+    plug move slower than it, so the shear rate there can exceed the limit although the bed
+    below moves as one body (the R = 60 d wall-frame probe at A' = 0.0845: gamma 0.07-0.09
+    /tau in the top 0.75 d, 0.005-0.02 /tau from 1 to 4 d below r_s, maximum 0.18 /tau). w is
+    still measured from r_s. Where the shear rate stays at or above the limit through that
+    first grain layer (every committed R = 24 d bed, A = 0 or not) w is 0.
 Weak-shear surface layer w_shear (``plug_w_shear``)
     The same depth with half the maximum (``PLUG_SHEAR_FRACTION``): the surface layer whose
     shear rate stays below 0.5 of the maximum, a plug that shears weakly rather than not at
@@ -78,6 +83,7 @@ CORE_CHORD_FRACTION = 0.6  # the core is searched below the middle 60 % of the s
 FLOW_FRACTION = 0.1  # of Omega R: the flowing layer ends where |dv| drops below this
 PLUG_FRACTION = 0.25  # of the largest shear rate: the plug ends where the shear reaches this
 PLUG_SHEAR_FRACTION = 0.5  # ... and the weak-shear layer (plug_w_shear) where it reaches this
+PLUG_SKIN = 1.0  # d below r_s within which the plug may start (module docstring)
 MIN_PHI_VELOCITY = 0.05
 
 
@@ -285,7 +291,9 @@ def flowing_layer(prof: RadialProfile, omega: float, radius: float,
 def plug_thickness(prof: RadialProfile, r_f: float, fraction: float = PLUG_FRACTION
                    ) -> tuple[float, float]:
     """(w [d], largest shear rate [1/tau]): depth below r_s over which the shear rate stays
-    below ``fraction`` of its maximum in the flowing layer [r_s, r_f]."""
+    below ``fraction`` of its maximum in the flowing layer [r_s, r_f], the layer starting
+    within ``PLUG_SKIN`` of r_s (0 when the shear rate is at or above the limit all through
+    that skin)."""
     nan = float("nan")
     if not (np.isfinite(prof.r_s) and np.isfinite(r_f)):
         return nan, nan
@@ -295,8 +303,10 @@ def plug_thickness(prof: RadialProfile, r_f: float, fraction: float = PLUG_FRACT
         return nan, nan
     gmax = float(np.max(g[sel]))
     limit = fraction * gmax
-    if g[sel[0]] >= limit:
+    below = sel[g[sel] < limit]
+    if not below.size or r[below[0]] > prof.r_s + PLUG_SKIN:
         return 0.0, gmax
+    sel = sel[sel >= below[0]]
     for a, b in zip(sel[:-1], sel[1:], strict=True):
         if g[a] < limit <= g[b]:
             rc = r[a] + (limit - g[a]) / (g[b] - g[a]) * (r[b] - r[a])
