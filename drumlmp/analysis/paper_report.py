@@ -291,7 +291,12 @@ def report(results: Path) -> dict[str, Path]:
     files = {"table": results / "paper_trends.csv", "points": results / "paper_points.csv",
              "errors": results / "paper_errors.json", "frames": results / "frame_study.csv",
              "parting": results / "frame_study.json", "summary": results / "paper_summary.md"}
-    everything.to_csv(files["table"], index=False, float_format="%.6g")
+    # the folder relative to the results folder: the committed table is the same on any machine
+    root = results.resolve()
+    written = everything.assign(folder=[
+        Path(f).resolve().relative_to(root).as_posix() if Path(f).resolve().is_relative_to(root)
+        else f for f in everything["folder"]])
+    written.to_csv(files["table"], index=False, float_format="%.6g")
     files["warm"] = results / "warm_start_pair.json"
     files["warm"].write_text(json.dumps(pairs, indent=1, default=float) + "\n")
     points.to_csv(files["points"], index=False, float_format="%.6g")
