@@ -1,4 +1,4 @@
-"""What the paper's drum costs here: atom-step rates measured on its own configuration.
+"""What the paper's drum costs here: rates measured on its own configuration and on flowing beds.
 
     python benchmarks/paper_rates.py [--steps 300] [--ranks 1 2] [--A 0.2]
 
@@ -9,8 +9,11 @@ settle stage is replaced by ``--steps`` steps of rotation from the poured lattic
 has not settled has fewer contacts than a flowing one, so the script also reads the
 production-stage rates of the settled, flowing R = 24 d beds of the paper-R24 campaign from
 the run directories given with ``--campaign-runs`` (their log.lammps), and reports both.
-Writes runs/results/paper_rates.json, which docs/paper.md quotes and passes to
-``drumlmp estimate --rate``. Run it on a quiet machine.
+The price is quoted in grain-steps per core-second (drumlmp/estimate.py: the frozen wall
+grains cost little); ``--estimate-only`` recomputes it from the committed rates (those
+measured before grain-steps were recorded are converted with the R = 24 d drum's 4009 grains
+of 4774 atoms). Writes runs/results/paper_rates.json, which docs/paper.md quotes and passes
+to ``drumlmp estimate --rate``. Run it on a quiet machine.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import time
 from pathlib import Path
 
 from drumlmp.lammps_log import read_loops
+from drumlmp.physics import grain_count
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "runs" / "results" / "paper_rates.json"
@@ -72,29 +76,35 @@ def reduced_drum_rate(A: float, omega: float, ranks: int, tau: float = 5.0) -> d
                         "--np", str(ranks)], check=True)
         runs = read_loops(run_dir / "log.lammps")
         seconds, procs, n, atoms = runs[-2]  # equilibrate: the flowing bed
-        return {"ranks": procs, "steps": n, "atoms": atoms, "loop_seconds": seconds,
+        grains = grain_count(scene)
+        return {"ranks": procs, "steps": n, "atoms": atoms, "grains": grains,
+                "loop_seconds": seconds,
                 "atom_steps_per_second": n * atoms / seconds,
-                "atom_steps_per_core_second": n * atoms / seconds / procs}
+                "atom_steps_per_core_second": n * atoms / seconds / procs,
+                "grain_steps_per_core_second": n * grains / seconds / procs}
 
 
 def campaign_rates(dirs: list[Path]) -> dict:
     """Production-stage rates of finished reduced-drum runs, cohesive and dry."""
+    from drumlmp.scene import load_scene
+
     rates: dict[str, list[float]] = {"cohesive": [], "dry": []}
     for top in dirs:
         for log in sorted(top.glob("*/log.lammps")):
             scene = (log.parent / "scene.toml").read_text()
             kind = "dry" if re.search(r"^A = 0\.0$", scene, re.M) else "cohesive"
+            grains = grain_count(load_scene(str(log.parent / "scene.toml")))
             runs = read_loops(log)
             if runs:
                 seconds, procs, n, atoms = runs[-1]  # production
                 if n >= 10000:
-                    rates[kind].append(n * atoms / seconds / procs)
+                    rates[kind].append(n * grains / seconds / procs)
     out = {}
     for kind, values in rates.items():
         if values:
             values.sort()
-            out[kind] = {"runs": len(values), "median": values[len(values) // 2],
-                         "min": values[0], "max": values[-1]}
+            out[kind] = {"runs": len(values), "grain_steps_median": values[len(values) // 2],
+                         "grain_steps_min": values[0], "grain_steps_max": values[-1]}
     return out
 
 
@@ -105,21 +115,35 @@ def full_scale_estimate(rates: dict[str, float]) -> dict:
     nearest). No adaptive estimate: the reduced drums' stops are not set by the rotation
     (docs/paper.md, "Equilibration and relaxation"), so nothing measured carries their
     relaxation to R = 142 d."""
-    atoms = 579266  # rendered paper-periodic with its rough wall (tests/test_estimate.py)
+    grains = 561366  # rendered paper-periodic, without its rough wall (tests/test_estimate.py)
     steps = (60 + 2000 + 200) / 1e-4
-    per_point = {name: steps * atoms / rate / 3600 for name, rate in rates.items()}
-    return {"atoms": atoms, "steps": steps, "rates_per_core": rates,
+    per_point = {name: steps * grains / rate / 3600 for name, rate in rates.items()}
+    return {"grains": grains, "steps": steps, "grain_steps_per_core_second": rates,
             "core_hours_per_point": per_point,
             "grid_core_hours": {name: 25 * v for name, v in per_point.items()},
             "range_per_point": [min(per_point.values()), max(per_point.values())]}
 
 
+R24_GRAINS = 4009  # grain_count of runs/campaigns/reduced-R24.toml (W = 5 d), 765 wall grains
+
+
+def _grain_rate(entry: dict) -> float:
+    """Grain-steps per core-second of a measurement; one written before grain-steps were
+    recorded carries atom-steps of the R = 24 d drum (4774 atoms, 4009 of them grains)."""
+    if "grain_steps_per_core_second" in entry:
+        return entry["grain_steps_per_core_second"]
+    return entry["atom_steps_per_core_second"] * R24_GRAINS / entry["atoms"]
+
+
 def _rates(result: dict) -> dict[str, float]:
-    alone = {r["ranks"]: r["atom_steps_per_core_second"]
-             for r in result["reduced_R24_flowing_alone"]}
+    """The per-core grain-step rates the full-scale price is quoted at."""
+    alone = {r["ranks"]: _grain_rate(r) for r in result["reduced_R24_flowing_alone"]}
+    campaign = result["reduced_R24_production_in_campaign"].get("cohesive", {})
+    median = campaign.get("grain_steps_median")
+    if median is None and campaign.get("median"):  # atom-steps of 4774-atom runs
+        median = campaign["median"] * R24_GRAINS / 4774
     out = {"flowing_1_rank": alone.get(1), "flowing_2_ranks_per_core": alone.get(2),
-           "campaign_median": result["reduced_R24_production_in_campaign"]
-           .get("cohesive", {}).get("median")}
+           "campaign_median": median}
     return {k: v for k, v in out.items() if v}
 
 
@@ -139,7 +163,7 @@ def main(argv: list[str] | None = None) -> int:
         OUT.write_text(json.dumps(result, indent=2) + "\n")
         lo, hi = result["full_scale"]["range_per_point"]
         print(f"a paper point at its protocol: {lo:.0f}-{hi:.0f} core-hours at the measured "
-              f"per-core rates {result['full_scale']['rates_per_core']}")
+              f"per-core rates {result['full_scale']['grain_steps_per_core_second']}")
         return 0
     result = {"what": "atom-steps per second, loop time of LAMMPS (set-up excluded)",
               "paper_periodic": [paper_deck_rate(args.A, args.steps, r) for r in args.ranks],
@@ -162,13 +186,13 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['atom_steps_per_core_second']:.3g} atom-steps/s/core")
     for kind, r in result["reduced_R24_production_in_campaign"].items():
         print(f"reduced R = 24 d, {kind}, in the campaign (two runs side by side): median "
-              f"{r['median']:.3g} atom-steps/s/core ({r['min']:.3g}-{r['max']:.3g}, "
-              f"{r['runs']} runs)")
+              f"{r['grain_steps_median']:.3g} grain-steps/s/core ({r['grain_steps_min']:.3g}-"
+              f"{r['grain_steps_max']:.3g}, {r['runs']} runs)")
     if "full_scale" in result:
         f = result["full_scale"]
-        print(f"full grid (25 points) at the flowing cohesive rate: paper protocol "
-              f"{f['grid_core_hours_paper']:.3g} core-hours, stop_when_steady after "
-              f"{f['stop_angle_rad']:.2f} rad of rotation {f['grid_core_hours_adaptive']:.3g}")
+        lo, hi = f["range_per_point"]
+        print(f"a paper point at its protocol: {lo:.0f}-{hi:.0f} core-hours at the measured "
+              f"per-core rates {f['grain_steps_per_core_second']}")
     print(OUT)
     return 0
 

@@ -106,24 +106,6 @@ def menu(results: Path = RESULTS) -> dict | None:
         return None
 
 
-def atom_steps_per_cpu_second(results: Path = RESULTS) -> float:
-    """Measured throughput of the drum runs (median of the menu's runs), else the package's
-    order-of-magnitude default."""
-    from drumlmp import physics
-
-    m = menu(Path(results))
-    rate = (m or {}).get("atom_steps_per_cpu_second")
-    return float(rate) if rate else physics.DEFAULT_ATOM_STEPS_PER_CORE_SECOND
-
-
-def cpu_per_tau(scene: Scene, results: Path = RESULTS) -> float:
-    """Expected CPU seconds per tau of rotation: (grains + wall grains) / dt / throughput."""
-    from drumlmp import physics
-
-    atoms = physics.grain_count(scene) + physics.wall_particle_count(scene)
-    return atoms / scene.numerics.dt / atom_steps_per_cpu_second(Path(results))
-
-
 def nearest_menu_entry(scene: Scene, results: Path = RESULTS) -> dict | None:
     """The tested setting closest to the scene in (log kn, log steps per collision, log R),
     with its measured deviation; None without a menu."""
@@ -151,14 +133,12 @@ def nearest_menu_entry(scene: Scene, results: Path = RESULTS) -> dict | None:
 
 
 def scene_accuracy(scene: Scene, results: Path = RESULTS) -> dict:
-    """Steps per collision, e_n, its expected error, the expected cost and the nearest tested
+    """Steps per collision, e_n, its expected error and the nearest tested
     setting of ``scene`` (JSON-ready: unknown values are None, not NaN)."""
     from drumlmp import physics
 
     c = scene.contact
     n_c = physics.collision_time(c.kn, c.gamma_n) / scene.numerics.dt
-    per_tau = cpu_per_tau(scene, Path(results))
-    rotating = scene.stages.equilibrate + scene.stages.production
     near = nearest_menu_entry(scene, Path(results))
     lo, hi = expected_en_error_range(n_c, Path(results))
     out = {
@@ -167,9 +147,6 @@ def scene_accuracy(scene: Scene, results: Path = RESULTS) -> dict:
         "e_n_rel_error_expected": expected_en_error(n_c, Path(results)),
         "e_n_rel_error_min": lo,
         "e_n_rel_error_max": hi,
-        "cpu_s_per_tau": per_tau,
-        "cpu_s_total": per_tau * (rotating + scene.fill.settle_time),
-        "atom_steps_per_cpu_second": atom_steps_per_cpu_second(Path(results)),
         "nearest_tested": None,
     }
     if near is not None:
@@ -239,8 +216,6 @@ def info_rows(scene: Scene, results: Path = RESULTS) -> list[tuple[str, str]]:
         ("e_n error", f"{_fmt_err(a)} expected at "
                       f"{a['steps_per_collision']:.1f} steps per collision "
                       "(runs/results/contact_resolution.csv)"),
-        ("CPU cost", f"{a['cpu_s_per_tau']:.3g} CPU s per tau, {a['cpu_s_total']:.3g} CPU s "
-                     f"in all (measured {a['atom_steps_per_cpu_second']:.3g} atom-steps/s)"),
     ]
     near = a.get("nearest_tested")
     if near:
@@ -280,6 +255,5 @@ def _steady_stop_text(scene: Scene, results: Path) -> str:
 
 
 __all__ = ["contact_rows", "contact_table", "expected_en_error", "expected_en_error_range", "menu",
-           "atom_steps_per_cpu_second",
-           "cpu_per_tau", "nearest_menu_entry", "scene_accuracy", "info_rows",
+           "nearest_menu_entry", "scene_accuracy", "info_rows",
            "cohesive_rows", "cohesive_softening"]

@@ -116,6 +116,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_info(args: argparse.Namespace) -> int:
     from drumlmp import accuracy, physics
+    from drumlmp.estimate import cost_line
 
     scene = _load(args)
     nums = physics.scene_numbers(scene)
@@ -141,9 +142,7 @@ def cmd_info(args: argparse.Namespace) -> int:
         ("steps", f"{'at most ' if scene.stages.stop_when_steady else ''}{nums.total_steps} "
                   f"(settle {scene.fill.settle_time:g} + equilibrate "
                   f"{scene.stages.equilibrate:g} + production {scene.stages.production:g} tau)"),
-        ("cost", f"{'at most ' if scene.stages.stop_when_steady else ''}"
-                 f"{nums.atom_steps:.3g} atom-steps = {nums.core_hours:.3g} core-hours at "
-                 f"{physics.DEFAULT_ATOM_STEPS_PER_CORE_SECOND:.2g} atom-steps/s/core"),
+        ("cost", cost_line(scene, nums)),
     ]
     rows += accuracy.info_rows(scene)
     width = max(len(k) for k, _ in rows)

@@ -1,11 +1,19 @@
 """Cost before running: core-hours and disk of a scene or a campaign.
 
-The cost per atom-step is measured once per machine by a short calibration run (the mini drum's
-settled bed, rotating, with and without cohesion) and stored in
+Cost is counted in grain-steps (grains x steps). The rough wall's grains are frozen, they are
+not integrated, and wall-wall pairs are left out of the neighbour lists, so a wall grain costs
+only its few contacts with the bed: at fill 0.4 they are 1.5 % of the pairs at R = 60 d and
+3.5 % at R = 24 d, while the wall makes 7 % and 16 % of the atoms (22 % in the mini drum;
+benchmarks/wall_pairs.py, runs/results/wall_pairs.json). A rate in
+atom-steps measured on a small drum therefore underprices a large one.
+
+The cost per grain-step is measured once per machine by a calibration run (the mini drum's bed
+after its preset's settling, turning; with and without cohesion) and stored in
 ``~/.cache/drumlmp/calibration.json`` (or ``$DRUMLMP_CACHE_DIR``; a read-only home falls back
-as the plugin cache does, see :func:`cache_file`); ``--recalibrate`` measures
-again. Core-hours assume the atom-step rate stays per core under MPI (ideal scaling), which is
-an upper bound on speed for small drums and close for paper-scale ones.
+as the plugin cache does, see :func:`cache_file`); ``--recalibrate`` measures again. How close
+that comes to the runs of a campaign is measured in docs/campaigns.md ("What a run costs").
+Core-hours assume the rate stays per core under MPI (ideal scaling), which holds within 0.2 %
+for the R = 60 d drum on 2 ranks (runs/results/mpi_reduced-R60.json).
 """
 
 from __future__ import annotations
@@ -31,7 +39,8 @@ from drumlmp.scene import Scene, load_scene
 DUMP_BYTES_PER_GRAIN = 80
 RESTART_BYTES_PER_ATOM = 200
 AVERAGE_BYTES_PER_CELL = 30
-CALIBRATION_TAU = 0.5  # rotation measured after settling
+CALIBRATION_TAU = 2.0  # rotation measured after the preset's settling (20 000 steps, ~5 s)
+CALIBRATION_VERSION = "grain-steps"  # in the cache key: older, atom-step entries are not reused
 
 
 CALIBRATION_FILE = "calibration.json"
@@ -62,7 +71,7 @@ def _key(cohesive: bool) -> str:
     source hash (a plugin change, such as its rotating-gravity fix, changes the cohesive rate)."""
     from drumlmp.plugin_path import lammps_wheel_version
 
-    key = f"{socket.gethostname()}|lammps-{lammps_wheel_version()}|"
+    key = f"{CALIBRATION_VERSION}|{socket.gethostname()}|lammps-{lammps_wheel_version()}|"
     if not cohesive:
         return key + "dry"
     from drumlmp.plugin import source_hash  # local: hashes the shipped sources, builds nothing
@@ -70,16 +79,20 @@ def _key(cohesive: bool) -> str:
     return key + f"cohesive|plugin-{source_hash()[:12]}"
 
 
-def _loop_rate(log: Path) -> float:
-    """Atom-steps per second of the last run in a LAMMPS log."""
+def _loop_rate(log: Path, grains: int) -> float:
+    """Grain-steps per second of the last run in a LAMMPS log of ``grains`` grains."""
     loops = lammps_log.loops(log.read_text())
     if not loops:
         raise DrumlmpError(f"calibration: no completed run in {log}")
-    return loops[-1].atom_steps_per_second
+    return loops[-1].steps * grains / loops[-1].seconds
+
+
+RATE_FIELDS = ("grain_steps_per_core_second", "atom_steps_per_core_second")  # now, before
 
 
 def read_cache(path: Path) -> dict[str, dict[str, Any]]:
-    """The calibration cache: {key: {"atom_steps_per_core_second": rate > 0, ...}}."""
+    """The calibration cache: {key: {"grain_steps_per_core_second": rate > 0, ...}} (an entry
+    of an older drumlmp holds atom_steps_per_core_second instead; it is kept, not used)."""
     if not path.exists():
         return {}
     stored = read_json(path)
@@ -88,17 +101,28 @@ def read_cache(path: Path) -> dict[str, dict[str, Any]]:
         raise StateFileError(f"{path}: expected a JSON object, found {type(stored).__name__} "
                              f"({hint})")
     for key, entry in stored.items():
-        rate = entry.get("atom_steps_per_core_second") if isinstance(entry, dict) else None
+        field = next((f for f in RATE_FIELDS if isinstance(entry, dict) and f in entry),
+                     RATE_FIELDS[0])
+        rate = entry.get(field) if isinstance(entry, dict) else None
         if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (
                 math.isfinite(rate) and rate > 0):
-            raise StateFileError(f"{path}: entry {key!r} has no positive "
-                                 f"atom_steps_per_core_second ({hint})")
+            raise StateFileError(f"{path}: entry {key!r} has no positive {field} ({hint})")
     return stored
 
 
+def cached_rate(cohesive: bool) -> float | None:
+    """This machine's calibrated grain-steps per core-second, if one is cached (nothing is
+    run; an unreadable cache counts as none)."""
+    try:
+        entry = read_cache(cache_file()).get(_key(cohesive))
+    except (StateFileError, OSError):
+        return None
+    return entry["grain_steps_per_core_second"] if entry else None
+
+
 def calibrate(cohesive: bool, *, force: bool = False, progress: bool = False) -> dict[str, Any]:
-    """Atom-steps per core-second of a settled, rotating mini drum (cached per host and wheel,
-    and for a cohesive drum per plugin source)."""
+    """Grain-steps per core-second of the mini drum's settled bed turning (cached per host and
+    wheel, and for a cohesive drum per plugin source)."""
     path = cache_file()
     try:
         stored = read_cache(path)
@@ -111,20 +135,37 @@ def calibrate(cohesive: bool, *, force: bool = False, progress: bool = False) ->
         return stored[key]
     from drumlmp.runner import run
 
-    overrides = {"fill.settle_time": 3.0, "stages.equilibrate": 0.0,
+    # the preset's own settling (8 tau): after 3 tau the poured bed is still loose and runs
+    # about 1.3 times faster than the bed of a run (benchmarks/bench_calibration.py)
+    overrides = {"stages.equilibrate": 0.0, "stages.stop_when_steady": False,
                  "stages.production": CALIBRATION_TAU, "output.dump_interval": 0.0,
                  "output.average_interval": 0.0, "output.thermo_interval": CALIBRATION_TAU}
     if cohesive:
         overrides["cohesion.A"] = 0.1
+    scene = load_scene("mini", overrides)
     with tempfile.TemporaryDirectory(prefix="drumlmp-calibration-") as tmp:
-        result = run(load_scene("mini", overrides), Path(tmp) / "run", progress=progress)
-        rate = _loop_rate(result.run_dir / "log.lammps")
-    entry = {"atom_steps_per_core_second": rate, "scene": "mini", "cohesion_A":
-             overrides.get("cohesion.A", 0.0), "measured_tau": CALIBRATION_TAU}
+        result = run(scene, Path(tmp) / "run", progress=progress)
+        rate = _loop_rate(result.run_dir / "log.lammps", physics.grain_count(scene))
+    entry = {"grain_steps_per_core_second": rate, "scene": "mini", "cohesion_A":
+             overrides.get("cohesion.A", 0.0), "settle_tau": scene.fill.settle_time,
+             "measured_tau": CALIBRATION_TAU}
     stored[key] = entry
     path.parent.mkdir(parents=True, exist_ok=True)
     write_json_atomic(path, stored)
     return entry
+
+
+def cost_line(scene: Scene, nums: physics.SceneNumbers) -> str:
+    """The cost line of ``drumlmp info``: at this machine's calibrated rate when one is cached
+    (info runs nothing), else at the package's default, saying which."""
+    rate = cached_rate(scene.cohesive)
+    source = "this machine's calibration" if rate else "a default; drumlmp estimate measures it"
+    rate = rate or physics.DEFAULT_GRAIN_STEPS_PER_CORE_SECOND
+    hours = nums.grain_steps / rate / 3600.0
+    per_tau = nums.grains / scene.numerics.dt / rate
+    return (f"{'at most ' if scene.stages.stop_when_steady else ''}{nums.grain_steps:.3g} "
+            f"grain-steps = {hours:.3g} core-hours ({per_tau:.3g} CPU s per tau) at "
+            f"{rate:.3g} grain-steps/s/core ({source})")
 
 
 def scene_cost(scene: Scene, rate: float, np: int = 1) -> dict[str, Any]:
@@ -147,8 +188,8 @@ def scene_cost(scene: Scene, rate: float, np: int = 1) -> dict[str, Any]:
         "grains": nums.grains,
         "atoms": nums.grains + nums.wall_particles,
         "steps": nums.total_steps,
-        "atom_steps": nums.atom_steps,
-        "atom_steps_per_core_second": rate,
+        "grain_steps": nums.grain_steps,
+        "grain_steps_per_core_second": rate,
         "core_hours": nums.core_hours,
         "wall_hours": nums.core_hours / np,
         "disk_bytes": sum(disk.values()),
@@ -189,11 +230,11 @@ def estimate(target: str, overrides: dict | None = None, *, np: int = 1,
     for label, scene in scenes:
         if rate is None and scene.cohesive not in rates:
             rates[scene.cohesive] = calibrate(scene.cohesive, force=recalibrate)[
-                "atom_steps_per_core_second"]
+                "grain_steps_per_core_second"]
         cost = scene_cost(scene, rate or rates[scene.cohesive], np)
         rows.append({"label": label or scene.scene.name, **cost})
     total = {key: sum(r[key] for r in rows) for key in ("core_hours", "wall_hours",
-                                                        "disk_bytes", "atom_steps")}
+                                                        "disk_bytes", "grain_steps")}
     return {"runs": rows, "total": total, "np": np,
             "frame_warning": physics.campaign_frame_warning([s for _, s in scenes])}
 
@@ -216,8 +257,9 @@ def cmd_estimate(args) -> int:
         print(json.dumps(result, indent=2))
         return 0
     for row in result["runs"]:
-        print(f"{row['label']:>28}: {row['atoms']} atoms x {row['steps']} steps = "
-              f"{row['atom_steps']:.3g} atom-steps at {row['atom_steps_per_core_second']:.3g}/s "
+        print(f"{row['label']:>28}: {row['grains']} grains x {row['steps']} steps = "
+              f"{row['grain_steps']:.3g} grain-steps at "
+              f"{row['grain_steps_per_core_second']:.3g}/s "
               f"-> {'at most ' if row.get('upper_bound') else ''}{row['core_hours']:.3g} "
               f"core-hours, {_human_bytes(row['disk_bytes'])}")
     total = result["total"]
@@ -239,7 +281,7 @@ def add_cli(subparsers) -> None:
                    help="override a scene field (scenes only)")
     p.add_argument("--np", type=count, default=1, help="MPI ranks per run (for wall-hours)")
     p.add_argument("--rate", type=positive_number,
-                   help="atom-steps per core-second (skip calibration)")
+                   help="grain-steps per core-second (skip calibration)")
     p.add_argument("--recalibrate", action="store_true", help="measure the rate again")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_estimate)

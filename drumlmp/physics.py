@@ -45,9 +45,11 @@ class SceneLike(Protocol):
     def wall_A(self) -> float: ...  # cohesion.wall_A, or cohesion.A when unset
 
 GRAIN_DENSITY = 6.0 / math.pi  # a grain of diameter 1 has mass 1
-# the mini drum here: 1.06e7 per CPU second (runs/results/accuracy_menu.json,
-# atom_steps_per_cpu_second)
-DEFAULT_ATOM_STEPS_PER_CORE_SECOND = 1.0e7
+# Cost is counted in grain-steps: the rough wall's grains are frozen and wall-wall pairs are
+# left out of the neighbour lists, so they add little (drumlmp.estimate). The default is the
+# mini drum's own rate without cohesion (its 580 000 steps of 1782 grains took 140 s); larger
+# and cohesive beds run at 3.5-5 M per second (`drumlmp estimate` measures this machine).
+DEFAULT_GRAIN_STEPS_PER_CORE_SECOND = 7.4e6
 
 
 def collision_time(kn: float, gamma_n: float, m_eff: float = 0.5) -> float:
@@ -199,14 +201,14 @@ class SceneNumbers:
     max_cohesive_force: float
     max_stable_dt: float
     total_steps: int
-    atom_steps: float
+    grain_steps: float
     core_hours: float
 
     def as_dict(self) -> dict:
         return asdict(self)
 
 
-def scene_numbers(scene: SceneLike, atom_steps_per_core_second: float | None = None
+def scene_numbers(scene: SceneLike, grain_steps_per_core_second: float | None = None
                   ) -> SceneNumbers:
     """Everything `drumlmp info` prints."""
     c, d = scene.contact, scene.drum
@@ -214,8 +216,8 @@ def scene_numbers(scene: SceneLike, atom_steps_per_core_second: float | None = N
     n, nw = grain_count(scene), wall_particle_count(scene)
     total = sum(steps(scene, t) for t in (scene.fill.settle_time, scene.stages.equilibrate,
                                           scene.stages.production))
-    rate = atom_steps_per_core_second or DEFAULT_ATOM_STEPS_PER_CORE_SECOND
-    atom_steps = float(n + nw) * total
+    rate = grain_steps_per_core_second or DEFAULT_GRAIN_STEPS_PER_CORE_SECOND
+    grain_steps = float(n) * total
     fmax = max_cohesive_force(scene.cohesion.A, scene.cohesion.sigma)
     return SceneNumbers(
         grains=n,
@@ -231,8 +233,8 @@ def scene_numbers(scene: SceneLike, atom_steps_per_core_second: float | None = N
         max_cohesive_force=fmax,
         max_stable_dt=max_stable_dt(scene),
         total_steps=total,
-        atom_steps=atom_steps,
-        core_hours=atom_steps / rate / 3600.0,
+        grain_steps=grain_steps,
+        core_hours=grain_steps / rate / 3600.0,
     )
 
 

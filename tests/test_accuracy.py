@@ -166,10 +166,9 @@ def test_en_error_range_of_the_paper_dt_matches_an_independent_integration():
     # test_contact's head-on collision (gap closing in whole steps: phase 0) measures +0.355 %
     assert verlet_head_on_en(a["steps_per_collision"], 0.0) - 1 == pytest.approx(0.00355,
                                                                                   abs=5e-5)
-    assert a["cpu_s_per_tau"] > 0 and a["cpu_s_total"] > a["cpu_s_per_tau"]
     rows = dict(accuracy.info_rows(scene))
     assert "-0.24% to +0.35% over impact phases" in rows["e_n error"]
-    assert "CPU cost" in rows
+    assert "CPU cost" not in rows  # the cost is drumlmp.estimate's (info's cost line)
 
 
 def test_missing_results_degrade_gracefully(tmp_path):
@@ -179,8 +178,8 @@ def test_missing_results_degrade_gracefully(tmp_path):
     assert accuracy.scene_accuracy(scene, tmp_path)["e_n_rel_error_max"] is None
     assert accuracy.menu(tmp_path) is None
     a = accuracy.scene_accuracy(scene, tmp_path)
-    assert a["nearest_tested"] is None and a["cpu_s_per_tau"] > 0
-    assert len(accuracy.info_rows(scene, tmp_path)) >= 2
+    assert a["nearest_tested"] is None
+    assert len(accuracy.info_rows(scene, tmp_path)) >= 1
 
 
 def test_info_says_when_a_steady_stop_may_come(tmp_path):

@@ -9,6 +9,7 @@ simulation here.
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -76,24 +77,30 @@ def _check_price_rows(text: str, campaign: str, columns: str, rates) -> dict:
 def test_the_full_scale_price_is_what_estimate_says_at_each_quoted_rate():
     text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
     result = _check_price_rows(text, "paper-periodic-full.toml", "",
-                               ((4.48e6, "4.48 M"), (3.86e6, "3.86 M"), (3.58e6, "3.58 M")))
-    atoms = result["runs"][0]["atoms"]
+                               ((3.76e6, "3.76 M"), (3.24e6, "3.24 M"), (3.01e6, "3.01 M")))
+    grains = result["runs"][0]["grains"]
     steps = result["runs"][0]["steps"]
-    assert f"{atoms:,}".replace(",", " ") + f" atoms × {steps / 1e7:.2f}·10⁷ steps" in text
+    assert f"{grains:,}".replace(",", " ") + f" grains × {steps / 1e7:.2f}·10⁷ steps" in text
+    # the quoted rates are paper_rates.json's, in grain-steps
+    rates = json.loads((RESULTS / "paper_rates.json").read_text())["full_scale"][
+        "grain_steps_per_core_second"]
+    assert [f"{rates[k] / 1e6:.2f}" for k in ("flowing_1_rank", "flowing_2_ranks_per_core",
+                                              "campaign_median")] == ["3.76", "3.24", "3.01"]
 
 
 def test_the_softened_full_scale_price_is_what_estimate_says():
     """The k_n = 6e4 rows of docs/paper.md's full-scale price, recomputed."""
     text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
     result = _check_price_rows(text, "paper-periodic-full-kn6e4.toml", " 6·10⁴, 4.55·10⁻⁴ |",
-                               ((4.48e6, "4.48 M"), (3.58e6, "3.58 M")))
+                               ((3.76e6, "3.76 M"), (3.58e6, "3.58 M"), (3.01e6, "3.01 M")))
+    bench = json.loads((RESULTS / "mpi_reduced-R60.json").read_text())
+    assert f"{bench['grain_steps_per_cpu_s_1_rank_median'] / 1e6:.2f}" == "3.58"
     steps = result["runs"][0]["steps"]
     assert f"{steps / 1e6:.2f}·10⁶ steps" in text
 
 
 def test_the_r60_rate_per_cpu_second_is_its_committed_cpu_time():
-    """3.80 M atom-steps per CPU second: 187 000 steps x 53 912 atoms over the run's CPU."""
-    import json
+    """3.53 M grain-steps per CPU second: 187 000 steps x 50 112 grains over the run's CPU."""
 
     run = next((RESULTS / "campaign_runs" / "probe-R60-kn6e4").glob("omega0.007746-*"))
     cpu = json.loads((run / "cpu_time.json").read_text())["cpu_s"]
@@ -101,7 +108,7 @@ def test_the_r60_rate_per_cpu_second_is_its_committed_cpu_time():
     summary = json.loads((run / "summary.json").read_text())
     dt = 4.545454545454545e-4
     steps = round(10.0 / dt) + record["step"] + round(40.0 / dt)  # settle, equilibrate, production
-    atoms = summary["n_grains"] + 3800  # and the rough wall's grains (drumlmp info)
-    assert steps == 187000 and atoms == 53912
+    grains = summary["n_grains"]
+    assert steps == 187000 and grains == 50112
     text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
-    assert f"{steps * atoms / cpu / 1e6:.2f} M atom-steps per CPU second" in text
+    assert f"{steps * grains / cpu / 1e6:.2f} M grain-steps\nper CPU second" in text

@@ -16,15 +16,15 @@ def test_scene_cost_of_the_paper_drum_by_hand():
     """The paper's periodic drum priced by hand, not by the estimator's own formula: 561 366
     grains (0.40 pi 142^2 20 * 0.58 / (pi/6)) + 17 900 wall grains = 579 266 atoms (the count
     in its rendered data file), 60 + 2000 + 200 tau at dt = 1e-4 = 2.26e7 steps; at 5e6
-    atom-steps per core-second 727.3 core-hours, 11.4 h on 64 ranks; 21 dump frames of the
-    grains at 80 bytes each."""
+    grain-steps per core-second (the frozen wall grains are not counted) 704.83 core-hours,
+    11.0 h on 64 ranks; 21 dump frames of the grains at 80 bytes each."""
     cost = est.scene_cost(load_scene("paper-periodic"), rate=5e6, np=64)
     assert 0.40 * 142**2 * 20 * 0.58 * 6 == pytest.approx(cost["grains"], abs=1)
     assert cost["atoms"] == 579_266 and cost["grains"] == 561_366
     assert cost["steps"] == 22_600_000
-    assert cost["core_hours"] == pytest.approx(579_266 * 22_600_000 / 5e6 / 3600)
-    assert cost["core_hours"] == pytest.approx(727.30, abs=0.01)
-    assert cost["wall_hours"] == pytest.approx(727.30 / 64, abs=1e-3)
+    assert cost["core_hours"] == pytest.approx(561_366 * 22_600_000 / 5e6 / 3600)
+    assert cost["core_hours"] == pytest.approx(704.83, abs=0.01)
+    assert cost["wall_hours"] == pytest.approx(704.83 / 64, abs=1e-3)
     assert cost["disk"]["dumps"] == 21 * 561_366 * 80
     assert not cost["upper_bound"]
     # equilibration that ends when steady: the same arithmetic, flagged as an upper bound
@@ -64,18 +64,60 @@ def test_calibration_is_measured_once_and_reused(tmp_path, monkeypatch):
     calls = []
     real_run = est._loop_rate
 
-    def counting(log):
+    def counting(log, grains):
         calls.append(log)
-        return real_run(log)
+        rate = real_run(log, grains)
+        loop = est.lammps_log.loops(log.read_text())[-1]  # the turning, after the settling
+        assert grains == 1782 and loop.steps == round(est.CALIBRATION_TAU / 1e-4)
+        assert rate == pytest.approx(loop.atom_steps_per_second * 1782 / loop.atoms)
+        return rate
 
     monkeypatch.setattr(est, "_loop_rate", counting)
     monkeypatch.setattr(est, "CALIBRATION_TAU", 0.05)
+    assert est.cached_rate(False) is None
     first = est.calibrate(cohesive=False)
     again = est.calibrate(cohesive=False)
     assert first == again and len(calls) == 1
-    assert 1e5 < first["atom_steps_per_core_second"] < 1e9
+    assert 1e5 < first["grain_steps_per_core_second"] < 1e9
+    assert first["settle_tau"] == 8.0  # the mini preset's own settling
     stored = json.loads((tmp_path / "calibration.json").read_text())
     assert list(stored.values())[0] == first
+    assert est.cached_rate(False) == first["grain_steps_per_core_second"]
+    assert est.cached_rate(True) is None  # the cohesive rate is measured on its own
+
+
+def test_an_older_atom_step_calibration_is_kept_and_not_used(tmp_path, monkeypatch):
+    """A cache written before grain-steps (its keys without the version, its rate in
+    atom-steps of a loose bed) is valid JSON of ours: read without complaint, never used."""
+    monkeypatch.setenv("DRUMLMP_CACHE_DIR", str(tmp_path))
+    old_key = est._key(False).removeprefix(est.CALIBRATION_VERSION + "|")
+    (tmp_path / "calibration.json").write_text(json.dumps(
+        {old_key: {"atom_steps_per_core_second": 1.44e7, "scene": "mini"}}))
+    assert est.cached_rate(False) is None
+    assert est.read_cache(tmp_path / "calibration.json")[old_key]["scene"] == "mini"
+
+
+def test_info_prices_at_this_machines_calibration_or_says_it_is_a_default(tmp_path,
+                                                                         monkeypatch):
+    """drumlmp info runs nothing: its cost line uses a cached calibration of the scene's kind
+    (dry or cohesive) when there is one, else the package default, and says which. The mini
+    drum: 1782 grains x 580 000 steps at 5e6 grain-steps/s = 206.7 CPU s, 35.6 CPU s per
+    tau... over dt = 1e-4: 1782 / 1e-4 / 5e6 = 3.564 CPU s per tau."""
+    from drumlmp import physics
+
+    monkeypatch.setenv("DRUMLMP_CACHE_DIR", str(tmp_path))
+    scene = load_scene("mini")
+    nums = physics.scene_numbers(scene)
+    line = est.cost_line(scene, nums)
+    assert line.endswith("(a default; drumlmp estimate measures it)")
+    assert f"{physics.DEFAULT_GRAIN_STEPS_PER_CORE_SECOND:.3g} grain-steps/s/core" in line
+    (tmp_path / "calibration.json").write_text(json.dumps(
+        {est._key(False): {"grain_steps_per_core_second": 5e6}}))
+    line = est.cost_line(scene, nums)
+    assert "1.03e+09 grain-steps = 0.0574 core-hours (3.56 CPU s per tau) at 5e+06" in line
+    assert line.endswith("(this machine's calibration)")
+    cohesive = load_scene("mini", {"cohesion.A": 0.1})
+    assert "(a default" in est.cost_line(cohesive, physics.scene_numbers(cohesive))
 
 
 def test_a_cohesive_calibration_is_not_reused_across_plugin_sources(monkeypatch):

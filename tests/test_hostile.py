@@ -197,6 +197,8 @@ def test_damaged_calibration_cache(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("DRUMLMP_CACHE_DIR", str(tmp_path))
     (tmp_path / "calibration.json").write_text('{"host": {"atom_steps_per_core_second": "x"}}')
     refused(capsys, "estimate", "mini", words="calibration.json")
+    (tmp_path / "calibration.json").write_text('{"h": {"grain_steps_per_core_second": true}}')
+    refused(capsys, "estimate", "mini", words="calibration.json")
     (tmp_path / "calibration.json").write_text("[]")
     refused(capsys, "estimate", "mini", words="calibration.json")
 
