@@ -212,16 +212,17 @@ def doc_blocks(results: Path) -> dict[str, str]:
     if "warm_start_from" in table:  # a warm start's relaxation is not a cold bed's
         table = table[table["warm_start_from"].isna()]
     rows = []
-    for (rot, kn), g in table.groupby(["drum.rotation", "contact.kn"]):
+    for (radius, rot, kn), g in table.groupby(["drum.radius", "drum.rotation", "contact.kn"]):
         g = g[g["continuous_throughout"].astype(bool) & g["steady_time"].notna()]
         if not len(g):
             continue
         t, om = g["steady_time"].astype(float), g["drum.omega"].astype(float)
-        rows.append([rot, f"{kn:g}", str(len(g)), f"{om.min():.3g}–{om.max():.3g}",
+        rows.append([f"{radius:g}", rot, f"{kn:g}", str(len(g)), f"{om.min():.3g}–{om.max():.3g}",
                      f"{t.min():.1f}–{t.max():.1f} (mean {t.mean():.1f})",
                      f"{(om * t).min():.2f}–{(om * t).max():.2f}"])
-    blocks["relaxation"] = _table(["frame", "k_n", "runs called steady", "Omega' [1/tau]",
-                                   "t_steady [tau]", "Omega' t_steady [rad]"], rows)
+    blocks["relaxation"] = _table(["R [d]", "frame", "k_n", "runs called steady",
+                                   "Omega' [1/tau]", "t_steady [tau]",
+                                   "Omega' t_steady [rad]"], rows)
     grid = points[(points["drum.rotation"] == "gravity") & np.isclose(points["contact.kn"], 2e5)
                   & np.isclose(points["cohesion.A"], 0.016901)
                   & np.isclose(points["drum.omega"], 0.020412)]
