@@ -316,3 +316,24 @@ def test_a_repeat_run_is_paired_with_its_original_and_not_counted_as_a_packing()
     (pair,) = paper.repeat_pairs(both)["pairs"]
     assert pair["original"] == "s1" and pair["windows"] == [[50.0, 90.0], [80.0, 120.0]]
     assert pair["z"]["overall_angle"] == pytest.approx(2.0)
+
+
+def test_size_comparison_pairs_the_same_fr_a_and_frame_across_sizes():
+    """Two packings of the reduced grid (values 30, 32, errors 0.5: point 31 +- 1.0 from the
+    seeds) against one packing at R = 60 d and the same Fr (Omega' = sqrt(Fr / R)) reading 28
+    +- 0.6: difference -3 over hypot(1.0, 0.6); a rate the large drum did not run, or another
+    frame, is not paired."""
+    fr = 24 * 0.02**2
+    small = _runs([30.0, 32.0], [0.5, 0.5], "wall", 0.02)
+    other = _runs([30.0, 32.0], [0.5, 0.5], "wall", 0.03)
+    large = _runs([28.0], [0.6], "wall", math.sqrt(fr / 60.0))
+    large["drum.radius"], large["drum.width"], large["contact.kn"] = 60.0, 10.0, 6e4
+    large["froude"] = fr
+    gravity = large.assign(**{"drum.rotation": "gravity"})
+    points = paper.state_points(pd.concat([small, other, large, gravity], ignore_index=True))
+    sizes = paper.size_comparison(points)
+    assert len(sizes) == 1
+    row = sizes.iloc[0]
+    assert (row["drum.rotation"], row["packings_small"], row["packings_large"]) == ("wall", 2, 1)
+    assert row["theta_top_paper_diff"] == pytest.approx(-3.0)
+    assert row["theta_top_paper_z"] == pytest.approx(-3.0 / math.hypot(1.0, 0.6))

@@ -440,6 +440,42 @@ def frame_comparison(points: pd.DataFrame) -> pd.DataFrame:
         else out
 
 
+SIZE_OBSERVABLES = ("theta_top_paper", "delta_theta_paper", "theta_top", "delta_theta",
+                    "overall_angle", "delta_over_R", "plug_w", "plug_w_shear", "plug_w_eq8")
+
+
+def size_comparison(points: pd.DataFrame, radius: float = 60.0) -> pd.DataFrame:
+    """The drum of ``radius`` against the reduced grid (R = 24 d, W = 5 d, k_n = 2e5) at the
+    same Fr, R / l_c (the paper's A) and frame: each observable at both sizes, the difference
+    (large - reduced), its combined error and the difference in sigma. A one-packing point's
+    error holds the packing scatter sigma_p (:func:`state_points`)."""
+    big = points[np.isclose(points["drum.radius"].astype(float), radius)]
+    grid = on_grid(points)
+    rows = []
+    for _, b in big.iterrows():
+        match = grid[(grid["drum.rotation"] == b["drum.rotation"])
+                     & np.isclose(grid["paper_A"].astype(float), b["paper_A"], atol=1e-3)
+                     & np.isclose(grid["froude"].astype(float), b["froude"], rtol=0.02)]
+        if len(match) != 1:
+            continue
+        r = match.iloc[0]
+        row = {"paper_A": b["paper_A"], "froude": b["froude"], "drum.rotation": b["drum.rotation"],
+               "R_small": r["drum.radius"], "R_large": b["drum.radius"],
+               "kn_small": r["contact.kn"], "kn_large": b["contact.kn"],
+               "packings_small": int(r["seeds"]), "packings_large": int(b["seeds"]),
+               "regimes_small": r["regimes"], "regimes_large": b["regimes"]}
+        for k in SIZE_OBSERVABLES:
+            diff = b[k] - r[k]
+            err = math.hypot(r[k + "_err"], b[k + "_err"])
+            row.update({f"{k}_small": r[k], f"{k}_small_err": r[k + "_err"],
+                        f"{k}_large": b[k], f"{k}_large_err": b[k + "_err"],
+                        f"{k}_diff": diff, f"{k}_z": diff / err if err > 0 else math.nan})
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    return out.sort_values(["drum.rotation", "froude", "paper_A"]).reset_index(drop=True) \
+        if len(out) else out
+
+
 def parting_froude(comparison: pd.DataFrame, z: float = 2.0) -> dict:
     """Per observable: the smallest Fr from which every continuous state point's frames
     differ by more than ``z`` sigma (None if none does), and the largest |z| below it."""

@@ -38,6 +38,7 @@ from drumlmp.analysis.paper import (
     parting_froude,
     production_drift,
     repeat_pairs,
+    size_comparison,
     softening_comparison,
     softening_menu,
     state_points,
@@ -145,6 +146,21 @@ def doc_blocks(results: Path) -> dict[str, str]:
     blocks["frames"] = _table(
         ["A (paper)", "Fr", "packings (gravity/wall)", "Δθ (paper's measure)", "θ_top",
          "overall angle", "δ/R", "Coriolis 2Ωu/g measured / 2√Fr"], rows)
+    try:
+        sizes = pd.read_csv(results / "size_comparison.csv")
+    except pd.errors.EmptyDataError:  # no larger drum's point matches the grid yet
+        sizes = pd.DataFrame()
+    rows = []
+    for _, r in sizes.iterrows():
+        rows.append([f"{r['paper_A']:.2g}", f"{r['froude']:.2g}", r["drum.rotation"],
+                     f"{r['regimes_small']} / {r['regimes_large']}"]
+                    + [f"{_pm(r[f'{k}_small'], r[f'{k}_small_err'], 2)} → "
+                       f"{_pm(r[f'{k}_large'], r[f'{k}_large_err'], 2)} ({r[f'{k}_z']:+.1f}σ)"
+                       for k in ("theta_top_paper", "delta_theta_paper", "overall_angle",
+                                 "delta_over_R", "plug_w")])
+    blocks["sizes"] = _table(
+        ["A (paper)", "Fr", "frame", "regime (24 d / 60 d)", "θ_top (paper's)",
+         "Δθ (paper's)", "overall angle", "δ/R", "plug w [d]"], rows)
     check = json.loads((results / "paper_errors.json").read_text())
     rows = []
     for rot in ("gravity", "wall", "both"):
@@ -312,6 +328,8 @@ def report(results: Path) -> dict[str, Path]:
     thirds_without_shoulders(table).to_csv(files["shoulders"], index=False, float_format="%.6g")
     files["drift"] = results / "production_drift.json"
     files["drift"].write_text(json.dumps(production_drift(everything), indent=1) + "\n")
+    files["sizes"] = results / "size_comparison.csv"
+    size_comparison(points).to_csv(files["sizes"], index=False, float_format="%.6g")
     soft = softening_comparison(points)
     files["softening"] = results / "softening_cohesive.csv"
     soft.to_csv(files["softening"], index=False, float_format="%.6g")
