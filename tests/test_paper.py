@@ -337,3 +337,34 @@ def test_size_comparison_pairs_the_same_fr_a_and_frame_across_sizes():
     assert (row["drum.rotation"], row["packings_small"], row["packings_large"]) == ("wall", 2, 1)
     assert row["theta_top_paper_diff"] == pytest.approx(-3.0)
     assert row["theta_top_paper_z"] == pytest.approx(-3.0 / math.hypot(1.0, 0.6))
+
+
+def _series_run(folder, times, ke, omega=0.0129, A=0.0845, source=None, source_time=None,
+                source_A=None):
+    folder.mkdir(parents=True)
+    (folder / "scene.toml").write_text(f'[drum]\nomega = {omega}\nrotation = "wall"\n'
+                                       f"[cohesion]\nA = {A}\n")
+    pd.DataFrame({"time": times, "kinetic_energy": ke, "overall_angle": 30.0}).to_csv(
+        folder / "frame_series.csv", index=False)
+    if source is not None:
+        (folder / "warm_start.json").write_text(json.dumps({
+            "source": f"/elsewhere/{source}", "source_time": source_time,
+            "source_omega": omega, "source_cohesion_A": A if source_A is None else source_A,
+            "source_rotation": "wall"}))
+
+
+def test_a_continuation_is_chained_to_its_source_and_another_state_point_is_not(tmp_path):
+    """A run warm-started at t = 100 from a run of the same state point continues its series
+    (its own times + 100; the source's from 100 on dropped: its frame at 100 is the
+    continuation's first); one started from another A is a new bed and stands alone."""
+    _series_run(tmp_path / "a" / "first", [0.0, 50.0, 100.0, 150.0], [1.0, 2.0, 3.0, 99.0])
+    _series_run(tmp_path / "b" / "next", [0.0, 50.0], [4.0, 5.0], source="first",
+                source_time=100.0)
+    _series_run(tmp_path / "c" / "other", [0.0, 50.0], [6.0, 7.0], source="first",
+                source_time=100.0, source_A=0.0)
+    series, chain = paper.chained_series(tmp_path / "b" / "next")
+    assert chain == ["a/first", "b/next"]
+    assert series["time"].tolist() == [0.0, 50.0, 100.0, 150.0]
+    assert series["kinetic_energy"].tolist() == [1.0, 2.0, 4.0, 5.0]
+    series, chain = paper.chained_series(tmp_path / "c" / "other")
+    assert chain == ["c/other"] and series["kinetic_energy"].tolist() == [6.0, 7.0]

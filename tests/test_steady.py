@@ -53,3 +53,32 @@ def test_production_trends_name_the_series_that_drift():
     assert out["trend_change"]["overall_angle"] == pytest.approx(3.0, abs=0.3)
     assert out["trend_z"]["overall_angle"] > 20
     assert "theta_top" not in out["trend_z"]
+
+
+def test_a_damped_surge_is_fitted_with_its_decay_time_and_period():
+    """K = 2e4 + 1.2e4 exp(-t/150) cos(2 pi t/55 + 0.7) + white noise of 800 over 0-330 at
+    0.5 steps (the shape of the R = 60 d wall-frame bed): the fit recovers tau and P within
+    their 1-sigma ranges about as often as such ranges should, tau always within three of its
+    ranges' widths; a grid without the true tau has its range pinned at the grid's end."""
+    from drumlmp.analysis.steady import fit_damped_surge
+
+    t = np.arange(0.0, 330.0, 0.5)
+    taus, periods = np.geomspace(20.0, 2000.0, 60), np.linspace(35.0, 80.0, 46)
+    inside_tau = inside_period = 0
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        y = 2e4 + 1.2e4 * np.exp(-t / 150.0) * np.cos(2 * np.pi * t / 55.0 + 0.7) \
+            + rng.normal(0.0, 800.0, t.size)
+        fit = fit_damped_surge(t, y, periods, taus)
+        lo, hi = fit.tau_range
+        inside_tau += lo <= 150.0 <= hi
+        inside_period += fit.period_range[0] <= 55.0 <= fit.period_range[1]
+        assert lo - 3 * (hi - lo) <= 150.0 <= hi + 3 * (hi - lo)
+        assert fit.plateau == pytest.approx(2e4, abs=300)
+        assert fit.amplitude == pytest.approx(1.2e4, rel=0.1)
+        assert fit.noise == pytest.approx(800.0, rel=0.1)
+    # a 68 % range: 8 of 12 expected, 5 is two binomial deviations below (40 packings of the
+    # noise gave 23 and 33 of 40)
+    assert inside_tau >= 5 and inside_period >= 5
+    short = fit_damped_surge(t, y, periods, np.geomspace(20.0, 60.0, 20))
+    assert short.tau_range[1] == pytest.approx(60.0)

@@ -476,6 +476,78 @@ def size_comparison(points: pd.DataFrame, radius: float = 60.0) -> pd.DataFrame:
         if len(out) else out
 
 
+SURGE_SERIES = ("kinetic_energy", "overall_angle")
+SURGE_FROM = 20.0  # tau: the tilted fill's first avalanche builds until then (its own shape)
+SURGE_PERIODS = np.linspace(20.0, 120.0, 101)  # tau
+SURGE_TAUS = np.geomspace(10.0, 5000.0, 90)  # tau
+
+
+def run_series(folder: Path) -> pd.DataFrame:
+    """A committed run's series over its whole run: the detector's checks during
+    equilibration (equilibrate.steady.csv) and the production frames (frame_series.csv),
+    times in tau from the run's start."""
+    parts = [pd.read_csv(folder / name)[["time", *SURGE_SERIES]]
+             for name in (rundir.STEADY_SERIES, "frame_series.csv") if (folder / name).exists()]
+    if not parts:
+        return pd.DataFrame(columns=["time", *SURGE_SERIES])
+    out = pd.concat(parts).sort_values("time")
+    return out.drop_duplicates("time").reset_index(drop=True)
+
+
+def chained_series(folder: Path) -> tuple[pd.DataFrame, list[str]]:
+    """The series of a run and of the runs of the same state point it was warm-started from
+    (a continuation: the same A, Omega and frame), one after another (a warm start's time
+    counted on from its source's time), back to a cold start or another state point; and the
+    chain of campaign/run names, oldest first. The sources are looked up beside the run's
+    campaign folder (the committed campaign_runs/<campaign>/<run>)."""
+    series, names = run_series(folder), [f"{folder.parent.name}/{folder.name}"]
+
+    def continued_from(folder: Path) -> dict:
+        """The warm start record of ``folder`` if it continues its source's state point."""
+        path = folder / rundir.WARM_START
+        warm = read_json_dict(path) if path.exists() else {}
+        scene = tomllib.loads((folder / rundir.SCENE).read_text(encoding="utf-8"))
+        same = (math.isclose(warm.get("source_omega", math.nan), scene["drum"]["omega"])
+                and math.isclose(warm.get("source_cohesion_A", math.nan),
+                                 scene["cohesion"]["A"], abs_tol=1e-12)
+                and warm.get("source_rotation") == scene["drum"].get("rotation", "gravity"))
+        return warm if same else {}
+
+    warm = continued_from(folder)
+    while warm.get("source"):
+        source = next(folder.parent.parent.glob(f"*/{Path(warm['source']).name}"), None)
+        if source is None:
+            break
+        start = float(warm["source_time"])
+        series = pd.concat([run_series(source)[lambda d, s=start: d["time"] < s],
+                            series.assign(time=series["time"] + start)], ignore_index=True)
+        names.insert(0, f"{source.parent.name}/{source.name}")
+        folder = source
+        warm = continued_from(folder)
+    return series, names
+
+
+def surge_fits(folder: Path) -> dict:
+    """The damped surge (:func:`drumlmp.analysis.steady.fit_damped_surge`) of a run's chained
+    series from ``SURGE_FROM`` on, per series of ``SURGE_SERIES``: the decay time and period
+    with their 1-sigma ranges, the plateau, and the swing's amplitude at the start of the fit
+    and left at the end of the chain."""
+    from drumlmp.analysis.steady import fit_damped_surge
+
+    series, chain = chained_series(folder)
+    series = series[series["time"] >= SURGE_FROM]
+    out: dict = {"chain": chain, "t_from": SURGE_FROM,
+                 "t_to": float(series["time"].max()) if len(series) else math.nan}
+    for key in SURGE_SERIES:
+        fit = fit_damped_surge(series["time"], series[key], SURGE_PERIODS, SURGE_TAUS)
+        out[key] = {"tau": fit.tau, "tau_range": list(fit.tau_range), "period": fit.period,
+                    "period_range": list(fit.period_range), "plateau": fit.plateau,
+                    "amplitude_at_start": fit.amplitude,
+                    "amplitude_at_end": float(fit.envelope(out["t_to"])),
+                    "noise": fit.noise, "inefficiency": fit.inefficiency}
+    return out
+
+
 def parting_froude(comparison: pd.DataFrame, z: float = 2.0) -> dict:
     """Per observable: the smallest Fr from which every continuous state point's frames
     differ by more than ``z`` sigma (None if none does), and the largest |z| below it."""

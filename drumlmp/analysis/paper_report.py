@@ -43,6 +43,7 @@ from drumlmp.analysis.paper import (
     softening_menu,
     state_points,
     statements,
+    surge_fits,
     thirds_without_shoulders,
     warm_start_pairs,
 )
@@ -146,6 +147,18 @@ def doc_blocks(results: Path) -> dict[str, str]:
     blocks["frames"] = _table(
         ["A (paper)", "Fr", "packings (gravity/wall)", "Δθ (paper's measure)", "θ_top",
          "overall angle", "δ/R", "Coriolis 2Ωu/g measured / 2√Fr"], rows)
+    surges = json.loads((results / "surge_fits.json").read_text())["runs"]
+    rows = [[" → ".join(fit["chain"]), key, f"{fit['t_from']:g}–{fit['t_to']:g}",
+             f"{fit[key]['period']:.1f} ({fit[key]['period_range'][0]:.1f}–"
+             f"{fit[key]['period_range'][1]:.1f})",
+             f"{fit[key]['tau']:.0f} ({fit[key]['tau_range'][0]:.0f}–"
+             f"{fit[key]['tau_range'][1]:.0f})", f"{fit[key]['plateau']:.4g}",
+             f"{fit[key]['amplitude_at_start']:.3g} → {fit[key]['amplitude_at_end']:.3g}",
+             f"{fit[key]['noise']:.3g}"]
+            for fit in surges for key in ("kinetic_energy", "overall_angle")]
+    blocks["surges"] = _table(["run (continued by)", "series", "fitted over [tau]",
+                               "period P [tau]", "decay time [tau]", "plateau",
+                               "swing at start → at end", "noise"], rows)
     try:
         sizes = pd.read_csv(results / "size_comparison.csv")
     except pd.errors.EmptyDataError:  # no larger drum's point matches the grid yet
@@ -293,6 +306,19 @@ def update_docs(text: str, blocks: dict[str, str]) -> str:
     return BLOCK.sub(fill, text)
 
 
+def surge_table(table: pd.DataFrame, results: Path) -> dict:
+    """The damped-surge fits (analysis.paper.surge_fits) of every R >= 60 d wall-frame run
+    that no committed run continues, over its chain of continuations."""
+    big = table[(table["drum.radius"] >= 60.0) & (table["drum.rotation"] == "wall")]
+    folders = [results / f if not Path(f).is_absolute() else Path(f) for f in big["folder"]]
+    fits = [surge_fits(f) for f in folders]
+    inner = {name for fit in fits for name in fit["chain"][:-1]}
+    return {"what": "kinetic energy and overall angle from t_from on, along each run's chain of "
+                    "same-state-point warm starts: y = plateau + exp(-(t - t_from)/tau) "
+                    "(A cos + B sin)(2 pi (t - t_from)/P), 1-sigma ranges from the fit's profile",
+            "runs": [f for f in fits if f["chain"][-1] not in inner]}
+
+
 def report(results: Path) -> dict[str, Path]:
     """Tables, error check, frame comparison and figures from the committed run folders."""
     results = Path(results)
@@ -328,6 +354,8 @@ def report(results: Path) -> dict[str, Path]:
     thirds_without_shoulders(table).to_csv(files["shoulders"], index=False, float_format="%.6g")
     files["drift"] = results / "production_drift.json"
     files["drift"].write_text(json.dumps(production_drift(everything), indent=1) + "\n")
+    files["surges"] = results / "surge_fits.json"
+    files["surges"].write_text(json.dumps(surge_table(everything, results), indent=1) + "\n")
     files["sizes"] = results / "size_comparison.csv"
     size_comparison(points).to_csv(files["sizes"], index=False, float_format="%.6g")
     soft = softening_comparison(points)

@@ -322,6 +322,85 @@ def production_trends(series: dict, z_max: float = Z_MAX) -> dict:
     return out
 
 
+@dataclass(frozen=True)
+class DampedSurge:
+    """Fit y = plateau + exp(-(t - t0)/tau) (A cos 2 pi (t - t0)/P + B sin 2 pi (t - t0)/P)
+    of one series: a relaxation that overshoots and swings back, cycle after cycle, with the
+    1-sigma ranges of tau and P from the fit's profile (below)."""
+
+    plateau: float
+    amplitude: float  # sqrt(A^2 + B^2) at t0
+    tau: float
+    tau_range: tuple[float, float]
+    period: float
+    period_range: tuple[float, float]
+    t0: float
+    noise: float  # standard deviation of the residuals
+    inefficiency: float  # of the residuals
+
+    def envelope(self, t) -> np.ndarray:
+        """The swing's amplitude left at t."""
+        return self.amplitude * np.exp(-(np.asarray(t, float) - self.t0) / self.tau)
+
+
+def _surge_grid(t: np.ndarray, y: np.ndarray, periods: np.ndarray, taus: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Residual sums of squares and (plateau, A, B) on the grid of periods x taus."""
+    t0 = t[0]
+    sse = np.empty((periods.size, taus.size))
+    coefs = np.empty((periods.size, taus.size, 3))
+    for i, period in enumerate(periods):
+        phase = 2.0 * math.pi * (t - t0) / period
+        for j, tau in enumerate(taus):
+            e = np.exp(-(t - t0) / tau)
+            X = np.column_stack([np.ones_like(t), e * np.cos(phase), e * np.sin(phase)])
+            coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+            coefs[i, j] = coef
+            sse[i, j] = float(((y - X @ coef) ** 2).sum())
+    return sse, coefs
+
+
+def fit_damped_surge(t, y, periods: np.ndarray, taus: np.ndarray, refine: int = 41
+                     ) -> DampedSurge:
+    """Least squares on a grid of periods P and decay times tau (linear in the plateau, A and
+    B), refined on a ``refine`` x ``refine`` grid over two coarse steps either side of the
+    best point. The 1-sigma range of tau (of P) is where the profile of the residual sum of
+    squares, minimised over the other axis, lies within noise^2 g of its minimum, g the
+    residuals' :func:`inefficiency`: their correlation widens the range as it widens a mean's
+    error. Where the range leaves the fine grid it is read on the coarse one; a range that
+    reaches the coarse grid's end says the grid is too short there."""
+    t, y = _as_arrays(t, y)
+    periods, taus = np.asarray(periods, float), np.asarray(taus, float)
+    if t.size < 8 or periods.size < 2 or taus.size < 2:
+        raise ValueError("fit_damped_surge: need at least 8 samples and 2 grid values per axis")
+    sse, _ = _surge_grid(t, y, periods, taus)
+    i, j = np.unravel_index(int(np.argmin(sse)), sse.shape)
+    fine_p = np.linspace(periods[max(i - 2, 0)], periods[min(i + 2, periods.size - 1)], refine)
+    fine_t = np.geomspace(taus[max(j - 2, 0)], taus[min(j + 2, taus.size - 1)], refine)
+    fine, coefs = _surge_grid(t, y, fine_p, fine_t)
+    k, m = np.unravel_index(int(np.argmin(fine)), fine.shape)
+    c, a, b = coefs[k, m]
+    t0 = t[0]
+    phase = 2.0 * math.pi * (t - t0) / fine_p[k]
+    resid = y - (c + np.exp(-(t - t0) / fine_t[m]) * (a * np.cos(phase) + b * np.sin(phase)))
+    noise = float(resid.std(ddof=5))
+    g = inefficiency(resid)
+    limit = fine[k, m] + noise**2 * g
+
+    def within(fine_profile, fine_grid, coarse_profile, coarse_grid) -> tuple[float, float]:
+        ok = fine_profile <= limit
+        if not (ok[0] or ok[-1]):
+            return float(fine_grid[ok].min()), float(fine_grid[ok].max())
+        ok = coarse_grid[coarse_profile <= limit]
+        ok = ok if ok.size else coarse_grid[[int(np.argmin(coarse_profile))]]
+        return float(ok.min()), float(ok.max())
+
+    return DampedSurge(float(c), float(math.hypot(a, b)), float(fine_t[m]),
+                       within(fine.min(axis=0), fine_t, sse.min(axis=0), taus),
+                       float(fine_p[k]), within(fine.min(axis=1), fine_p, sse.min(axis=1),
+                                                periods), float(t0), noise, g)
+
+
 def mser(t, y, batch: int = 5) -> float:
     """MSER-``batch`` truncation time (White 1997): batch means z_j, truncation d minimising
     sum_{j>=d} (z_j - mean)^2 / (m - d)^2 over d <= m/2. Model-free cross-check."""
