@@ -477,8 +477,9 @@ def size_comparison(points: pd.DataFrame, radius: float = 60.0) -> pd.DataFrame:
 
 
 SURGE_SERIES = ("kinetic_energy", "overall_angle")
-SURGE_FROM = 20.0  # tau: the tilted fill's first avalanche builds until then (its own shape)
-SURGE_PERIODS = np.linspace(20.0, 120.0, 101)  # tau
+SURGE_FROM = 0.2  # rad of the drum's turn: the tilted fill starts to flow (R = 60 d: 15 tau)
+SURGE_RESOLVED = 3.0  # a swing is resolved when its amplitude is this many times the noise
+SURGE_PERIODS = np.linspace(8.0, 150.0, 143)  # tau
 SURGE_TAUS = np.geomspace(10.0, 5000.0, 90)  # tau
 
 
@@ -529,22 +530,32 @@ def chained_series(folder: Path) -> tuple[pd.DataFrame, list[str]]:
 
 def surge_fits(folder: Path) -> dict:
     """The damped surge (:func:`drumlmp.analysis.steady.fit_damped_surge`) of a run's chained
-    series from ``SURGE_FROM`` on, per series of ``SURGE_SERIES``: the decay time and period
-    with their 1-sigma ranges, the plateau, and the swing's amplitude at the start of the fit
-    and left at the end of the chain."""
+    series from ``SURGE_FROM`` radians of the drum's turn on, per series of ``SURGE_SERIES``:
+    the decay time and period with their 1-sigma ranges, the plateau, the swing's amplitude
+    at the start of the fit and left at the end of the chain, and whether the swing is
+    resolved (``SURGE_RESOLVED`` times the noise, 1.5 periods, ranges inside the grids)."""
     from drumlmp.analysis.steady import fit_damped_surge
 
     series, chain = chained_series(folder)
-    series = series[series["time"] >= SURGE_FROM]
-    out: dict = {"chain": chain, "t_from": SURGE_FROM,
+    scene = tomllib.loads((folder / rundir.SCENE).read_text(encoding="utf-8"))
+    t_from = SURGE_FROM / float(scene["drum"]["omega"])
+    series = series[series["time"] >= t_from]
+    out: dict = {"chain": chain, "t_from": t_from,
                  "t_to": float(series["time"].max()) if len(series) else math.nan}
     for key in SURGE_SERIES:
         fit = fit_damped_surge(series["time"], series[key], SURGE_PERIODS, SURGE_TAUS)
+        inside = (SURGE_PERIODS[0] < fit.period_range[0] <= fit.period_range[1]
+                  < SURGE_PERIODS[-1] and SURGE_TAUS[0] < fit.tau_range[0]
+                  <= fit.tau_range[1] < SURGE_TAUS[-1])
         out[key] = {"tau": fit.tau, "tau_range": list(fit.tau_range), "period": fit.period,
                     "period_range": list(fit.period_range), "plateau": fit.plateau,
                     "amplitude_at_start": fit.amplitude,
                     "amplitude_at_end": float(fit.envelope(out["t_to"])),
-                    "noise": fit.noise, "inefficiency": fit.inefficiency}
+                    "noise": fit.noise, "inefficiency": fit.inefficiency,
+                    # a swing of several times the noise, over at least one and a half
+                    # periods, with both ranges inside the grids
+                    "resolved": bool(inside and fit.amplitude >= SURGE_RESOLVED * fit.noise
+                                     and out["t_to"] - t_from >= 1.5 * fit.period)}
     return out
 
 

@@ -148,6 +148,11 @@ def doc_blocks(results: Path) -> dict[str, str]:
         ["A (paper)", "Fr", "packings (gravity/wall)", "Δθ (paper's measure)", "θ_top",
          "overall angle", "δ/R", "Coriolis 2Ωu/g measured / 2√Fr"], rows)
     surges = json.loads((results / "surge_fits.json").read_text())["runs"]
+    blocks["swings"] = _table(["R [d]", "frame", "k_n", "A (paper)", "Fr",
+                               "cold starts resolved",
+                               "period P [tau]", "P Omega [rad]", "decay time [tau]",
+                               "decay time x Omega [rad]"], surge_summary(surges))
+    surges = [f for f in surges if f["drum.radius"] >= 60.0]
     rows = [[" → ".join(fit["chain"]), key, f"{fit['t_from']:g}–{fit['t_to']:g}",
              f"{fit[key]['period']:.1f} ({fit[key]['period_range'][0]:.1f}–"
              f"{fit[key]['period_range'][1]:.1f})",
@@ -307,16 +312,53 @@ def update_docs(text: str, blocks: dict[str, str]) -> str:
 
 
 def surge_table(table: pd.DataFrame, results: Path) -> dict:
-    """The damped-surge fits (analysis.paper.surge_fits) of every R >= 60 d wall-frame run
-    that no committed run continues, over its chain of continuations."""
-    big = table[(table["drum.radius"] >= 60.0) & (table["drum.rotation"] == "wall")]
-    folders = [results / f if not Path(f).is_absolute() else Path(f) for f in big["folder"]]
-    fits = [surge_fits(f) for f in folders]
+    """The damped-swing fits (analysis.paper.surge_fits) of every run that flows
+    continuously in its production window and that no committed run continues, over its
+    chain of continuations; a warm start from another state point only with its own series."""
+    runs = table[table["regime"].astype(str) == "continuous"]
+    folders = [results / f if not Path(f).is_absolute() else Path(f) for f in runs["folder"]]
+    fits = []
+    for (_, r), folder in zip(runs.iterrows(), folders, strict=True):
+        fit = surge_fits(folder)
+        fit.update({"drum.radius": r["drum.radius"], "drum.rotation": r["drum.rotation"],
+                    "contact.kn": r["contact.kn"], "cohesion.A": r["cohesion.A"],
+                    "paper_A": r["paper_A"], "drum.omega": r["drum.omega"],
+                    "froude": r["froude"], "cold_start": bool(pd.isna(r["warm_start_from"]))})
+        fits.append(fit)
     inner = {name for fit in fits for name in fit["chain"][:-1]}
     return {"what": "kinetic energy and overall angle from t_from on, along each run's chain of "
                     "same-state-point warm starts: y = plateau + exp(-(t - t_from)/tau) "
                     "(A cos + B sin)(2 pi (t - t_from)/P), 1-sigma ranges from the fit's profile",
             "runs": [f for f in fits if f["chain"][-1] not in inner]}
+
+
+def surge_summary(fits: list[dict]) -> list[list[str]]:
+    """Rows of the relaxation-swing table: per drum, frame, contact, A and Fr, the period and
+    decay time of the overall angle over the cold starts whose swing is resolved, also in
+    radians of the drum's turn."""
+    frame = pd.DataFrame([{**{k: f[k] for k in ("drum.radius", "drum.rotation", "contact.kn",
+                                                  "paper_A", "drum.omega", "froude",
+                                                  "cold_start")},
+                           "period": f["overall_angle"]["period"],
+                           "tau": f["overall_angle"]["tau"],
+                           "resolved": f["overall_angle"]["resolved"]} for f in fits])
+    rows = []
+    if not len(frame):
+        return rows
+    frame = frame[frame["cold_start"]]
+    keys = ["drum.radius", "drum.rotation", "contact.kn", "paper_A", "drum.omega"]
+    for key, runs in frame.groupby(keys):
+        radius, rot, kn, a, omega = key
+        g = runs[runs["resolved"]]
+        if not len(g):
+            continue
+        rows.append([f"{radius:g}", rot, f"{kn:g}", f"{a:.2g}", f"{g['froude'].iloc[0]:.2g}",
+                     f"{len(g)} of {len(runs)}",
+                     f"{g['period'].mean():.1f} ({g['period'].min():.1f}–"
+                     f"{g['period'].max():.1f})", f"{(g['period'] * omega).mean():.2f}",
+                     f"{g['tau'].median():.0f} ({g['tau'].min():.0f}–{g['tau'].max():.0f})",
+                     f"{g['tau'].median() * omega:.2f}"])
+    return rows
 
 
 def report(results: Path) -> dict[str, Path]:

@@ -345,18 +345,22 @@ class DampedSurge:
 
 def _surge_grid(t: np.ndarray, y: np.ndarray, periods: np.ndarray, taus: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
-    """Residual sums of squares and (plateau, A, B) on the grid of periods x taus."""
+    """Residual sums of squares and (plateau, A, B) on the grid of periods x taus: the normal
+    equations of the three linear coefficients, solved for all taus of a period at once."""
     t0 = t[0]
+    e = np.exp(-np.outer(t - t0, 1.0 / taus))  # samples x taus
     sse = np.empty((periods.size, taus.size))
     coefs = np.empty((periods.size, taus.size, 3))
+    yy = float(y @ y)
     for i, period in enumerate(periods):
         phase = 2.0 * math.pi * (t - t0) / period
-        for j, tau in enumerate(taus):
-            e = np.exp(-(t - t0) / tau)
-            X = np.column_stack([np.ones_like(t), e * np.cos(phase), e * np.sin(phase)])
-            coef, *_ = np.linalg.lstsq(X, y, rcond=None)
-            coefs[i, j] = coef
-            sse[i, j] = float(((y - X @ coef) ** 2).sum())
+        cols = np.stack([np.ones_like(e), e * np.cos(phase)[:, None],
+                         e * np.sin(phase)[:, None]])  # 3 x samples x taus
+        gram = np.einsum("ant,bnt->tab", cols, cols)
+        rhs = np.einsum("ant,n->ta", cols, y)
+        coef = np.linalg.solve(gram, rhs[..., None])[..., 0]
+        coefs[i] = coef
+        sse[i] = np.maximum(yy - np.einsum("ta,ta->t", coef, rhs), 0.0)
     return sse, coefs
 
 
