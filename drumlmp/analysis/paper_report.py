@@ -113,6 +113,15 @@ def markdown(points: pd.DataFrame, comparison: pd.DataFrame, check: dict) -> str
 
 # --------------------------------------------------------------------------- the docs' blocks
 
+def _size_cell(r: pd.Series, k: str) -> str:
+    """'small → large (z)' of one observable of a size_comparison row."""
+    digits = 3 if k == "delta_over_R" else 2
+    z = r[f"{k}_z"]
+    return (f"{_pm(r[f'{k}_small'], r[f'{k}_small_err'], digits)} → "
+            f"{_pm(r[f'{k}_large'], r[f'{k}_large_err'], digits)}"
+            + (f" ({z:+.1f}σ)" if np.isfinite(z) else ""))
+
+
 def _table(header: list[str], rows: list[list[str]]) -> str:
     out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     out += ["| " + " | ".join(r) + " |" for r in rows]
@@ -153,7 +162,7 @@ def doc_blocks(results: Path) -> dict[str, str]:
                                "period P [tau]", "P Omega [rad]", "decay time [tau]",
                                "decay time x Omega [rad]"], surge_summary(surges))
     surges = [f for f in surges if f["drum.radius"] >= 60.0]
-    rows = [[" → ".join(fit["chain"]), key, f"{fit['t_from']:g}–{fit['t_to']:g}",
+    rows = [[" → ".join(fit["chain"]), key, f"{fit['t_from']:.1f}–{fit['t_to']:g}",
              f"{fit[key]['period']:.1f} ({fit[key]['period_range'][0]:.1f}–"
              f"{fit[key]['period_range'][1]:.1f})",
              f"{fit[key]['tau']:.0f} ({fit[key]['tau_range'][0]:.0f}–"
@@ -172,10 +181,8 @@ def doc_blocks(results: Path) -> dict[str, str]:
     for _, r in sizes.iterrows():
         rows.append([f"{r['paper_A']:.2g}", f"{r['froude']:.2g}", r["drum.rotation"],
                      f"{r['regimes_small']} / {r['regimes_large']}"]
-                    + [f"{_pm(r[f'{k}_small'], r[f'{k}_small_err'], 2)} → "
-                       f"{_pm(r[f'{k}_large'], r[f'{k}_large_err'], 2)} ({r[f'{k}_z']:+.1f}σ)"
-                       for k in ("theta_top_paper", "delta_theta_paper", "overall_angle",
-                                 "delta_over_R", "plug_w")])
+                    + [_size_cell(r, k) for k in ("theta_top_paper", "delta_theta_paper",
+                                                  "overall_angle", "delta_over_R", "plug_w")])
     blocks["sizes"] = _table(
         ["A (paper)", "Fr", "frame", "regime (24 d / 60 d)", "θ_top (paper's)",
          "Δθ (paper's)", "overall angle", "δ/R", "plug w [d]"], rows)
