@@ -119,7 +119,7 @@ def test_the_extrapolated_protocol_price_is_what_estimate_says():
     """docs/paper.md's extrapolation: the A = 0.2 R = 60 d decay time of the overall angle
     (surge_fits.json, the wall-frame probe at Fr = 1e-2 and its continuations) times
     sqrt(142/60), three of them
-    rounded to 700 tau; 60 + 700 + 200 tau at k_n = 6e4 on 561 366 grains at 3.58e6
+    rounded to 500 tau; 60 + 500 + 200 tau at k_n = 6e4 on 561 366 grains at 3.58e6
     grain-steps/s is what the page quotes."""
     from drumlmp.estimate import estimate
 
@@ -128,9 +128,9 @@ def test_the_extrapolated_protocol_price_is_what_estimate_says():
     tau = probe["overall_angle"]["tau"]
     text = (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
     assert f"{tau:.0f} τ at R = 60 d becomes {tau * math.sqrt(142 / 60):.0f} τ" in text
-    assert round(3 * tau * math.sqrt(142 / 60), -2) == 700
+    assert round(3 * tau * math.sqrt(142 / 60), -2) == 500
     cost = estimate("paper-periodic", {"cohesion.A": 0.2, "contact.kn": 6e4,
                                        "numerics.dt": 4.545454545454545e-4,
-                                       "contact.gamma_n": 27.386, "stages.equilibrate": 700.0,
+                                       "contact.gamma_n": 27.386, "stages.equilibrate": 500.0,
                                        "stages.production": 200.0}, rate=3.58e6)
     assert f"\n{cost['runs'][0]['core_hours']:.0f} core-hours per point. That rests" in text

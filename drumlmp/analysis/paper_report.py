@@ -324,13 +324,17 @@ def surge_table(table: pd.DataFrame, results: Path) -> dict:
     chain of continuations; a warm start from another state point only with its own series."""
     runs = table[table["regime"].astype(str) == "continuous"]
     folders = [results / f if not Path(f).is_absolute() else Path(f) for f in runs["folder"]]
+    warm = {f"{c}/{n}": w for c, n, w in zip(table["campaign"], table["run"],
+                                              table["warm_start_from"], strict=True)}
     fits = []
     for (_, r), folder in zip(runs.iterrows(), folders, strict=True):
         fit = surge_fits(folder)
         fit.update({"drum.radius": r["drum.radius"], "drum.rotation": r["drum.rotation"],
                     "contact.kn": r["contact.kn"], "cohesion.A": r["cohesion.A"],
                     "paper_A": r["paper_A"], "drum.omega": r["drum.omega"],
-                    "froude": r["froude"], "cold_start": bool(pd.isna(r["warm_start_from"]))})
+                    "froude": r["froude"],
+                    # the chain's first run started cold: its series holds the whole relaxation
+                    "cold_start": bool(pd.isna(warm.get(fit["chain"][0], math.nan)))})
         fits.append(fit)
     inner = {name for fit in fits for name in fit["chain"][:-1]}
     return {"what": "kinetic energy and overall angle from t_from on, along each run's chain of "
