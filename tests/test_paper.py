@@ -368,3 +368,18 @@ def test_a_continuation_is_chained_to_its_source_and_another_state_point_is_not(
     assert series["kinetic_energy"].tolist() == [1.0, 2.0, 4.0, 5.0]
     series, chain = paper.chained_series(tmp_path / "c" / "other")
     assert chain == ["c/other"] and series["kinetic_energy"].tolist() == [6.0, 7.0]
+
+
+def test_a_continuation_stands_for_the_run_it_continues():
+    """A warm start from a run of the same state point and packing is a continuation: it
+    stands for its source; one from another A (or another seed) is a warm start of its own."""
+    keys = {f"{s}.{k}": v for (s, k), v in zip(paper.SCENE_FIELDS, (
+        0.0845, 0.0129, 60.0, 10.0, "wall", 1, 6e4, 27.386, 4.5e-4))}
+    table = pd.DataFrame([
+        {**keys, "run": "probe", "warm_start_from": None},
+        {**keys, "run": "longer", "warm_start_from": "probe"},
+        {**keys, "cohesion.A": 0.0423, "run": "weaker", "warm_start_from": "probe"},
+        {**keys, "fill.seed": 2, "run": "reseeded", "warm_start_from": "probe"},
+    ])
+    assert paper.is_continuation(table).tolist() == [False, True, False, False]
+    assert paper.continued(table).tolist() == [True, False, False, False]

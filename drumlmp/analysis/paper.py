@@ -595,6 +595,24 @@ def _same_run(candidates: pd.DataFrame, run: pd.Series, keys: list[str]) -> pd.S
     return candidates[same].iloc[0] if same.any() else None
 
 
+def is_continuation(table: pd.DataFrame) -> pd.Series:
+    """Warm starts that carry on a committed run of the same state point and packing (its
+    bed, later): the same run, not a warm start from a neighbouring point."""
+    keys = [f"{s}.{k}" for s, k in SCENE_FIELDS]
+    out = pd.Series(False, index=table.index)
+    for i, w in table[table["warm_start_from"].notna()].iterrows():
+        source = table[table["run"] == w["warm_start_from"]]
+        out[i] = _same_run(source, w, keys) is not None
+    return out
+
+
+def continued(table: pd.DataFrame) -> pd.Series:
+    """Runs that a committed continuation carries on (:func:`is_continuation`): the
+    continuation, later in the same bed, stands for them."""
+    sources = set(table.loc[is_continuation(table), "warm_start_from"])
+    return table["run"].isin(sources) & ~is_continuation(table)
+
+
 def warm_start_pairs(table: pd.DataFrame, packing: dict[str, float]) -> dict:
     """Each warm-started run against the cold run of the same state point and packing seed:
     where equilibration ended (detector or cap), when the bed was called steady, and every
@@ -602,7 +620,7 @@ def warm_start_pairs(table: pd.DataFrame, packing: dict[str, float]) -> dict:
     keys = [f"{s}.{k}" for s, k in SCENE_FIELDS]
     cold = table[table["warm_start_from"].isna() & ~is_repeat(table)]
     pairs = []
-    for _, w in table[table["warm_start_from"].notna()].iterrows():
+    for _, w in table[table["warm_start_from"].notna() & ~is_continuation(table)].iterrows():
         c = _same_run(cold, w, keys)
         if c is None:
             continue

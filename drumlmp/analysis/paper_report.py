@@ -28,10 +28,12 @@ import pandas as pd
 
 from drumlmp.analysis.paper import (
     build_table,
+    continued,
     default_results,
     error_check,
     frame_comparison,
     harvest,
+    is_continuation,
     is_repeat,
     on_grid,
     packing_sds,
@@ -377,9 +379,11 @@ def report(results: Path) -> dict[str, Path]:
     results = Path(results)
     everything = build_table(results)
     # a warm-started run, or a repeat of a committed run, is not another packing of its state
-    # point: each is compared on its own
-    warm = everything["warm_start_from"].notna()
-    table = everything[~warm & ~is_repeat(everything)].reset_index(drop=True)
+    # point: each is compared on its own; a continuation of a run (the same bed, later)
+    # stands for the run it continues
+    warm = everything["warm_start_from"].notna() & ~is_continuation(everything)
+    table = everything[~warm & ~is_repeat(everything) & ~continued(everything)]
+    table = table.reset_index(drop=True)
     check = error_check(table)
     points = state_points(table, packing_sds(check))
     pairs = warm_start_pairs(everything, packing_sds(check))
