@@ -342,3 +342,28 @@ def test_plug_follows_eq8_within_20_percent(frame):
     ratio = cohesive["plug_w"] / cohesive["plug_w_eq8"]
     assert ((ratio - 1.0).abs() <= 0.2).all(), \
         "w / w_Eq8 = " + ", ".join(f"{r:.2f}" for r in ratio)
+
+
+def _large_drum_points() -> pd.DataFrame:
+    p = pd.read_csv(POINTS)
+    p = p[(p["drum.radius"] == 60.0) & p["all_continuous"].astype(bool)].copy()
+    p["A"] = p["paper_A"].round(4)
+    return p
+
+
+@pytest.mark.xfail(strict=True, reason="not reproduced at R = 60 d so far: at A = 0.2, Fr = "
+                   "1e-2 (wall frame, one packing, the 160 tau window of the continued probe) "
+                   "the strict w is 5.97 +- 0.10 d and w_shear 7.83 +- 0.06 d against Eq. 8's "
+                   "10.79 d (0.55 and 0.73 of it); A = 0.1 not yet run at R = 60 d")
+def test_plug_follows_eq8_within_20_percent_at_r60():
+    """The strict w and the weak-shear w_shear both within 20 % of Eq. 8 at every continuous
+    cohesive R = 60 d point, and both cohesive A present (the issue's goal)."""
+    cohesive = _large_drum_points()
+    cohesive = cohesive[cohesive["A"] > 0]
+    if not len(cohesive):
+        pytest.skip("no continuous cohesive R = 60 d point")
+    assert sorted(cohesive["A"].unique()) == [0.1, 0.2], "both cohesive A at R = 60 d"
+    for k in ("plug_w", "plug_w_shear"):
+        ratio = cohesive[k] / cohesive["plug_w_eq8"]
+        assert ((ratio - 1.0).abs() <= 0.2).all(), \
+            f"{k} / w_Eq8 = " + ", ".join(f"{r:.2f}" for r in ratio)
