@@ -135,8 +135,9 @@ def calibrate(cohesive: bool, *, force: bool = False, progress: bool = False) ->
         return stored[key]
     from drumlmp.runner import run
 
-    # the preset's own settling (8 tau): after 3 tau the poured bed is still loose and runs
-    # about 1.3 times faster than the bed of a run (benchmarks/bench_calibration.py)
+    # the preset's own settling (8 tau): after 3 tau the poured bed is still loosening onto
+    # the wall, with fewer contacts than the bed of a run (benchmarks/bench_calibration.py
+    # compares such beds)
     overrides = {"stages.equilibrate": 0.0, "stages.stop_when_steady": False,
                  "stages.production": CALIBRATION_TAU, "output.dump_interval": 0.0,
                  "output.average_interval": 0.0, "output.thermo_interval": CALIBRATION_TAU}
