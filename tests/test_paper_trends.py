@@ -351,10 +351,10 @@ def _large_drum_points() -> pd.DataFrame:
     return p
 
 
-@pytest.mark.xfail(strict=True, reason="not reproduced at R = 60 d so far: at A = 0.2, Fr = "
-                   "1e-2 (wall frame, one packing, the 160 tau window of the continued probe) "
-                   "the strict w is 5.97 +- 0.10 d and w_shear 7.83 +- 0.06 d against Eq. 8's "
-                   "10.79 d (0.55 and 0.73 of it); A = 0.1 not yet run at R = 60 d")
+@pytest.mark.xfail(strict=True, reason="not reproduced at R = 60 d so far (Fr = 1e-2, wall "
+                   "frame, one packing each): at A = 0.2 the strict w is 5.97 +- 0.10 d and "
+                   "w_shear 7.83 +- 0.06 d against Eq. 8's 10.79 d (0.55 and 0.73 of it); at "
+                   "A = 0.1 2.38 +- 0.29 and 4.80 +- 0.31 d against 5.80 d (0.41 and 0.83)")
 def test_plug_follows_eq8_within_20_percent_at_r60():
     """The strict w and the weak-shear w_shear both within 20 % of Eq. 8 at every continuous
     cohesive R = 60 d point, and both cohesive A present (the issue's goal)."""
