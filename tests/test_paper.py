@@ -383,3 +383,16 @@ def test_a_continuation_stands_for_the_run_it_continues():
     ])
     assert paper.is_continuation(table).tolist() == [False, True, False, False]
     assert paper.continued(table).tolist() == [True, False, False, False]
+
+
+def test_a_warm_start_without_a_cold_partner_is_its_points_packing():
+    """A warm start whose state point and seed also have a cold run is a pair; one whose point
+    has none (a new A started from a neighbour's bed) is that point's packing."""
+    keys = {f"{s}.{k}": v for (s, k), v in zip(paper.SCENE_FIELDS, (
+        0.0, 0.0129, 60.0, 10.0, "wall", 1, 6e4, 27.386, 4.5e-4))}
+    table = pd.DataFrame([
+        {**keys, "run": "dry", "warm_start_from": None, "campaign": "c"},
+        {**keys, "run": "dry-again", "warm_start_from": "wet", "campaign": "c"},
+        {**keys, "cohesion.A": 0.0423, "run": "wet", "warm_start_from": "dry", "campaign": "c"},
+    ])
+    assert paper.has_cold_partner(table).tolist() == [False, True, False]

@@ -606,6 +606,17 @@ def is_continuation(table: pd.DataFrame) -> pd.Series:
     return out
 
 
+def has_cold_partner(table: pd.DataFrame) -> pd.Series:
+    """Warm starts whose state point has a cold run of the same packing seed (a warm-start
+    pair, compared on its own); a warm start without one is its point's own packing."""
+    keys = [f"{s}.{k}" for s, k in SCENE_FIELDS]
+    cold = table[table["warm_start_from"].isna() & ~is_repeat(table)]
+    out = pd.Series(False, index=table.index)
+    for i, w in table[table["warm_start_from"].notna()].iterrows():
+        out[i] = _same_run(cold, w, keys) is not None
+    return out
+
+
 def continued(table: pd.DataFrame) -> pd.Series:
     """Runs that a committed continuation carries on (:func:`is_continuation`): the
     continuation, later in the same bed, stands for them."""

@@ -33,6 +33,7 @@ from drumlmp.analysis.paper import (
     error_check,
     frame_comparison,
     harvest,
+    has_cold_partner,
     is_continuation,
     is_repeat,
     on_grid,
@@ -380,8 +381,8 @@ def report(results: Path) -> dict[str, Path]:
     everything = build_table(results)
     # a warm-started run, or a repeat of a committed run, is not another packing of its state
     # point: each is compared on its own; a continuation of a run (the same bed, later)
-    # stands for the run it continues
-    warm = everything["warm_start_from"].notna() & ~is_continuation(everything)
+    # stands for the run it continues; a warm start of a point no cold run has is its packing
+    warm = has_cold_partner(everything) & ~is_continuation(everything)
     table = everything[~warm & ~is_repeat(everything) & ~continued(everything)]
     table = table.reset_index(drop=True)
     check = error_check(table)
