@@ -609,30 +609,32 @@ def is_continuation(table: pd.DataFrame) -> pd.Series:
 def has_cold_partner(table: pd.DataFrame) -> pd.Series:
     """Warm starts whose state point has a cold run of the same packing seed (a warm-start
     pair, compared on its own); a warm start without one is its point's own packing."""
-    keys = [f"{s}.{k}" for s, k in SCENE_FIELDS]
-    cold = table[table["warm_start_from"].isna() & ~is_repeat(table)]
     out = pd.Series(False, index=table.index)
     for i, w in table[table["warm_start_from"].notna()].iterrows():
-        out[i] = _same_run(cold, w, keys) is not None
+        out[i] = _cold_partner(table, w) is not None
     return out
+
+
+def _cold_partner(table: pd.DataFrame, run: pd.Series) -> pd.Series | None:
+    """The cold run (not a repeat) of ``run``'s state point and packing seed, or None."""
+    cold = table[table["warm_start_from"].isna() & ~is_repeat(table)]
+    return _same_run(cold, run, [f"{s}.{k}" for s, k in SCENE_FIELDS])
 
 
 def continued(table: pd.DataFrame) -> pd.Series:
     """Runs that a committed continuation carries on (:func:`is_continuation`): the
     continuation, later in the same bed, stands for them."""
-    sources = set(table.loc[is_continuation(table), "warm_start_from"])
-    return table["run"].isin(sources) & ~is_continuation(table)
+    carried_on = is_continuation(table)
+    return table["run"].isin(set(table.loc[carried_on, "warm_start_from"])) & ~carried_on
 
 
 def warm_start_pairs(table: pd.DataFrame, packing: dict[str, float]) -> dict:
     """Each warm-started run against the cold run of the same state point and packing seed:
     where equilibration ended (detector or cap), when the bed was called steady, and every
     observable in combined sigma (run errors and the packing scatter)."""
-    keys = [f"{s}.{k}" for s, k in SCENE_FIELDS]
-    cold = table[table["warm_start_from"].isna() & ~is_repeat(table)]
     pairs = []
     for _, w in table[table["warm_start_from"].notna() & ~is_continuation(table)].iterrows():
-        c = _same_run(cold, w, keys)
+        c = _cold_partner(table, w)
         if c is None:
             continue
         pair = {"run": w["run"], "cold_run": c["run"], "source": w["warm_start_from"],
